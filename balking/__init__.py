@@ -1,0 +1,22 @@
+"""balking: a reproduction of Raeissi & Farinelli, "Cooperative Queuing Policies for
+Effective Human-Multi-Robot Interaction".
+
+The scenario (`Scenario`, `Schedule`), the simulator behind `train` and `evaluate`,
+Naor's balking-queue analysis, the fixed policies and the Q-learners (TL, IL-U, IL-O).
+"""
+
+from ._kernel import METRICS
+from .analysis import mm1k, naor_threshold, revenue_threshold, social_threshold
+from .learners import IndependentLearners, QLearner, QTable, TeamLearner
+from .policies import (AlwaysBalk, AlwaysJoin, NaorPolicy, Policy, RandomPolicy,
+                       ThresholdPolicy, naor_thresholds)
+from .runners import evaluate, train
+from .scenario import Scenario, Schedule
+
+__all__ = [
+    "METRICS", "Scenario", "Schedule", "train", "evaluate",
+    "naor_threshold", "social_threshold", "revenue_threshold", "mm1k",
+    "QLearner", "QTable", "TeamLearner", "IndependentLearners",
+    "Policy", "AlwaysJoin", "AlwaysBalk", "RandomPolicy", "ThresholdPolicy", "NaorPolicy",
+    "naor_thresholds",
+]

@@ -1,0 +1,105 @@
+"""Fixed policies: the paper's baselines without balking, Naor's threshold rule, sanity checks.
+
+A fixed policy is a table of join probabilities indexed by event type and the queue size
+N_q the deciding boat sees (counted as `Scenario.nq_counts` says). FIFO and SJF without
+balking are `AlwaysJoin` run under the scenario's `discipline`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .analysis import naor_threshold
+from .scenario import Scenario
+
+
+class Policy:
+    """A fixed decision rule: `join_table(scenario)[event, n_q]` is P(Join)."""
+
+    name = "policy"
+
+    def join_table(self, scenario: Scenario) -> np.ndarray:
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class AlwaysJoin(Policy):
+    """Every boat always joins the queue: FIFO or SJF without balking."""
+
+    name = "always-join"
+
+    def join_table(self, scenario):
+        return np.ones((scenario.n_events, scenario.n_boats + 1))
+
+
+@dataclass(frozen=True)
+class AlwaysBalk(Policy):
+    """No boat ever joins; the only requests are repairs after failures."""
+
+    name = "always-balk"
+
+    def join_table(self, scenario):
+        return np.zeros((scenario.n_events, scenario.n_boats + 1))
+
+
+@dataclass(frozen=True)
+class RandomPolicy(Policy):
+    """Join with probability `p_join` whatever the state."""
+
+    p_join: float = 0.5
+    name = "random"
+
+    def __post_init__(self):
+        if not 0.0 <= self.p_join <= 1.0:
+            raise ValueError(f"p_join must be a probability in [0, 1], got {self.p_join!r}")
+
+    def join_table(self, scenario):
+        return np.full((scenario.n_events, scenario.n_boats + 1), self.p_join)
+
+
+@dataclass(frozen=True)
+class ThresholdPolicy(Policy):
+    """Join an event of type j iff N_q <= thresholds[j] (a negative threshold: never)."""
+
+    thresholds: tuple[int, ...]
+    name = "threshold"
+
+    def join_table(self, scenario):
+        if len(self.thresholds) != scenario.n_events:
+            raise ValueError(f"thresholds must have one entry per event type "
+                             f"({scenario.n_events}), got {self.thresholds!r}")
+        n_q = np.arange(scenario.n_boats + 1)
+        return (n_q[None, :] <= np.asarray(self.thresholds)[:, None]).astype(float)
+
+
+def naor_thresholds(scenario: Scenario) -> tuple[int, ...]:
+    """Per event type, Naor's individual threshold floor(R mu / C) read off the reward.
+
+    With N_q = n, a join earns R_S - t_serv - n mu_bar and a balk of type j earns, in
+    expectation, p_j (R_F mu_bar / lam_bar + n) + (1 - p_j) R_T. Joining pays while
+    R - n C / mu >= 0 with R = the join's gain over a balk at n = 0 and
+    C / mu = mu_bar + p_j, the gain lost per boat already there: Naor's rule for a boat
+    that weighs only its own decision's reward. A type with R < 0 is never joined (-1).
+    """
+    out = []
+    for p in scenario.p_fail:
+        R = scenario.reward_join(0) - (p * scenario.reward_fail(0) + (1 - p) * scenario.R_T)
+        C = (scenario.reward_terms["mu_bar"] + p) * scenario.mu
+        out.append(-1 if R < 0 else min(naor_threshold(R, C, scenario.mu), scenario.n_boats))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class NaorPolicy(Policy):
+    """Naor's individual threshold per event type, derived from the scenario's reward."""
+
+    name = "naor"
+
+    def join_table(self, scenario):
+        return ThresholdPolicy(naor_thresholds(scenario)).join_table(scenario)
+
+
+__all__ = ["Policy", "AlwaysJoin", "AlwaysBalk", "RandomPolicy", "ThresholdPolicy",
+           "NaorPolicy", "naor_thresholds"]
