@@ -1,0 +1,264 @@
+"""Closed-form analysis of Naor's observable M/M/1 balking queue.
+
+Customers arrive as a Poisson stream of rate ``lam``, see the number ``n`` in the
+system, and join or balk; service is exponential of rate ``mu``. Each customer gains
+``R`` from service and pays ``C`` per unit of time in the system. Because every
+threshold policy turns the queue into an M/M/1/K chain, the individual, social and
+revenue-maximising policies all reduce to a choice of K.
+
+References
+----------
+P. Naor (1969), "The regulation of queue size by levying tolls",
+Econometrica 37(1):15-24.
+M. M. Raeissi and A. Farinelli, "Cooperative Queuing Policies for Effective
+Human-Multi-Robot Interaction", section "Balking Queue Model", eq. (B-Thresh).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = [
+    "MM1K",
+    "mm1k",
+    "naor_threshold",
+    "social_threshold",
+    "revenue_threshold",
+    "welfare",
+    "revenue",
+]
+
+
+def _check_real(name: str, value, *, allow_zero: bool = False) -> float:
+    """Return ``value`` as a float, or raise ValueError unless finite and > 0 (>= 0)."""
+    bound = ">= 0" if allow_zero else "> 0"
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a finite real number {bound}, got {value!r}")
+    number = float(value)
+    if not (math.isfinite(number) and (number > 0 or (allow_zero and number == 0))):
+        raise ValueError(f"{name} must be a finite real number {bound}, got {value!r}")
+    return number
+
+
+def _check_capacity(name: str, value) -> int:
+    """Return ``value`` as an int, or raise ValueError unless it is an integer >= 0."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+        raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
+    return int(value)
+
+
+def _check_capacities(name: str, value) -> np.ndarray:
+    """Return ``value`` as an int64 array, or raise ValueError unless all are integers >= 0."""
+    if isinstance(value, numbers.Integral):
+        return np.asarray(_check_capacity(name, value), dtype=np.int64)
+    array = np.asarray(value)
+    if array.size and (array.dtype.kind not in "iu" or array.min() < 0):
+        raise ValueError(f"{name} must be integers >= 0, got {value!r}")
+    return array.astype(np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class MM1K:
+    """Stationary M/M/1/K queue: arrival rate ``lam``, service rate ``mu``, capacity ``K``.
+
+    ``K`` counts the customer in service; an arrival that finds ``K`` present is
+    lost. ``pi[n]`` is the stationary probability of ``n`` in the system. It is
+    computed as normalised powers of ``rho = lam / mu`` in log space, so it stays
+    finite for any ``rho`` and is exactly uniform when ``lam == mu``.
+    """
+
+    lam: float
+    """Arrival rate (> 0)."""
+    mu: float
+    """Service rate (> 0)."""
+    K: int
+    """System capacity, the one in service included (>= 0)."""
+    pi: np.ndarray = field(init=False, repr=False)
+    """Stationary distribution of the number in system, length ``K + 1`` (read-only)."""
+
+    def __post_init__(self):
+        lam = _check_real("lam", self.lam)
+        mu = _check_real("mu", self.mu)
+        K = _check_capacity("K", self.K)
+        log_weights = np.arange(K + 1) * (math.log(lam) - math.log(mu))
+        weights = np.exp(log_weights - log_weights.max())
+        pi = weights / weights.sum()
+        pi.flags.writeable = False
+        object.__setattr__(self, "lam", lam)
+        object.__setattr__(self, "mu", mu)
+        object.__setattr__(self, "K", K)
+        object.__setattr__(self, "pi", pi)
+
+    @property
+    def rho(self) -> float:
+        """Offered load ``lam / mu``."""
+        return self.lam / self.mu
+
+    @property
+    def L(self) -> float:
+        """Mean number in the system."""
+        return float(np.dot(np.arange(self.K + 1), self.pi))
+
+    @property
+    def Lq(self) -> float:
+        """Mean number waiting, the one in service excluded."""
+        return self.L - float(self.pi[1:].sum())
+
+    @property
+    def throughput(self) -> float:
+        """Rate of admitted customers, ``lam * (1 - pi[K])``."""
+        return self.lam * float(self.pi[:-1].sum())
+
+    @property
+    def W(self) -> float:
+        """Mean sojourn of an admitted customer, ``L / throughput``; nan when ``K == 0``."""
+        return self.L / self.throughput if self.K > 0 else math.nan
+
+    @property
+    def Wq(self) -> float:
+        """Mean wait before service of an admitted customer; nan when ``K == 0``."""
+        return self.Lq / self.throughput if self.K > 0 else math.nan
+
+    @property
+    def balk_prob(self) -> float:
+        """Probability that an arrival finds the system full, ``pi[K]``."""
+        return float(self.pi[-1])
+
+
+def mm1k(lam: float, mu: float, K: int) -> MM1K:
+    """Return the stationary M/M/1/K queue with arrival rate ``lam``, service rate ``mu``."""
+    return MM1K(lam, mu, K)
+
+
+def naor_threshold(R: float, C: float, mu: float, *, rtol: float = 1e-9) -> int:
+    """Individual balking threshold ``floor(R * mu / C)``, as the paper writes it.
+
+    Conventions. The paper's eq. (B-Thresh) lets a customer who finds ``n`` others
+    in the system join iff ``R - n * C / mu >= 0``, that is iff ``n <= threshold``,
+    so at most ``threshold + 1`` are ever present. Naor counts the customer's own
+    service too: join iff ``R - (n + 1) * C / mu >= 0``, that is iff
+    ``n < n_s = threshold``, so the queue is M/M/1/n_s. The number is the same; the
+    admission rule differs by one (capacity ``threshold + 1`` against ``threshold``),
+    and the caller chooses the comparison. :func:`social_threshold` and
+    :func:`revenue_threshold` return capacities in Naor's convention. (The
+    paper's prose also says "waiting in the queue", which would exclude the one in
+    service: a third reading.)
+
+    ``R * mu / C`` within relative ``rtol`` of an integer is taken as that integer,
+    so that float round-off (``1 * 0.3 / 0.1 == 2.9999999999999996``) does not
+    lose one.
+    """
+    R = _check_real("R", R)
+    C = _check_real("C", C)
+    mu = _check_real("mu", mu)
+    rtol = _check_real("rtol", rtol, allow_zero=True)
+    ratio = R * mu / C
+    nearest = round(ratio)
+    if math.isclose(ratio, nearest, rel_tol=rtol, abs_tol=0.0):
+        return int(nearest)
+    return math.floor(ratio)
+
+
+def _admitted_and_mean(lam: float, mu: float, K_max: int) -> tuple[np.ndarray, np.ndarray]:
+    """Return ``(1 - pi_K, L)`` of M/M/1/K for every K = 0..K_max.
+
+    Uses cumulative sums of positive terms only: powers of ``rho`` when
+    ``rho <= 1``, of ``1 / rho`` counted down from the full state otherwise.
+    """
+    rho = lam / mu
+    m = np.arange(K_max + 1, dtype=float)
+    if rho <= 1.0:
+        weights = rho**m
+        total = np.cumsum(weights)
+        admitted = np.concatenate(([0.0], total[:-1])) / total
+        mean = np.cumsum(m * weights) / total
+    else:
+        weights = (1.0 / rho) ** m
+        total = np.cumsum(weights)
+        admitted = np.concatenate(([0.0], np.cumsum(weights[1:]))) / total
+        mean = m - np.cumsum(m * weights) / total
+    return admitted, mean
+
+
+def _welfare_curve(R: float, C: float, lam: float, mu: float, K_max: int) -> np.ndarray:
+    """Welfare for K = 0..K_max."""
+    admitted, mean = _admitted_and_mean(lam, mu, K_max)
+    return lam * admitted * R - C * mean
+
+
+def _revenue_curve(R: float, C: float, lam: float, mu: float, K_max: int) -> np.ndarray:
+    """Revenue for K = 0..K_max."""
+    admitted, _ = _admitted_and_mean(lam, mu, K_max)
+    return lam * admitted * (R - np.arange(K_max + 1) * C / mu)
+
+
+def _on_curve(curve, R, C, lam, mu, K):
+    """Evaluate ``curve`` at the capacities ``K`` (an int or an array of ints)."""
+    R = _check_real("R", R)
+    C = _check_real("C", C)
+    lam = _check_real("lam", lam)
+    mu = _check_real("mu", mu)
+    ks = _check_capacities("K", K)
+    values = curve(R, C, lam, mu, int(ks.max()) if ks.size else 0)[ks]
+    return float(values) if values.ndim == 0 else values
+
+
+def welfare(R: float, C: float, lam: float, mu: float, K):
+    """Naor's social welfare rate ``lam * (1 - pi_K) * R - C * L(K)`` of M/M/1/K.
+
+    ``K`` is an int (returns a float) or an array of ints (returns an array).
+    """
+    return _on_curve(_welfare_curve, R, C, lam, mu, K)
+
+
+def revenue(R: float, C: float, lam: float, mu: float, K):
+    """Toll revenue rate ``lam * (1 - pi_K) * (R - K * C / mu)`` of M/M/1/K.
+
+    The toll ``R - K * C / mu`` leaves indifferent the customer who finds
+    ``K - 1`` present (his own service counted, as in Naor), so exactly the
+    customers who find fewer than ``K`` present join. ``K`` is an int or an array
+    of ints.
+    """
+    return _on_curve(_revenue_curve, R, C, lam, mu, K)
+
+
+def _first_argmax(values: np.ndarray, rtol: float) -> int:
+    """Smallest index whose value is within ``rtol * max|values|`` of the maximum."""
+    best = values.max()
+    slack = rtol * np.abs(values).max()
+    return int(np.flatnonzero(values >= best - slack)[0])
+
+
+def social_threshold(R: float, C: float, lam: float, mu: float, *, rtol: float = 1e-9) -> int:
+    """Naor's socially optimal capacity ``n_o``: the K >= 0 maximising :func:`welfare`.
+
+    Customers join iff fewer than K are present. The search runs over
+    K = 0..naor_threshold(R, C, mu) + 1, which holds the optimum since Naor proved
+    ``n_o <= n_s``; cost is O(R mu / C) time and memory. Values within relative
+    ``rtol`` of the best count as ties, resolved to the smallest K.
+    """
+    R, C = _check_real("R", R), _check_real("C", C)
+    lam, mu = _check_real("lam", lam), _check_real("mu", mu)
+    rtol = _check_real("rtol", rtol, allow_zero=True)
+    K_max = naor_threshold(R, C, mu) + 1
+    return _first_argmax(_welfare_curve(R, C, lam, mu, K_max), rtol)
+
+
+def revenue_threshold(R: float, C: float, lam: float, mu: float, *, rtol: float = 1e-9) -> int:
+    """Naor's revenue-maximising capacity ``n_r``: the K >= 0 maximising :func:`revenue`.
+
+    Customers join iff fewer than K are present, the toll being ``R - K * C / mu``.
+    The search runs over K = 0..naor_threshold(R, C, mu) + 1 (a toll for larger K
+    is negative). K = 0, the agency admitting nobody, has revenue 0 and is chosen
+    only when no K >= 1 earns more, i.e. when ``R * mu / C <= 1``. Values within
+    relative ``rtol`` of the best count as ties, resolved to the smallest K.
+    """
+    R, C = _check_real("R", R), _check_real("C", C)
+    lam, mu = _check_real("lam", lam), _check_real("mu", mu)
+    rtol = _check_real("rtol", rtol, allow_zero=True)
+    K_max = naor_threshold(R, C, mu) + 1
+    return _first_argmax(_revenue_curve(R, C, lam, mu, K_max), rtol)
