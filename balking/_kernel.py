@@ -142,9 +142,14 @@ def run_episodes(rng, ep, tasks0, episode_events, sjf, nq_system,
                 break
             t = t_next
             # Which working boat is struck, and by what: a task's end or an event.
+            # One uniform picks both, the boat being uniform within either kind.
             u = rng.random() * rate
             is_event = u >= working * task_rate
-            j = rng.integers(0, working)
+            if is_event:
+                j = int((u - working * task_rate) / lam * working)
+            else:
+                j = int(u / task_rate)
+            j = min(j, working - 1)
             boat = 0
             for b in range(n_boats):
                 if status[b] == AUTONOMY and tasks[b] > 0:
