@@ -1,0 +1,210 @@
+"""The exact optimal policy of the queue-only problem, by backward induction.
+
+The queue-only problem is the simulator with tasks that never end (task_time = math.inf)
+and a FIFO operator (`queue_only`): every episode has exactly `episode_events` decisions
+and between two decisions nothing but the operator's queue evolves, all its clocks
+exponential. It is a finite-horizon Markov decision process:
+
+State
+    At a decision: the content c of the system, the kinds of its requests in FIFO order,
+    the head in service ("S" a join's request, service Exp(mu); "R" a repair, service
+    Exp(mu / repair_factor)), with len(c) <= n_boats - 1 since the deciding boat is in
+    autonomy; the event type e; the decisions left d = episode_events, ..., 1.
+Actions and rewards (as the simulator)
+    With N_q = len(c) ("system") or max(len(c) - 1, 0) ("queue"): Join earns
+    `reward_join(N_q)` and appends "S"; Balk fails with probability p_fail[e], earning
+    `reward_fail(N_q)` and appending "R", and otherwise earns R_T.
+Transition
+    From the content c' after the decision, the next event (rate lam, its type drawn from
+    event_mix) can strike only while len(c') < n_boats (some boat is in autonomy; events
+    are lost otherwise); it races the head's service, whose end removes the head. The next
+    decision thus sees a suffix of c', reached through a product of race probabilities.
+Value
+    V_d(c, e) = max(Q_join, Q_balk), V_0 = 0, Q = E[r + V_{d-1}(next)]: the team reward
+    of an episode is the undiscounted sum of its decisions' rewards. Ties go to Join.
+Idle time
+    Under FIFO with exponential services a request's expected sojourn is, by
+    memorylessness, the sum of the mean service times of the requests ahead of it and its
+    own; the simulator counts every sojourn whole (the system is drained after the last
+    decision), so the expected idle time follows the same recursion with these costs.
+
+Contents are numbered by length, then by a binary code (bit j = 1 if the j-th request
+from the head is "R"): content (k, code) has index 2**k - 1 + code.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pandas as pd
+
+from .scenario import Scenario
+
+MAX_BOATS = 12
+"""Largest n_boats solved: the contents number 2**(n_boats + 1) - 1."""
+
+KINDS = "SR"
+
+
+def queue_only(scenario: Scenario) -> Scenario:
+    """`scenario` with tasks that never end and a FIFO operator."""
+    return replace(scenario, task_time=math.inf, discipline="fifo")
+
+
+def _check(scenario: Scenario) -> None:
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    if scenario.task_time != math.inf:
+        raise ValueError(f"task_time must be math.inf for the queue-only problem "
+                         f"(see queue_only), got {scenario.task_time!r}")
+    if scenario.discipline != "fifo":
+        raise ValueError(f"discipline must be 'fifo' for the queue-only problem "
+                         f"(see queue_only), got {scenario.discipline!r}")
+    if scenario.n_boats > MAX_BOATS:
+        raise ValueError(f"n_boats must be <= {MAX_BOATS} for the exact solution, "
+                         f"got {scenario.n_boats}")
+
+
+class _Queue:
+    """The contents of a scenario's system and the race between event and service."""
+
+    def __init__(self, s: Scenario):
+        n = s.n_boats
+        self.length = np.concatenate([np.full(2**k, k) for k in range(n + 1)])
+        self.code = np.concatenate([np.arange(2**k) for k in range(n + 1)])
+        self.n_contents = len(self.length)
+        self.n_decision = 2**n - 1
+        dec = slice(0, self.n_decision)
+        k, code = self.length[dec], self.code[dec]
+        repairs = np.array([bin(c).count("1") for c in code])
+        self.n_q = k if s.nq_counts == "system" else np.maximum(k - 1, 0)
+        ahead = ((k - repairs) + repairs * s.repair_factor) / s.mu
+        self.join = 2 ** (k + 1) - 1 + code
+        self.fail = self.join + 2**k
+        # Rewards and idle times of a join, a failure and a balk that ends well: (M, E, 2).
+        r_join = np.stack([s.reward_join(self.n_q), ahead + 1 / s.mu], axis=-1)
+        r_fail = np.stack([s.reward_fail(self.n_q), ahead + s.repair_factor / s.mu], axis=-1)
+        self.r_join = np.broadcast_to(r_join[:, None, :], (len(k), s.n_events, 2))
+        self.r_fail = np.broadcast_to(r_fail[:, None, :], (len(k), s.n_events, 2))
+        self.r_ok = np.array([s.R_T, 0.0])
+        self.p_fail = np.asarray(s.p_fail)[None, :, None]
+        self.mix = np.asarray(s.event_mix)
+        head_rate = np.where(self.code % 2 == 0, s.mu, s.mu / s.repair_factor)
+        self.p_event = np.where(self.length == 0, 1.0, s.lam / (s.lam + head_rate))
+        self.p_event[self.length == n] = 0.0
+        self.suffix = np.where(self.length > 0, 2 ** np.maximum(self.length - 1, 0) - 1
+                               + self.code // 2, 0)
+
+    def names(self) -> list[str]:
+        return ["".join(KINDS[(c >> j) & 1] for j in range(k))
+                for k, c in zip(self.length[: self.n_decision], self.code[: self.n_decision])]
+
+    def ahead(self, U: np.ndarray) -> np.ndarray:
+        """W(c') = E[U(content at the next decision)] for every post-decision content c'.
+
+        W(c') = p_event(c') U(c') + (1 - p_event(c')) W(c' without its head), by length.
+        """
+        W = np.zeros((self.n_contents,) + U.shape[1:])
+        U_all = np.zeros_like(W)
+        U_all[: self.n_decision] = U
+        W[0] = U_all[0]
+        for k in range(1, self.length[-1] + 1):
+            level = slice(2**k - 1, 2 ** (k + 1) - 1)
+            p = self.p_event[level, None]
+            W[level] = p * U_all[level] + (1 - p) * W[self.suffix[level]]
+        return W
+
+    def backward(self, episode_events: int, join_prob=None):
+        """Backward induction; `join_prob[event, n_q]` fixes the policy, else the max.
+
+        Returns the (value, idle) of an episode and, per d - 1, the arrays Q_join, Q_balk
+        (of value and idle, shape (M, E, 2)) and P(Join) (M, E).
+        """
+        W = np.zeros((self.n_contents, 2))
+        q_join, q_balk, joins = [], [], []
+        for _ in range(episode_events):
+            qj = self.r_join + W[self.join][:, None, :]
+            qb = (self.p_fail * (self.r_fail + W[self.fail][:, None, :])
+                  + (1 - self.p_fail) * (self.r_ok + W[: self.n_decision][:, None, :]))
+            if join_prob is None:
+                p = (qj[..., 0] >= qb[..., 0]).astype(float)
+            else:
+                p = join_prob.T[self.n_q]
+            V = p[..., None] * qj + (1 - p[..., None]) * qb
+            U = np.einsum("mek,e->mk", V, self.mix)
+            W = self.ahead(U)
+            q_join.append(qj)
+            q_balk.append(qb)
+            joins.append(p)
+        return U[0], np.array(q_join), np.array(q_balk), np.array(joins)
+
+
+@dataclass(frozen=True, eq=False)
+class OptimalSolution:
+    """The optimal policy of a queue-only scenario, per (decisions left, content, event).
+
+    `q_join[d - 1, c, e]` and `q_balk[d - 1, c, e]` are the expected team rewards of the
+    d decisions left, taking that action now and the optimal ones after; `join` is the
+    optimal action (ties: Join).
+    """
+
+    scenario: Scenario
+    value: float
+    """Optimal expected team reward of an episode (empty system, first type ~ event_mix)."""
+    idle_time: float
+    """Expected total idle time of an episode under the optimal policy."""
+    q_join: np.ndarray
+    q_balk: np.ndarray
+    join: np.ndarray
+    contents: tuple[str, ...]
+    """The contents c seen at a decision, head first, e.g. "SR" (a request in service, a
+    repair waiting)."""
+    n_q: np.ndarray
+    """N_q of each content."""
+
+    def policy_frame(self) -> pd.DataFrame:
+        """One row per (decisions_left, content, event): n_q, action, q_join, q_balk."""
+        D, M, E = self.join.shape
+        d, c, e = np.meshgrid(np.arange(D), np.arange(M), np.arange(E), indexing="ij")
+        d, c, e = d.ravel(), c.ravel(), e.ravel()
+        return pd.DataFrame({
+            "decisions_left": d + 1,
+            "content": np.asarray(self.contents, dtype=object)[c],
+            "n_q": self.n_q[c],
+            "event": e,
+            "action": np.where(self.join.ravel(), "join", "balk"),
+            "q_join": self.q_join.ravel(),
+            "q_balk": self.q_balk.ravel(),
+        })
+
+
+def solve(scenario: Scenario) -> OptimalSolution:
+    """The optimal policy of a queue-only scenario (see `queue_only`) and its value."""
+    _check(scenario)
+    queue = _Queue(scenario)
+    (value, idle), qj, qb, join = queue.backward(scenario.episode_events)
+    return OptimalSolution(scenario, float(value), float(idle), qj[..., 0], qb[..., 0],
+                           join.astype(bool), tuple(queue.names()), queue.n_q)
+
+
+def policy_value(scenario: Scenario, join_prob) -> tuple[float, float]:
+    """Expected team reward and idle time of an episode under a fixed policy.
+
+    `join_prob[event, n_q]` is P(Join), the simulator's table (e.g.
+    `AlwaysJoin().join_table(scenario)`), of shape (n_events, n_boats + 1).
+    """
+    _check(scenario)
+    table = np.asarray(join_prob, dtype=float)
+    shape = (scenario.n_events, scenario.n_boats + 1)
+    if table.shape != shape:
+        raise ValueError(f"join_prob must have shape {shape} (n_events, n_boats + 1), "
+                         f"got {table.shape}")
+    if not np.all((table >= 0) & (table <= 1)):
+        raise ValueError("join_prob must hold probabilities in [0, 1]")
+    (value, idle), *_ = _Queue(scenario).backward(scenario.episode_events, table)
+    return float(value), float(idle)
+
+
+__all__ = ["OptimalSolution", "solve", "policy_value", "queue_only"]
