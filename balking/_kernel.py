@@ -20,8 +20,8 @@ AUTONOMY, WAITING, FAILED = 0, 1, 2
 
 # Columns of the per-episode parameter matrix; the event mix (cumulative) and the failure
 # probabilities follow, one column per event type each.
-LAM, MU, TASK_RATE, REPAIR, JOIN0, JOIN1, FAIL0, OK = range(8)
-N_PARAMS = 8
+LAM, MU, TASK_RATE, REPAIR, R_S, MU_BAR, T_SERV, FAIL0, R_T = range(9)
+N_PARAMS = 9
 
 # Columns of the per-episode metrics.
 METRICS = ("team_reward", "idle_time", "wait_time", "service_time", "joins", "balks",
@@ -199,7 +199,7 @@ def run_episodes(rng, ep, tasks0, episode_events, sjf, nq_system,
             # The decision's outcome: a request in the queue, or a balk.
             enqueue = True
             if action == 0:
-                r = ep[e, JOIN0] - ep[e, JOIN1] * nq
+                r = ep[e, R_S] - (nq * ep[e, MU_BAR] + ep[e, T_SERV])
                 joins += 1
                 status[boat] = WAITING
                 length = rng.exponential(1.0 / mu)
@@ -211,7 +211,7 @@ def run_episodes(rng, ep, tasks0, episode_events, sjf, nq_system,
                     status[boat] = FAILED
                     length = rng.exponential(ep[e, REPAIR] / mu)
                 else:
-                    r = ep[e, OK]
+                    r = ep[e, R_T]
                     enqueue = False
             if use_q and learn:
                 pend_row[slot] = row
@@ -269,9 +269,8 @@ def episode_matrix(scenarios, lam=None, mu=None):
         if id(s) not in cache:
             terms = s.reward_terms
             cache[id(s)] = np.concatenate((
-                [s.lam, s.mu, 1.0 / s.task_time, s.repair_factor,
-                 s.R_S - terms["t_serv"], terms["mu_bar"],
-                 s.R_F * terms["mu_bar"] / terms["lam_bar"], s.R_T],
+                [s.lam, s.mu, 1.0 / s.task_time, s.repair_factor, s.R_S, terms["mu_bar"],
+                 terms["t_serv"], s.reward_fail(0), s.R_T],
                 np.cumsum(s.event_mix), s.p_fail))
         ep[i] = cache[id(s)]
     ep[:, N_PARAMS + n_events - 1] = 1.0

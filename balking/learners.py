@@ -44,11 +44,19 @@ class QTable:
     Q: np.ndarray
     keys: typed.Dict | None
     n_rows: int
+    rng: np.random.Generator | None = None
+    """The training stream, continued by further training of the same seed."""
+    episodes: int = 0
+    """Training episodes done: a further `train` call numbers its episodes from here."""
 
     @classmethod
     def empty(cls, features, scenario):
         radices = _radices(scenario)
         n_states = math.prod(radices[f] for f in features)
+        if n_states >= 2**62:
+            raise ValueError(f"the state space of features {features} has {n_states} keys, "
+                             f"more than a 64-bit key holds: n_boats must be smaller "
+                             f"(got {scenario.n_boats})")
         sparse = n_states > DENSE_LIMIT
         keys = typed.Dict.empty(types.int64, types.int64) if sparse else None
         return cls(features, radices, np.zeros((0 if sparse else n_states, 2)), keys,

@@ -19,6 +19,16 @@ NQ_CONVENTIONS = ("system", "queue")
 DISCIPLINES = ("fifo", "sjf")
 
 
+def _is_int(value) -> bool:
+    """An integer that is not a bool."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+
+
+def _is_real(value) -> bool:
+    """A real number (not a bool); NaN is left to the range checks, which refuse it."""
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+
+
 def _require(ok: bool, name: str, allowed: str, value) -> None:
     if not ok:
         raise ValueError(f"{name} must be {allowed}, got {value!r}")
@@ -72,28 +82,31 @@ class Scenario:
     def __post_init__(self) -> None:
         for name in ("n_boats", "n_locations", "episode_events"):
             value = getattr(self, name)
-            _require(isinstance(value, (int, np.integer)) and value >= 1, name,
+            _require(_is_int(value) and value >= 1, name,
                      "an integer >= 1", value)
         _require(self.n_locations >= self.n_boats, "n_locations",
                  f"an integer >= n_boats ({self.n_boats})", self.n_locations)
         for name in ("lam", "mu"):
             value = getattr(self, name)
-            _require(math.isfinite(value) and value > 0, name, "a finite rate > 0", value)
+            _require(_is_real(value) and math.isfinite(value) and value > 0, name,
+                     "a finite rate > 0", value)
         for name in ("R_S", "R_F", "R_T"):
-            _require(math.isfinite(getattr(self, name)), name, "finite", getattr(self, name))
-        _require(self.task_time > 0 and not math.isnan(self.task_time), "task_time",
-                 "> 0 (math.inf for tasks that never end)", self.task_time)
-        _require(math.isfinite(self.repair_factor) and self.repair_factor > 0,
-                 "repair_factor", "a finite number > 0", self.repair_factor)
+            value = getattr(self, name)
+            _require(_is_real(value) and math.isfinite(value), name, "a finite number", value)
+        _require(_is_real(self.task_time) and self.task_time > 0, "task_time",
+                 "a number > 0 (math.inf for tasks that never end)", self.task_time)
+        _require(_is_real(self.repair_factor) and math.isfinite(self.repair_factor)
+                 and self.repair_factor > 0, "repair_factor", "a finite number > 0",
+                 self.repair_factor)
         n = len(self.event_names)
         _require(n >= 1, "event_names", "a non-empty tuple", self.event_names)
         _require(len(self.p_fail) == n, "p_fail",
                  f"a tuple of {n} probabilities, one per event type", self.p_fail)
-        _require(all(0.0 <= p <= 1.0 for p in self.p_fail), "p_fail",
+        _require(all(_is_real(p) and 0.0 <= p <= 1.0 for p in self.p_fail), "p_fail",
                  "probabilities in [0, 1]", self.p_fail)
         _require(len(self.event_mix) == n, "event_mix",
                  f"a tuple of {n} probabilities, one per event type", self.event_mix)
-        _require(all(0.0 <= p <= 1.0 for p in self.event_mix), "event_mix",
+        _require(all(_is_real(p) and 0.0 <= p <= 1.0 for p in self.event_mix), "event_mix",
                  "probabilities in [0, 1]", self.event_mix)
         _require(abs(sum(self.event_mix) - 1.0) <= 1e-9, "event_mix",
                  "probabilities summing to 1", self.event_mix)
@@ -172,7 +185,7 @@ class Schedule:
 
     def changed(self, at: int, **changes) -> Schedule:
         """This schedule with `changes` applied from episode `at` on."""
-        _require(isinstance(at, (int, np.integer)) and at > self.phases[-1][0], "at",
+        _require(_is_int(at) and at > self.phases[-1][0], "at",
                  f"an episode after the last change ({self.phases[-1][0]})", at)
         unknown = set(changes) - SCHEDULABLE
         if unknown:

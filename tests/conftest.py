@@ -1,0 +1,39 @@
+"""Shared fixtures: the statistical checks against theory."""
+
+import numpy as np
+import pytest
+
+
+def _assert_mean(values, expected, n_se=5.0, max_rel_se=0.01):
+    """Assert that the mean of independent replicates `values` is within `n_se` standard
+    errors of `expected`, and that the standard error is below `max_rel_se` of
+    |expected| (so that the comparison has the power to fail)."""
+    values = np.asarray(values, dtype=float)
+    assert values.size >= 3, "need at least 3 replicates to estimate a standard error"
+    mean = values.mean()
+    se = values.std(ddof=1) / np.sqrt(values.size)
+    assert se <= max_rel_se * abs(expected), (
+        f"standard error {se:.3g} too large for a test against {expected:.6g}")
+    assert abs(mean - expected) <= n_se * se, (
+        f"mean {mean:.6g} is {abs(mean - expected) / se:.1f} standard errors "
+        f"from {expected:.6g} (se {se:.3g}, {values.size} replicates)")
+
+
+@pytest.fixture
+def assert_mean():
+    """The check `assert_mean(values, expected, n_se=5, max_rel_se=0.01)`."""
+    return _assert_mean
+
+
+def _assert_proportion(successes, trials, p, n_se=5.0):
+    """Assert that successes / trials is within `n_se` binomial standard errors of `p`."""
+    se = np.sqrt(p * (1 - p) / trials)
+    assert abs(successes / trials - p) <= n_se * se, (
+        f"{successes}/{trials} = {successes / trials:.5f}, expected {p:.5f} +- {n_se} x {se:.2g}")
+
+
+@pytest.fixture
+def assert_proportion():
+    """The check `assert_proportion(successes, trials, p, n_se=5)` (binomial)."""
+    return _assert_proportion
+

@@ -1,0 +1,262 @@
+"""train and evaluate: the frame, determinism, seed independence, schedules, noise, bad input."""
+
+import functools
+import math
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from balking import (METRICS, AlwaysBalk, AlwaysJoin, IndependentLearners, NaorPolicy,
+                     RandomPolicy, Scenario, TeamLearner, evaluate, train)
+
+assert_same = functools.partial(pd.testing.assert_frame_equal, check_exact=True)
+"""Frames equal to the last bit (pandas compares floats to 1e-5 by default)."""
+
+LEARNERS = {
+    "TL": TeamLearner,
+    "IL-U": IndependentLearners,
+    "IL-O": lambda: IndependentLearners(observe_queue=True),
+}
+COLUMNS = ["policy", "seed", "episode", "lam", "mu", *METRICS]
+
+
+def assert_same_tables(a, b):
+    """Two learners hold the same tables (states, values, order) for the same seeds."""
+    assert sorted(a.tables) == sorted(b.tables)
+    for seed in a.tables:
+        assert_same(a.tables[seed].to_frame(), b.tables[seed].to_frame())
+
+
+def test_frame_layout():
+    f = evaluate(Scenario(), NaorPolicy(), episodes=7, seeds=[2, 5])
+    assert list(f.columns) == COLUMNS
+    assert len(f) == 14 and (f.policy == "naor").all()
+    assert f.seed.tolist() == [2] * 7 + [5] * 7 and f.episode.tolist() == list(range(7)) * 2
+    for c in ("seed", "episode", "joins", "balks", "failures", "decisions", "max_in_system",
+              "tasks_done"):
+        assert f[c].dtype == np.int64, c
+    assert (f.lam == 0.25).all() and (f.mu == 0.27).all()
+    assert evaluate(Scenario(), AlwaysJoin(), episodes=2).seed.nunique() == 30
+
+
+@pytest.mark.parametrize("which", sorted(LEARNERS))
+def test_learners_are_deterministic(which):
+    s = Scenario()
+    a, b = LEARNERS[which](), LEARNERS[which]()
+    assert_same(train(s, a, 200, seeds=[1, 2]), train(s, b, 200, seeds=[1, 2]))
+    assert_same_tables(a, b)
+    tested = evaluate(s, a, 20)
+    assert_same(tested, evaluate(s, b, 20))
+    # Evaluating again gives the same: the test stream restarts from the seed.
+    assert_same(tested, evaluate(s, a, 20))
+
+
+@pytest.mark.parametrize("policy", [AlwaysJoin(), RandomPolicy(0.3), NaorPolicy()],
+                         ids=lambda p: p.name)
+def test_fixed_policies_are_deterministic(policy):
+    s = Scenario()
+    assert_same(evaluate(s, policy, 50, seeds=[1, 2]),
+                                  evaluate(s, policy, 50, seeds=[1, 2]))
+
+
+def test_different_seeds_differ():
+    s = Scenario()
+    f = evaluate(s, RandomPolicy(0.5), 20, seeds=[1, 2])
+    one, two = (f[f.seed == k][list(METRICS)].reset_index(drop=True) for k in (1, 2))
+    assert not one.equals(two)
+    a, b = IndependentLearners(observe_queue=True), IndependentLearners(observe_queue=True)
+    train(s, a, 100, seeds=[1])
+    train(s, b, 100, seeds=[2])
+    assert not np.array_equal(a.tables[1].Q, b.tables[2].Q)
+
+
+def seed_rows(frame, seed):
+    return frame[frame.seed == seed].reset_index(drop=True)
+
+
+@pytest.mark.parametrize("which", sorted(LEARNERS))
+def test_a_seed_does_not_depend_on_the_others(which):
+    s = Scenario()
+    alone, together = LEARNERS[which](), LEARNERS[which]()
+    learned_alone = train(s, alone, 200, seeds=[3])
+    learned_together = train(s, together, 200, seeds=[1, 2, 3])
+    assert_same(learned_alone, seed_rows(learned_together, 3))
+    assert_same(alone.tables[3].to_frame(), together.tables[3].to_frame())
+    assert_same(evaluate(s, alone, 20),
+                                  seed_rows(evaluate(s, together, 20), 3))
+    assert_same(evaluate(s, together, 20, seeds=[3]),
+                                  seed_rows(evaluate(s, together, 20), 3))
+
+
+def test_a_fixed_policys_seed_does_not_depend_on_the_others():
+    s = Scenario()
+    assert_same(evaluate(s, AlwaysBalk(), 30, seeds=[3]),
+                                  seed_rows(evaluate(s, AlwaysBalk(), 30, seeds=[1, 2, 3]), 3))
+
+
+def learn_and_test():
+    """TL and IL-O trained on seeds 1 and 2, then tested: frames and tables."""
+    out = {}
+    for learner in (TeamLearner(), IndependentLearners(observe_queue=True)):
+        learned = train(Scenario(), learner, 100, seeds=[1, 2])
+        out[learner.name] = (learned, evaluate(Scenario(), learner, 20),
+                             {s: t.to_frame() for s, t in learner.tables.items()})
+    return out
+
+
+FRESH_RUN = """
+import pickle, sys
+sys.path.insert(0, sys.argv[1])
+from test_runners import learn_and_test
+with open(sys.argv[2], "wb") as f:
+    pickle.dump(learn_and_test(), f)
+"""
+
+
+def test_a_fresh_process_gives_the_same(tmp_path):
+    """Training then evaluating here, after everything else this session ran, gives what
+    a new interpreter gives (no state is carried between runs)."""
+    path = tmp_path / "fresh.pkl"
+    subprocess.run([sys.executable, "-c", FRESH_RUN, str(Path(__file__).parent), str(path)],
+                   check=True, timeout=300)
+    with open(path, "rb") as f:
+        fresh = pickle.load(f)
+    here = learn_and_test()
+    assert sorted(here) == sorted(fresh) == ["IL-O", "TL"]
+    for name, (learned, tested, tables) in here.items():
+        assert_same(learned, fresh[name][0])
+        assert_same(tested, fresh[name][1])
+        for seed, table in tables.items():
+            assert_same(table, fresh[name][2][seed])
+
+
+def test_schedule_changes_mu_from_its_episode():
+    schedule = Scenario().changed(50, mu=0.37)
+    il_o = IndependentLearners(observe_queue=True)
+    learned = train(schedule, il_o, 100, seeds=[0, 1])
+    for f in (learned, evaluate(schedule, il_o, 100), evaluate(schedule, AlwaysJoin(), 100, [0])):
+        assert (f.mu[f.episode < 50] == 0.27).all() and (f.mu[f.episode >= 50] == 0.37).all()
+        assert (f.lam == 0.25).all()
+
+
+def test_schedule_reaches_the_reward_and_the_service():
+    """The first join earns the phase's reward_join(0); services have the phase's mean."""
+    s = Scenario(episode_events=1, task_time=math.inf)
+    schedule = s.changed(500, mu=0.37)
+    f = evaluate(schedule, AlwaysJoin(), 1000, seeds=[0])
+    before, after = f[f.episode < 500], f[f.episode >= 500]
+    assert (before.team_reward == s.reward_join(0)).all()
+    assert (after.team_reward == schedule.at(500).reward_join(0)).all()
+    # One Exp(mu) service an episode: 500 draws give a relative standard error of 4.5 %;
+    # 1/0.27 and 1/0.37 are 6-8 standard errors apart; allow 4.
+    for part, mu in ((before, 0.27), (after, 0.37)):
+        assert part.service_time.mean() == pytest.approx(1 / mu, rel=4 / math.sqrt(500))
+
+
+def test_schedule_of_the_event_mix(assert_proportion):
+    schedule = Scenario(task_time=math.inf).changed(200, event_mix=(1.0, 0.0, 0.0))
+    f = evaluate(schedule, AlwaysBalk(), 400, seeds=[0])
+    before, after = f[f.episode < 200], f[f.episode >= 200]
+    assert_proportion(before.failures.sum(), before.balks.sum(), 0.5)
+    assert_proportion(after.failures.sum(), after.balks.sum(), 0.9)
+
+
+def test_a_learner_trained_on_another_shape_is_refused():
+    il_o = IndependentLearners(observe_queue=True)
+    train(Scenario(), il_o, 5, seeds=[0])
+    with pytest.raises(ValueError, match="shape"):
+        evaluate(Scenario(n_boats=4, n_locations=24), il_o)
+    with pytest.raises(ValueError, match="shape"):
+        train(Scenario(n_boats=4, n_locations=24), il_o, 5, seeds=[0])
+
+
+@pytest.mark.parametrize("a", [0.1, 0.5])
+def test_noise_on_the_generating_rates(a):
+    s = Scenario()
+    f = evaluate(s, AlwaysJoin(), episodes=300, seeds=[0, 1], noise=a)
+    for rate, nominal in (("lam", s.lam), ("mu", s.mu)):
+        factor = f[rate] / nominal - 1
+        assert factor.between(-a, a).all()
+        # 600 uniform draws: each end of [-a, a] is approached within a / 50 (the chance
+        # of missing it is (1 - 1/100)^600 ~ 0.2 %).
+        assert factor.min() < -0.98 * a and factor.max() > 0.98 * a
+        assert f[rate].nunique() == len(f)
+    # lam and mu get independent factors: correlation within 5 standard errors (1/sqrt(600)).
+    assert abs(np.corrcoef(f.lam, f.mu)[0, 1]) < 5 / math.sqrt(len(f))
+
+
+def test_noise_zero_is_nominal():
+    s = Scenario()
+    f = evaluate(s, AlwaysJoin(), episodes=30, seeds=[0], noise=0.0)
+    assert (f.lam == s.lam).all() and (f.mu == s.mu).all()
+    assert_same(f, evaluate(s, AlwaysJoin(), episodes=30, seeds=[0]))
+
+
+def test_noise_drives_the_simulation_not_the_reward():
+    """With a = 0.5 the reward keeps the nominal rates, while each service is Exp(mu_e)
+    of its own episode: E[service * mu_e] = 1, where the nominal mu would give
+    E[mu / mu_e] = ln 3 = 1.099."""
+    s = Scenario(episode_events=1, task_time=math.inf)
+    f = evaluate(s, AlwaysJoin(), episodes=20_000, seeds=[0], noise=0.5)
+    assert (f.team_reward == s.reward_join(0)).all()
+    scaled = f.service_time * f.mu
+    # A unit exponential: standard error 1/sqrt(20 000) = 0.007; 5 of them is 0.035.
+    assert scaled.mean() == pytest.approx(1.0, abs=5 / math.sqrt(len(f)))
+
+
+def test_noise_for_a_learner():
+    il_o = IndependentLearners(observe_queue=True)
+    train(Scenario(), il_o, 20, seeds=[0])
+    f = evaluate(Scenario(), il_o, 20, noise=0.2)
+    assert f.mu.between(0.27 * 0.8, 0.27 * 1.2).all() and f.mu.nunique() == 20
+
+
+@pytest.mark.parametrize("noise", [-0.1, 1.0, 1.5, math.nan])
+def test_bad_noise(noise):
+    with pytest.raises(ValueError, match="^noise must"):
+        evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0], noise=noise)
+
+
+@pytest.mark.parametrize("episodes", [0, -3, 2.5])
+def test_bad_episodes(episodes):
+    il_o = IndependentLearners()
+    with pytest.raises(ValueError, match="^episodes must"):
+        train(Scenario(), il_o, episodes, seeds=[0])
+    train(Scenario(), il_o, 1, seeds=[0])
+    for policy in (il_o, AlwaysJoin()):
+        with pytest.raises(ValueError, match="^episodes must"):
+            evaluate(Scenario(), policy, episodes, seeds=[0])
+
+
+BAD_SEEDS = [0, -2, [], [-1], [1, 1], 2.0, [1.5], "12", [True], True]
+
+
+@pytest.mark.parametrize("seeds", BAD_SEEDS)
+def test_bad_seeds(seeds):
+    with pytest.raises(ValueError, match="^seeds must"):
+        train(Scenario(), IndependentLearners(), 2, seeds=seeds)
+    with pytest.raises(ValueError, match="^seeds must"):
+        evaluate(Scenario(), AlwaysJoin(), 2, seeds=seeds)
+
+
+def test_evaluating_an_untrained_learner():
+    with pytest.raises(ValueError, match="not been trained"):
+        evaluate(Scenario(), TeamLearner())
+
+
+def test_evaluating_seeds_not_trained():
+    tl = TeamLearner()
+    train(Scenario(), tl, 2, seeds=[0, 1])
+    with pytest.raises(ValueError, match=r"^seeds \[2\] were not trained"):
+        evaluate(Scenario(), tl, seeds=[1, 2])
+
+
+@pytest.mark.parametrize("p_join", [-0.1, 1.1, math.nan])
+def test_bad_random_policy(p_join):
+    with pytest.raises(ValueError, match="^p_join must"):
+        RandomPolicy(p_join)

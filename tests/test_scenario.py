@@ -1,0 +1,156 @@
+"""Scenario: the paper's values, the two reward readings, Naor thresholds, schedules, bad input."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from balking import NaorPolicy, Scenario, Schedule, ThresholdPolicy, naor_thresholds
+
+
+def test_defaults_are_the_papers():
+    s = Scenario()
+    assert (s.n_boats, s.n_locations, s.lam, s.mu, s.episode_events) == (5, 30, 0.25, 0.27, 20)
+    assert (s.R_S, s.R_F, s.R_T) == (1.0, -2.0, 0.3)
+    assert s.p_fail == (0.9, 0.4, 0.2)
+    assert s.n_events == 3 and s.event_mix == pytest.approx((1 / 3,) * 3)
+    assert s.discipline == "fifo"
+
+
+@pytest.mark.parametrize("n_locations, n_boats, tasks", [
+    (30, 5, (6, 6, 6, 6, 6)), (7, 3, (3, 2, 2)), (4, 4, (1, 1, 1, 1)), (5, 1, (5,))])
+def test_tasks_are_split_evenly(n_locations, n_boats, tasks):
+    assert Scenario(n_locations=n_locations, n_boats=n_boats).tasks == tasks
+
+
+def test_scenario_is_frozen():
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        Scenario().lam = 0.3
+
+
+def test_literal_reading_matches_the_model():
+    """MODEL.md: mu_bar = t_serv = 1/mu; a join costs at least 2.7, a failure ~29.6 - N_q."""
+    s = Scenario(reading="literal")
+    assert s.reward_terms == pytest.approx({"mu_bar": 1 / 0.27, "lam_bar": 0.25,
+                                            "t_serv": 1 / 0.27})
+    assert s.reward_join(0) == pytest.approx(1 - 1 / 0.27, rel=1e-12)
+    assert s.reward_join(1) == pytest.approx(1 - 2 / 0.27, rel=1e-12)
+    assert s.reward_fail(0) == pytest.approx(-2 * (1 / 0.27) / 0.25, rel=1e-12)
+    assert s.reward_fail(0) == pytest.approx(-29.63, abs=0.005)
+    assert s.reward_fail(3) == pytest.approx(s.reward_fail(0) + 3, rel=1e-12)
+
+
+def test_rates_reading_matches_the_model():
+    """MODEL.md: mu_bar = t_serv = mu; a join is worth 1 - 0.27 (N_q + 1), a failure
+    -2.16 + N_q."""
+    s = Scenario(reading="rates")
+    assert s.reward_terms == pytest.approx({"mu_bar": 0.27, "lam_bar": 0.25, "t_serv": 0.27})
+    for n in range(5):
+        assert s.reward_join(n) == pytest.approx(1 - 0.27 * (n + 1), rel=1e-12)
+        assert s.reward_fail(n) == pytest.approx(-2 * 0.27 / 0.25 + n, rel=1e-12)
+    assert s.reward_fail(0) == pytest.approx(-2.16, rel=1e-12)
+
+
+def direct_thresholds(s):
+    """Per event type, the largest N_q <= n_boats at which joining earns at least the
+    expected reward of a balk, -1 if there is none (computed state by state)."""
+    out = []
+    for p in s.p_fail:
+        worth = [n for n in range(s.n_boats + 1)
+                 if s.reward_join(n) >= p * s.reward_fail(n) + (1 - p) * s.R_T]
+        assert worth == list(range(len(worth))), "joining must pay on a prefix of N_q"
+        out.append(len(worth) - 1)
+    return tuple(out)
+
+
+@pytest.mark.parametrize("fields, expected", [
+    ({}, (5, 2, 0)),
+    ({"reading": "rates"}, (2, 2, 1)),
+    ({"R_F": -0.1}, (-1, -1, -1)),
+    ({"reading": "rates", "R_S": 5.0}, (5, 5, 5)),
+    ({"lam": 0.6, "mu": 0.4, "p_fail": (1.0, 0.5, 0.0)}, None),
+    ({"reading": "rates", "mu": 0.9, "R_T": 0.0, "n_boats": 3}, None),
+])
+def test_naor_thresholds_compare_join_with_expected_balk(fields, expected):
+    s = Scenario(**fields)
+    assert naor_thresholds(s) == direct_thresholds(s)
+    if expected is not None:
+        assert naor_thresholds(s) == expected
+
+
+@pytest.mark.parametrize("reading", ["literal", "rates"])
+def test_naor_policy_joins_up_to_its_thresholds(reading):
+    s = Scenario(reading=reading)
+    table = NaorPolicy().join_table(s)
+    n_q = np.arange(s.n_boats + 1)
+    for j, k in enumerate(naor_thresholds(s)):
+        np.testing.assert_array_equal(table[j], (n_q <= k).astype(float))
+
+
+def test_threshold_policy_needs_one_threshold_per_event():
+    np.testing.assert_array_equal(ThresholdPolicy((-1, 0, 5)).join_table(Scenario()),
+                                  [[0] * 6, [1] + [0] * 5, [1] * 6])
+    with pytest.raises(ValueError, match="^thresholds must"):
+        ThresholdPolicy((1, 2)).join_table(Scenario())
+
+
+def test_changed_gives_a_schedule():
+    s = Scenario()
+    schedule = s.changed(2150, mu=0.37).changed(3000, event_mix=(1.0, 0.0, 0.0))
+    assert isinstance(schedule, Schedule) and schedule.base == s
+    assert schedule.at(0) == s and schedule.at(2149) == s
+    assert schedule.at(2150) == dataclasses.replace(s, mu=0.37)
+    assert schedule.at(2999).event_mix == s.event_mix
+    assert schedule.at(3000) == dataclasses.replace(s, mu=0.37, event_mix=(1.0, 0.0, 0.0))
+
+
+@pytest.mark.parametrize("field, value", [("n_boats", 3), ("n_locations", 20),
+                                          ("episode_events", 10), ("reading", "rates"),
+                                          ("nq_counts", "queue"), ("discipline", "sjf")])
+def test_structural_fields_cannot_change(field, value):
+    with pytest.raises(ValueError, match=rf"\b{field}\b"):
+        Scenario().changed(50, **{field: value})
+    with pytest.raises(ValueError, match=rf"^{field} cannot change"):
+        Schedule(((0, Scenario()), (50, Scenario(**{field: value}))))
+
+
+@pytest.mark.parametrize("at", [0, -5, 50, 40, 50.5])
+def test_changes_must_come_in_order(at):
+    with pytest.raises(ValueError, match="^at must"):
+        Scenario().changed(50, mu=0.37).changed(at, mu=0.17)
+
+
+def test_schedule_phases_are_checked():
+    with pytest.raises(ValueError, match="^phases must"):
+        Schedule(((10, Scenario()),))
+    with pytest.raises(ValueError, match="^phases must"):
+        Schedule(((0, Scenario()), (20, Scenario()), (20, Scenario())))
+
+
+def test_a_scheduled_value_is_checked():
+    with pytest.raises(ValueError, match="^mu must"):
+        Scenario().changed(50, mu=-0.37)
+
+
+@pytest.mark.parametrize("field, bad", [
+    ("lam", 0.0), ("lam", -0.25), ("lam", math.inf), ("lam", math.nan),
+    ("mu", 0.0), ("mu", -0.27), ("mu", math.inf),
+    ("p_fail", (1.2, 0.4, 0.2)), ("p_fail", (0.9, -0.1, 0.2)), ("p_fail", (0.9, 0.4)),
+    ("event_mix", (0.5, 0.5, 0.5)), ("event_mix", (1.5, -0.5, 0.0)), ("event_mix", (0.5, 0.5)),
+    ("n_boats", 0), ("n_boats", 2.5), ("n_locations", 0), ("n_locations", 4),
+    ("episode_events", 0), ("episode_events", -1),
+    ("reading", "literally"), ("discipline", "lifo"), ("nq_counts", "both"),
+    ("task_time", 0.0), ("task_time", -1.0), ("task_time", math.nan),
+    ("repair_factor", 0.0), ("repair_factor", -2.0), ("repair_factor", math.inf),
+    ("R_S", math.inf), ("R_F", math.nan), ("R_T", -math.inf),
+    ("n_boats", True), ("episode_events", True), ("lam", True), ("mu", "0.27"),
+    ("task_time", "inf"), ("p_fail", (0.9, "0.4", 0.2)),
+])
+def test_bad_values_are_refused(field, bad):
+    with pytest.raises(ValueError, match=rf"^{field} must"):
+        Scenario(**{field: bad})
+
+
+def test_inf_task_time_is_valid():
+    assert math.isinf(Scenario(task_time=math.inf).task_time)
