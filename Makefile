@@ -43,8 +43,11 @@ $(VENV_STAMP): environment.txt pyproject.toml
 	$(VENV_PY) -m pip install --no-deps -e .
 	touch $@
 
-test: venv ## Run the test suite (extra pytest args: make test PYTEST_ARGS='-m "not slow"')
-	$(VENV_PY) -m pytest $(PYTEST_ARGS)
+test: venv ## Run the test suite, then nbval on notebooks/ (extra pytest args: make test PYTEST_ARGS='-m "not slow"')
+	@out=$$(mktemp -d); trap 'rm -rf "$$out"' EXIT; \
+	export BALKING_OUTPUT="$$out" BALKING_PROGRESS=0; \
+	$(VENV_PY) -m pytest $(PYTEST_ARGS) tests notebooks --nbval --nbval-current-env \
+	  --nbval-sanitize-with tests/nbval_sanitize.cfg
 
 bench: venv ## Run the benchmarks (benchmarks/bench.py)
 	$(VENV_PY) benchmarks/bench.py
@@ -76,4 +79,37 @@ distclean: clean ## clean, and also remove the virtualenv (.venv/)
 	rm -rf $(VENV)
 
 # --- figures ---
-# (figures target is maintained separately; add it below this line)
+# Every notebooks/NN_*.ipynb is executed by papermill at its default parameters and
+# rewritten in place with its outputs (the committed notebooks are nbval's references),
+# then stripped of volatile metadata. papermill writes to a temporary file that replaces
+# the notebook only when every cell succeeded. A notebook's stamp depends on the notebook
+# and the package; after the rewrite, both the stamp and the rewritten notebook get the
+# time the run started, so the rewrite does not make the notebook look changed, while a
+# package file edited during the run does. Force a rerun with `rm -rf notebooks/.stamps`.
+NOTEBOOKS := $(sort $(wildcard notebooks/[0-9][0-9]_*.ipynb))
+NOTEBOOK_STAMPS := $(patsubst notebooks/%.ipynb,notebooks/.stamps/%,$(NOTEBOOKS))
+PACKAGE_SOURCES := $(wildcard balking/*.py)
+NBSTRIPOUT_KEYS := metadata.papermill cell.metadata.papermill cell.metadata.execution
+
+.PHONY: figures
+
+figures: venv $(NOTEBOOK_STAMPS) ## Execute the notebooks that changed (notebooks/NN_*.ipynb), writing figures/ and data/
+
+notebooks/.stamps/%: notebooks/%.ipynb $(PACKAGE_SOURCES) | $(VENV_STAMP)
+	@mkdir -p $(@D)
+	@tmp=$$(mktemp --suffix=.ipynb $(@D)/$*.XXXXXX); \
+	trap 'rm -f "$$tmp" "$$tmp.log" "$$tmp.start"' EXIT; \
+	touch "$$tmp.start"; \
+	echo "figures: executing $<"; \
+	if ! BALKING_PROGRESS=0 $(VENV)/bin/papermill --no-progress-bar -k python3 \
+	    --cwd notebooks $< "$$tmp" 2> "$$tmp.log"; then \
+	  echo "figures: $< FAILED (the notebook is left unchanged); papermill said:" >&2; \
+	  if grep -q PapermillExecutionError "$$tmp.log"; then \
+	    sed -n '/^papermill.exceptions.PapermillExecutionError/,$$p' "$$tmp.log" >&2; \
+	  else cat "$$tmp.log" >&2; fi; \
+	  exit 1; \
+	fi; \
+	$(VENV)/bin/nbstripout --keep-output --keep-count --extra-keys "$(NBSTRIPOUT_KEYS)" "$$tmp"; \
+	chmod --reference=$< "$$tmp"; \
+	mv "$$tmp" $<; \
+	touch -r "$$tmp.start" $< $@
