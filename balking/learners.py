@@ -21,7 +21,7 @@ import pandas as pd
 from numba import typed, types
 
 from ._kernel import FEATURES
-from .scenario import Scenario
+from .scenario import Scenario, _is_real
 
 DENSE_LIMIT = 1 << 20
 """Tables with more states than this are stored sparsely (only the states visited)."""
@@ -131,7 +131,7 @@ def _column_order(name: str):
     return (order.index(name), "") if name in order else (len(order), name)
 
 
-@dataclass
+@dataclass(kw_only=True)
 class QLearner:
     """Tabular epsilon-greedy Q-learning over the features the learner observes."""
 
@@ -151,10 +151,9 @@ class QLearner:
     def __post_init__(self):
         for p in ("alpha", "gamma", "epsilon"):
             value = getattr(self, p)
-            if not (isinstance(value, (int, float)) and 0.0 <= value <= 1.0):
-                raise ValueError(f"{p} must be in [0, 1], got {value!r}")
-        if self.alpha == 0.0:
-            raise ValueError("alpha must be in (0, 1], got 0.0")
+            if not (_is_real(value) and 0.0 <= value <= 1.0) or (p == "alpha" and value == 0):
+                raise ValueError(f"{p} must be in {'(0, 1]' if p == 'alpha' else '[0, 1]'}, "
+                                 f"got {value!r}")
         unknown = set(self.features) - set(FEATURES)
         if unknown or not self.features:
             raise ValueError(f"features must be a non-empty subset of {FEATURES}, "
@@ -176,7 +175,7 @@ class QLearner:
                          ignore_index=True)
 
 
-@dataclass
+@dataclass(kw_only=True)
 class TeamLearner(QLearner):
     """TL: one table over the joint state of all boats and which boat decides."""
 
@@ -194,6 +193,8 @@ class IndependentLearners(QLearner):
     features: tuple[str, ...] = field(default=(), init=False)
 
     def __post_init__(self):
+        if not isinstance(self.observe_queue, bool):
+            raise ValueError(f"observe_queue must be True or False, got {self.observe_queue!r}")
         self.features = ("boat", "event", "tasks") + (("queue",) if self.observe_queue else ())
         super().__post_init__()
 

@@ -243,3 +243,12 @@ def test_a_team_too_large_for_a_64_bit_key_is_refused():
     s = Scenario(n_boats=14, n_locations=84)
     with pytest.raises(ValueError, match="n_boats must be smaller"):
         train(s, TeamLearner(), 1, seeds=[0])
+
+
+def test_observe_queue_is_the_only_positional_argument():
+    assert IndependentLearners(True).name == "IL-O"
+    assert IndependentLearners(False).alpha == 0.1
+    with pytest.raises(TypeError):
+        TeamLearner(0.5)
+    with pytest.raises(ValueError, match="^observe_queue must"):
+        IndependentLearners(observe_queue=1)
