@@ -1,0 +1,445 @@
+"""The paper's claims C1-C11 (see MODEL.md), each measured on `Runs` by a rule fixed in advance.
+
+Each claim function takes the `Runs` of one scenario and returns a `Claim`: the paper's
+figure, the measured figure, its 95 % interval and a verdict in `VERDICTS`. The rules are
+written in the functions' docstrings and were fixed before any result was seen.
+
+Statistics: the seeds are the independent replications. Each seed's episodes are averaged
+first (`per_seed`); an interval is a percentile bootstrap over seeds (`bootstrap`): the
+seeds are resampled with replacement, the same resample for every model (the models share
+the seeds), and a ratio is computed within each resample. Significance is read off the
+interval (it excludes 0); a size threshold ("within 10 %") is read off the point estimate.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import pandas as pd
+
+from .experiments import Runs, per_seed
+
+VERDICTS = ("reproduced", "partly", "not reproduced", "not applicable")
+
+LEVEL = 0.95
+"""Coverage of every interval."""
+
+STATEMENTS = {
+    "C1": "IL-O's total idle time is up to 68 % lower than FIFO without balking",
+    "C2": "IL-O's team reward is 56 % higher than IL-U's",
+    "C3": "IL-O's average waiting time is 40 % lower than IL-U's",
+    "C4": "IL-O does better than TL in reward and idle time in the test phase",
+    "C5": "IL-O converges much faster than TL; both reach a similar team reward",
+    "C6": "the balking models have lower idle time than FIFO and SJF",
+    "C7": "FIFO without balking has the worst idle time",
+    "C8": "after mu changes, IL-O's reward jumps, then settles to a new stationary level",
+    "C9": "a larger share of E1 events gives a lower team reward",
+    "C10": "IL-O copes with substantial noise on lam and mu",
+    "C11": "training took 88-95 hours per model (4000+ episodes)",
+}
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim measured on one scenario's runs."""
+
+    claim: str
+    paper: float
+    """The paper's figure (NaN for a claim without one)."""
+    measured: float
+    ci_low: float
+    ci_high: float
+    verdict: str
+    note: str
+    """Unit of `measured`, and the other numbers the verdict rests on."""
+
+    def __post_init__(self):
+        if self.verdict not in VERDICTS:
+            raise ValueError(f"verdict must be one of {VERDICTS}, got {self.verdict!r}")
+
+
+def bootstrap(values, statistic: Callable[[np.ndarray], np.ndarray],
+              n_resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """Point estimate and percentile interval of `statistic` of the means over seeds.
+
+    `values` has one row per seed (the per-seed values, aligned across columns);
+    `statistic` maps an array of column means, shape (B, k), to B values. Returns
+    (statistic of the sample means, low, high) at the level `LEVEL`.
+    """
+    values = np.asarray(values, dtype=float)
+    values = values[:, None] if values.ndim == 1 else values
+    n = values.shape[0]
+    if n < 2:
+        raise ValueError(f"values must hold at least 2 seeds (rows), got {n}")
+    if not isinstance(n_resamples, (int, np.integer)) or n_resamples < 100:
+        raise ValueError(f"n_resamples must be an integer >= 100, got {n_resamples!r}")
+    rng = np.random.default_rng(seed)
+    counts = np.zeros((n_resamples, n))
+    rows = rng.integers(0, n, size=(n_resamples, n))
+    np.add.at(counts, (np.arange(n_resamples)[:, None], rows), 1.0)
+    point = float(statistic(values.mean(axis=0, keepdims=True))[0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        boot = np.asarray(statistic(counts @ values / n), dtype=float)
+    tail = 50 * (1 - LEVEL)
+    low, high = np.nanpercentile(boot, [tail, 100 - tail])
+    return point, float(low), float(high)
+
+
+def _wide(frame: pd.DataFrame, models, metric: str, by: str = "model") -> np.ndarray:
+    """Per-seed means of `metric`, one column per entry of `models` (seeds aligned)."""
+    table = per_seed(frame, by).pivot(index="seed", columns=by, values=metric)
+    missing = [m for m in models if m not in table.columns]
+    if missing:
+        raise ValueError(f"the runs lack {missing} (have {sorted(table.columns)})")
+    table = table[list(models)]
+    if table.isna().any().any():
+        raise ValueError(f"{list(models)} must be run on the same seeds")
+    return table.to_numpy()
+
+
+def _curves(frame: pd.DataFrame, metric: str = "team_reward") -> np.ndarray:
+    """One row per seed, one column per episode."""
+    return frame.pivot(index="seed", columns="episode", values=metric).to_numpy()
+
+
+def _decrease(m):
+    """100 (1 - a / b): how much lower, in %, the first column is than the second."""
+    return 100 * (1 - m[:, 0] / m[:, 1])
+
+
+def _gain(m):
+    """100 (a - b) / |b|: how much higher, in %, the first column is than the second."""
+    return 100 * (m[:, 0] - m[:, 1]) / np.abs(m[:, 1])
+
+
+def _diff(m):
+    return m[:, 0] - m[:, 1]
+
+
+def _mean(m):
+    return m[:, 0]
+
+
+def _fmt(point, low, high, digits=2):
+    return f"{point:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
+
+
+def _percentage_claim(claim: str, paper: float, point, low, high, note: str) -> Claim:
+    if high >= paper:
+        verdict = "reproduced"
+    elif low > 0:
+        verdict = "partly"
+    else:
+        verdict = "not reproduced"
+    return Claim(claim, paper, point, low, high, verdict, note)
+
+
+def _count_verdict(met: int, total: int) -> str:
+    return "reproduced" if met == total else "partly" if met > 0 else "not reproduced"
+
+
+def c1(runs: Runs) -> Claim:
+    """C1: idle decrease of IL-O vs FIFO, 100 (1 - I_ILO / I_FIFO), paper 68 %.
+
+    Rule: "reproduced" if the interval covers 68 % or lies above it; "partly" if it lies
+    strictly above 0 but below 68 %; else "not reproduced".
+    """
+    est = bootstrap(_wide(runs.test, ["IL-O", "FIFO"], "idle_time"), _decrease)
+    return _percentage_claim("C1", 68.0, *est, "% decrease of the test-phase idle time "
+                             "per episode (time units), IL-O vs FIFO")
+
+
+def c2(runs: Runs) -> Claim:
+    """C2: reward gain of IL-O vs IL-U, 100 (R_ILO - R_ILU) / |R_ILU|, paper 56 %.
+
+    Rule: as C1 with 56 %.
+    """
+    est = bootstrap(_wide(runs.test, ["IL-O", "IL-U"], "team_reward"), _gain)
+    return _percentage_claim("C2", 56.0, *est, "% gain of the test-phase team reward per "
+                             "episode, IL-O vs IL-U")
+
+
+def c3(runs: Runs) -> Claim:
+    """C3: idle decrease of IL-O vs IL-U, 100 (1 - I_ILO / I_ILU), paper 40 %.
+
+    The paper's text says "average waiting time", its figure (`waiting`) shows the total
+    idle time; the rule uses the idle time (the note adds the decrease of the waiting
+    time alone, service excluded). Rule: as C1 with 40 %.
+    """
+    est = bootstrap(_wide(runs.test, ["IL-O", "IL-U"], "idle_time"), _decrease)
+    wait = bootstrap(_wide(runs.test, ["IL-O", "IL-U"], "wait_time"), _decrease)
+    return _percentage_claim("C3", 40.0, *est, "% decrease of the test-phase idle time "
+                             f"per episode, IL-O vs IL-U; of the waiting time (service "
+                             f"excluded): {_fmt(*wait, 1)} %")
+
+
+def c4(runs: Runs) -> Claim:
+    """C4: IL-O better than TL in the test phase, in team reward and in idle time.
+
+    Measured: R_ILO - R_TL (reward per episode); also I_TL - I_ILO (time units).
+    Rule: "reproduced" if both differences' intervals lie above 0 (IL-O better), "partly"
+    if one does, else "not reproduced".
+    """
+    reward = bootstrap(_wide(runs.test, ["IL-O", "TL"], "team_reward"), _diff)
+    idle = bootstrap(_wide(runs.test, ["TL", "IL-O"], "idle_time"), _diff)
+    met = (reward[1] > 0) + (idle[1] > 0)
+    return Claim("C4", np.nan, *reward, _count_verdict(met, 2),
+                 f"R_ILO - R_TL, team reward per episode; I_TL - I_ILO = "
+                 f"{_fmt(*idle)} time units")
+
+
+def moving_average(curves: np.ndarray, window: int) -> np.ndarray:
+    """Centred moving average along the last axis: the mean of episodes
+    [i - window // 2, i + window - window // 2), clipped to the curve."""
+    n = curves.shape[-1]
+    cum = np.concatenate([np.zeros(curves.shape[:-1] + (1,)), np.cumsum(curves, axis=-1)],
+                         axis=-1)
+    i = np.arange(n)
+    lo, hi = np.maximum(i - window // 2, 0), np.minimum(i + window - window // 2, n)
+    return (cum[..., hi] - cum[..., lo]) / (hi - lo)
+
+
+def _crossing(ma, start, end, share):
+    """First index at which each row of `ma` has made `share` of the way from `start` to
+    `end` (in the direction of end - start); the row's length if it never does."""
+    rise = end - start
+    target = (start + share * rise)[:, None]
+    reached = np.where((rise >= 0)[:, None], ma >= target, ma <= target)
+    return np.where(reached.any(axis=1), reached.argmax(axis=1), ma.shape[1])
+
+
+def convergence_episode(curves: np.ndarray, window: int = 100, head: int = 100,
+                        tail: int = 500, share: float = 0.95) -> np.ndarray:
+    """First episode at which the moving average of each curve (last axis) has made
+    `share` of its total rise, from the mean of the first `head` episodes to the mean of
+    the last `tail` (a fall for a falling curve); the curve's length if it never does."""
+    curves = np.atleast_2d(curves)
+    return _crossing(moving_average(curves, window), curves[:, :head].mean(axis=1),
+                     curves[:, -tail:].mean(axis=1), share)
+
+
+def c5(runs: Runs) -> Claim:
+    """C5: IL-O converges much faster than TL, and both reach a similar team reward.
+
+    Convergence episode: the first episode at which the seed-mean learning curve of the
+    team reward, smoothed by a centred moving average of 100 episodes, has made 95 % of
+    its total rise (from the mean of the first 100 episodes to that of the last 500).
+    Plateau: mean team reward of the last 500 training episodes.
+    "Much faster": IL-O's convergence episode at most half TL's (point estimate).
+    "Similar": the interval of the plateau difference IL-O - TL covers 0, or the
+    difference is within 5 % of |TL's plateau|.
+    Measured: the ratio of the convergence episodes, IL-O / TL.
+    Rule: "reproduced" if both hold, "partly" if one does, else "not reproduced".
+    """
+    ilo = _curves(runs.training[runs.training.model == "IL-O"])
+    tl = _curves(runs.training[runs.training.model == "TL"])
+    if ilo.shape != tl.shape:
+        raise ValueError("IL-O and TL must be trained on the same seeds and episodes")
+    n = ilo.shape[1]
+    # The moving average and the head and tail means are linear in the curve: those of
+    # a resample's mean curve are the resample's means of each seed's.
+    parts = [np.column_stack([moving_average(c, 100), c[:, :100].mean(1), c[:, -500:].mean(1)])
+             for c in (ilo, tl)]
+
+    def ratio(m):
+        ilo_m, tl_m = m[:, : n + 2], m[:, n + 2:]
+        conv = [_crossing(x[:, :n], x[:, n], x[:, n + 1], 0.95) for x in (ilo_m, tl_m)]
+        return conv[0] / conv[1]
+
+    est = bootstrap(np.hstack(parts), ratio)
+    conv = convergence_episode(np.vstack([ilo.mean(axis=0), tl.mean(axis=0)]))
+    diff = bootstrap(np.column_stack([parts[0][:, -1], parts[1][:, -1]]), _diff)
+    tl_plateau = tl[:, -500:].mean()
+    faster = est[0] <= 0.5
+    similar = diff[1] <= 0 <= diff[2] or abs(diff[0]) <= 0.05 * abs(tl_plateau)
+    return Claim("C5", np.nan, *est, _count_verdict(faster + similar, 2),
+                 f"ratio of convergence episodes IL-O / TL ({conv[0]} / {conv[1]}); "
+                 f"plateau difference IL-O - TL {_fmt(*diff)} team reward per episode, "
+                 f"TL's plateau {tl_plateau:.2f}")
+
+
+def c6(runs: Runs) -> Claim:
+    """C6: TL, IL-U and IL-O each have a lower idle time than FIFO and than SJF.
+
+    Measured: how many of the 6 differences I_model - I_baseline have an interval below 0.
+    Rule: "reproduced" if all 6, "partly" if 1 to 5, "not reproduced" if none.
+    """
+    parts, met = [], 0
+    for model in ("TL", "IL-U", "IL-O"):
+        for base in ("FIFO", "SJF"):
+            est = bootstrap(_wide(runs.test, [model, base], "idle_time"), _diff)
+            met += est[2] < 0
+            parts.append(f"{model}-{base} {_fmt(*est, 1)}")
+    return Claim("C6", np.nan, float(met), np.nan, np.nan, _count_verdict(met, 6),
+                 "significant comparisons out of 6; idle differences (time units): "
+                 + ", ".join(parts))
+
+
+def c7(runs: Runs) -> Claim:
+    """C7: FIFO without balking has the worst idle time among FIFO, SJF, TL, IL-U, IL-O.
+
+    Measured: I_FIFO - I_second, the second being the model with the largest mean idle
+    time after FIFO. Rule: "reproduced" if FIFO's interval lies above every other model's
+    mean and the interval of I_FIFO - I_second lies above 0; "partly" if FIFO has the
+    largest mean but not both; else "not reproduced".
+    """
+    models = ["FIFO", "SJF", "TL", "IL-U", "IL-O"]
+    idle = _wide(runs.test, models, "idle_time")
+    means = idle.mean(axis=0)
+    second = 1 + int(np.argmax(means[1:]))
+    fifo = bootstrap(idle[:, 0], _mean)
+    diff = bootstrap(idle[:, [0, second]], _diff)
+    if fifo[1] > means[1:].max() and diff[1] > 0:
+        verdict = "reproduced"
+    elif means[0] > means[1:].max():
+        verdict = "partly"
+    else:
+        verdict = "not reproduced"
+    return Claim("C7", np.nan, *diff, verdict,
+                 f"I_FIFO - I_{models[second]} (time units); I_FIFO {_fmt(*fifo, 1)}")
+
+
+def _slope(m):
+    """Least-squares slope along the last axis, per 1000 episodes."""
+    x = np.arange(m.shape[-1]) - (m.shape[-1] - 1) / 2
+    return 1000 * (m @ x) / (x @ x)
+
+
+def c8(runs: Runs) -> Claim:
+    """C8: after mu changes at episode `at`, IL-O's reward jumps, then settles.
+
+    For each new mu of `runs.rate_change`: jump = mean team reward of episodes
+    [at, at + 100) minus that of [at - 100, at), per seed; it must have an interval
+    excluding 0 on the expected side (a rise for a larger mu than the scenario's, a drop
+    for a smaller). Settles: the least-squares slope of the seed-mean curve over the last
+    1000 episodes, per 1000 episodes, has an interval covering 0, or is smaller in size
+    than 2 % of |plateau| (mean of the last 500 episodes).
+    Measured: the jump after the first new mu (team reward per episode).
+    Rule: "reproduced" if all conditions hold (2 per new mu), "partly" if some, else
+    "not reproduced".
+    """
+    frame = _require(runs.rate_change, "rate_change")
+    at, met, parts, first = runs.at, 0, [], None
+    values = frame.mu_after.unique()
+    for mu in values:
+        curves = _curves(frame[frame.mu_after == mu])
+        if not 100 <= at <= curves.shape[1] - 100:
+            raise ValueError(f"at must leave 100 episodes either side, got {at}")
+        jump = bootstrap(curves[:, at:at + 100].mean(1) - curves[:, at - 100:at].mean(1),
+                         _mean)
+        sign = 1 if mu > runs.scenario.mu else -1
+        jumped = jump[1] > 0 if sign > 0 else jump[2] < 0
+        slope = bootstrap(curves[:, -1000:], _slope)
+        plateau = curves[:, -500:].mean()
+        settled = slope[1] <= 0 <= slope[2] or abs(slope[0]) < 0.02 * abs(plateau)
+        met += jumped + settled
+        first = jump if first is None else first
+        parts.append(f"mu {mu:g}: jump {_fmt(*jump)} (expected {'rise' if sign > 0 else 'drop'}),"
+                     f" slope {_fmt(*slope)} per 1000 episodes, plateau {plateau:.2f}")
+    return Claim("C8", np.nan, *first, _count_verdict(met, 2 * len(values)),
+                 "jump of the team reward per episode after the first new mu; "
+                 + "; ".join(parts))
+
+
+def c9(runs: Runs) -> Claim:
+    """C9: a larger share of E1 events gives a lower team reward.
+
+    Plateau: each seed's mean team reward over the last 500 episodes, per share of E1 in
+    `runs.mix_change`. Ordered: the plateaus' means strictly decrease as the share grows.
+    Measured: plateau at the smallest share minus plateau at the largest.
+    Rule: "reproduced" if ordered and the difference's interval lies above 0; "partly" if
+    one of the two; else "not reproduced".
+    """
+    frame = _require(runs.mix_change, "mix_change")
+    tail = frame[frame.episode >= frame.episode.max() - 499]
+    shares = sorted(frame.e1_share.unique())
+    plateau = _wide(tail, shares, "team_reward", by="e1_share")
+    means = plateau.mean(axis=0)
+    ordered = bool(np.all(np.diff(means) < 0))
+    diff = bootstrap(plateau[:, [0, -1]], _diff)
+    met = ordered + (diff[1] > 0)
+    return Claim("C9", np.nan, *diff, _count_verdict(met, 2),
+                 f"plateau team reward per episode, E1 {shares[0]:.0%} minus E1 "
+                 f"{shares[-1]:.0%}; plateaus " + ", ".join(
+                     f"E1 {p:.0%} {m:.2f}" for p, m in zip(shares, means)))
+
+
+def c10(runs: Runs) -> Claim:
+    """C10: IL-O copes with substantial noise on lam and mu.
+
+    At the largest noise level of `runs.noise` (50 % by default): the change of IL-O's
+    test reward from noise-free, 100 (R_a - R_0) / |R_0|, is within 10 % in size (point
+    estimate), and IL-O's idle time is below FIFO's under the same noise (the interval of
+    I_ILO - I_FIFO lies below 0). Measured: the change in %.
+    Rule: "reproduced" if both, "partly" if one, else "not reproduced".
+    """
+    frame = _require(runs.noise, "noise")
+    a = frame.noise.max()
+    ilo = frame[frame.model == "IL-O"]
+    reward = bootstrap(_wide(ilo, [a, 0.0], "team_reward", by="noise"), _gain)
+    idle = bootstrap(_wide(frame[frame.noise == a], ["IL-O", "FIFO"], "idle_time"), _diff)
+    met = (abs(reward[0]) <= 10) + (idle[2] < 0)
+    return Claim("C10", np.nan, *reward, _count_verdict(met, 2),
+                 f"% change of IL-O's test reward per episode at noise {a:.0%} vs none; "
+                 f"I_ILO - I_FIFO at noise {a:.0%} = {_fmt(*idle, 1)} time units")
+
+
+def c11(runs: Runs) -> Claim:
+    """C11: training took 88-95 hours per model: a property of the paper's implementation
+    and hardware, "not applicable" here. Measured: the decisions of one model's learning
+    phase on one seed (the paper's workload per model), mean over models and seeds."""
+    decisions = runs.training.groupby(["model", "seed"]).decisions.sum().mean()
+    episodes = runs.training.episode.max() + 1
+    return Claim("C11", np.nan, float(decisions), np.nan, np.nan, "not applicable",
+                 f"decisions per model and seed in {episodes} training episodes; the paper "
+                 "reports 88-95 h per model; this package's wall time: `make bench`")
+
+
+def _require(frame, name):
+    if frame is None:
+        raise ValueError(f"runs.{name} is missing: make the runs with paper_runs()")
+    return frame
+
+
+CLAIMS = {"C1": c1, "C2": c2, "C3": c3, "C4": c4, "C5": c5, "C6": c6, "C7": c7, "C8": c8,
+          "C9": c9, "C10": c10, "C11": c11}
+
+COLUMNS = ["claim", "statement", "reading", "paper", "measured", "ci_low", "ci_high",
+           "verdict", "note"]
+
+
+def claims_table(runs_by_reading: dict[str, Runs]) -> pd.DataFrame:
+    """Every claim for every reading's runs: one row per (claim, reading)."""
+    rows = []
+    for claim, measure in CLAIMS.items():
+        for reading, runs in runs_by_reading.items():
+            row = asdict(measure(runs))
+            rows.append({**row, "statement": STATEMENTS[claim], "reading": reading})
+    return pd.DataFrame(rows)[COLUMNS]
+
+
+HEADLINES = {
+    "idle IL-O vs FIFO": (["IL-O", "FIFO"], "idle_time", _decrease),
+    "reward IL-O vs IL-U": (["IL-O", "IL-U"], "team_reward", _gain),
+    "idle IL-O vs IL-U": (["IL-O", "IL-U"], "idle_time", _decrease),
+    "reward IL-O vs TL": (["IL-O", "TL"], "team_reward", _gain),
+    "idle IL-O vs TL": (["IL-O", "TL"], "idle_time", _decrease),
+}
+"""The headline ratios, in %, positive when IL-O is better: an idle time's decrease
+100 (1 - I_ILO / I_other), a reward's gain 100 (R_ILO - R_other) / |R_other|."""
+
+
+def headline(runs: Runs) -> pd.DataFrame:
+    """The headline ratios of a test phase: columns ratio, mean, ci_low, ci_high (%)."""
+    rows = []
+    for name, (models, metric, statistic) in HEADLINES.items():
+        point, low, high = bootstrap(_wide(runs.test, models, metric), statistic)
+        rows.append((name, point, low, high))
+    return pd.DataFrame(rows, columns=["ratio", "mean", "ci_low", "ci_high"])
+
+
+__all__ = ["VERDICTS", "STATEMENTS", "Claim", "bootstrap", "moving_average",
+           "convergence_episode", "CLAIMS", "claims_table", "HEADLINES", "headline",
+           "c1", "c2", "c3", "c4", "c5", "c6", "c7", "c8", "c9", "c10", "c11"]

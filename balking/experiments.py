@@ -1,0 +1,228 @@
+"""The paper's experiments as functions: learning and test phase, rate and event-mix changes,
+noise, and the longer or varied runs of the sensitivity study.
+
+Every function calls `train` and `evaluate` and returns tidy frames with a `model` column
+(TL, IL-U, IL-O, FIFO, SJF, Naor, always-balk: the names of `balking.figures.PALETTE`).
+The seeds are the independent replications: `per_seed` averages the episodes within each
+seed, and the claims' intervals resample those per-seed means.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import pandas as pd
+
+from .learners import IndependentLearners, QLearner, TeamLearner
+from .policies import AlwaysBalk, AlwaysJoin, NaorPolicy
+from .runners import _seeds, evaluate, train
+from .scenario import Scenario
+
+LEARNERS: dict[str, Callable[[], QLearner]] = {
+    "TL": TeamLearner,
+    "IL-U": lambda: IndependentLearners(observe_queue=False),
+    "IL-O": lambda: IndependentLearners(observe_queue=True),
+}
+"""The paper's three learners, by name, as factories of untrained learners."""
+
+
+def _tagged(frame: pd.DataFrame, model: str, **columns) -> pd.DataFrame:
+    frame = frame.drop(columns="policy")
+    for i, (name, value) in enumerate({"model": model, **columns}.items()):
+        frame.insert(i, name, value)
+    return frame
+
+
+@dataclass
+class Runs:
+    """What `paper_runs` (or `test_phase` alone) produced for one scenario."""
+
+    scenario: Scenario
+    training: pd.DataFrame
+    """Learning phase of TL, IL-U and IL-O: one row per (model, seed, episode)."""
+    test: pd.DataFrame
+    """Test phase of every model: one row per (model, seed, episode)."""
+    learners: dict[str, QLearner] = field(default_factory=dict, repr=False)
+    """The trained learners, by model name."""
+    rate_change: pd.DataFrame | None = None
+    """IL-O's learning phase with mu changed at `at`: column `mu_after`."""
+    mix_change: pd.DataFrame | None = None
+    """IL-O's learning phase with the share of E1 changed at `at`: column `e1_share`."""
+    noise: pd.DataFrame | None = None
+    """Test phase of IL-O and FIFO under noise on lam and mu: column `noise`."""
+    at: int = 2150
+    """Episode of the rate and event-mix changes."""
+
+
+def test_phase(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[int] = 30,
+               test_episodes: int = 30, extras: bool = True,
+               learners: Iterable[str] = tuple(LEARNERS)) -> Runs:
+    """Train `learners` (default TL, IL-U, IL-O) and test them beside FIFO and SJF without
+    balking and, if `extras`, Naor's threshold policy and always-balk.
+
+    FIFO and SJF are `AlwaysJoin` under the scenario with the operator's discipline set
+    to "fifo" and "sjf"; the learners and the other policies run under `scenario` as is.
+    """
+    seeds = _seeds(seeds)
+    unknown = set(learners) - set(LEARNERS)
+    if unknown:
+        raise ValueError(f"learners must be among {tuple(LEARNERS)}, got {sorted(unknown)}")
+    trained, training, test = {}, [], []
+    for name in learners:
+        learner = LEARNERS[name]()
+        training.append(_tagged(train(scenario, learner, episodes, seeds), name))
+        test.append(_tagged(evaluate(scenario, learner, test_episodes), name))
+        trained[name] = learner
+    fixed = {"FIFO": (replace(scenario, discipline="fifo"), AlwaysJoin()),
+             "SJF": (replace(scenario, discipline="sjf"), AlwaysJoin())}
+    if extras:
+        fixed |= {"Naor": (scenario, NaorPolicy()), "always-balk": (scenario, AlwaysBalk())}
+    for name, (s, policy) in fixed.items():
+        test.append(_tagged(evaluate(s, policy, test_episodes, seeds), name))
+    return Runs(scenario, pd.concat(training, ignore_index=True),
+                pd.concat(test, ignore_index=True), trained)
+
+
+test_phase.__test__ = False  # not a pytest test, whatever imports it
+
+
+def rate_change(scenario: Scenario, values: Iterable[float] = (0.37, 0.17), at: int = 2150,
+                episodes: int = 4000, seeds: int | Iterable[int] = 30) -> pd.DataFrame:
+    """IL-O's learning phase with mu changed to each of `values` from episode `at` on."""
+    return pd.concat([_tagged(train(scenario.changed(at, mu=float(mu)),
+                                    LEARNERS["IL-O"](), episodes, _seeds(seeds)),
+                              "IL-O", mu_after=float(mu)) for mu in values],
+                     ignore_index=True)
+
+
+def e1_mix(scenario: Scenario, share: float) -> tuple[float, ...]:
+    """An event mix with E1 at `share` and the rest split evenly among the other types."""
+    if not 0.0 <= share <= 1.0:
+        raise ValueError(f"share must be in [0, 1], got {share!r}")
+    rest = scenario.n_events - 1
+    if rest == 0:
+        raise ValueError("share needs a scenario with at least two event types")
+    return (share,) + ((1.0 - share) / rest,) * rest
+
+
+def mix_change(scenario: Scenario, shares: Iterable[float] = (1.0, 0.8, 0.5, 0.1, 0.0),
+               at: int = 2150, episodes: int = 4000,
+               seeds: int | Iterable[int] = 30) -> pd.DataFrame:
+    """IL-O's learning phase with the share of E1 set to each of `shares` from `at` on."""
+    return pd.concat([_tagged(train(scenario.changed(at, event_mix=e1_mix(scenario, p)),
+                                    LEARNERS["IL-O"](), episodes, _seeds(seeds)),
+                              "IL-O", e1_share=float(p)) for p in shares],
+                     ignore_index=True)
+
+
+def noise_test(scenario: Scenario, learner: QLearner,
+               levels: Iterable[float] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
+               test_episodes: int = 30) -> pd.DataFrame:
+    """Test phase of a trained learner and of FIFO without balking at each noise level."""
+    seeds = sorted(learner.tables)
+    fifo = replace(scenario, discipline="fifo")
+    frames = []
+    for a in levels:
+        frames.append(_tagged(evaluate(scenario, learner, test_episodes, noise=a),
+                              learner.name, noise=float(a)))
+        frames.append(_tagged(evaluate(fifo, AlwaysJoin(), test_episodes, seeds, noise=a),
+                              "FIFO", noise=float(a)))
+    return pd.concat(frames, ignore_index=True)
+
+
+def paper_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[int] = 30,
+               test_episodes: int = 30, at: int = 2150,
+               mu_values: Iterable[float] = (0.37, 0.17),
+               e1_shares: Iterable[float] = (1.0, 0.8, 0.5, 0.1, 0.0),
+               noise_levels: Iterable[float] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)) -> Runs:
+    """Every experiment behind the claims: `test_phase`, `rate_change`, `mix_change` and
+    `noise_test` of the trained IL-O, for one scenario."""
+    runs = test_phase(scenario, episodes, seeds, test_episodes)
+    runs.at = int(at)
+    runs.rate_change = rate_change(scenario, mu_values, at, episodes, seeds)
+    runs.mix_change = mix_change(scenario, e1_shares, at, episodes, seeds)
+    runs.noise = noise_test(scenario, runs.learners["IL-O"], noise_levels, test_episodes)
+    return runs
+
+
+def per_seed(frame: pd.DataFrame, by: str | Iterable[str] = "model") -> pd.DataFrame:
+    """Mean of the episodes within each seed and group of `by` (the replications)."""
+    by = [by] if isinstance(by, str) else list(by)
+    metrics = [c for c in frame.columns
+               if c not in (*by, "seed", "episode") and pd.api.types.is_numeric_dtype(frame[c])]
+    return frame.groupby([*by, "seed"], sort=False)[metrics].mean().reset_index()
+
+
+def one_at_a_time(base: Scenario, factors: dict[str, Iterable], episodes: int = 4000,
+                  seeds: int | Iterable[int] = 30, test_episodes: int = 30
+                  ) -> Iterator[tuple[str, object, Runs]]:
+    """`test_phase` of `base` and of `base` with one factor changed at a time.
+
+    `factors` maps a Scenario field, or "episodes" (training episodes), to its values.
+    Yields (factor, value, runs) for every value, the default setting's runs (trained once)
+    for a value equal to the default. Runs are made lazily, one setting at a time.
+    """
+    fields = set(Scenario.__dataclass_fields__) | {"episodes"}
+    unknown = set(factors) - fields
+    if unknown:
+        raise ValueError(f"factors must be Scenario fields or 'episodes', got {sorted(unknown)}")
+    default = None
+    for factor, values in factors.items():
+        for value in values:
+            current = episodes if factor == "episodes" else getattr(base, factor)
+            if value == current:
+                if default is None:
+                    default = test_phase(base, episodes, seeds, test_episodes)
+                yield factor, value, default
+            elif factor == "episodes":
+                yield factor, value, test_phase(base, value, seeds, test_episodes)
+            else:
+                yield factor, value, test_phase(replace(base, **{factor: value}), episodes,
+                                                seeds, test_episodes)
+
+
+def long_training(scenario: Scenario, learner: str = "TL",
+                  checkpoints: Iterable[int] = (4000, 20000, 100000),
+                  seeds: int | Iterable[int] = 30, test_episodes: int = 30,
+                  block: int = 100) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """A learner trained up to the largest of `checkpoints` episodes, tested at each.
+
+    Training continues each seed's table and stream, so the policy tested after n
+    episodes is that of a run of n episodes. Seeds are trained a few at a time (as many as
+    cores) and dropped after their last test, to bound memory. Returns the learning curve
+    in blocks of `block` episodes (columns model, seed, block_start, team_reward,
+    idle_time) and the test phase after each checkpoint (column `trained_episodes`).
+    """
+    if learner not in LEARNERS:
+        raise ValueError(f"learner must be one of {tuple(LEARNERS)}, got {learner!r}")
+    if not isinstance(block, (int, np.integer)) or block < 1:
+        raise ValueError(f"block must be an integer >= 1, got {block!r}")
+    checkpoints = sorted({int(c) for c in checkpoints})
+    if not checkpoints or checkpoints[0] < 1:
+        raise ValueError(f"checkpoints must be episode counts >= 1, got {checkpoints!r}")
+    seeds = _seeds(seeds)
+    batch = os.cpu_count() or 1
+    curves, tests = [], []
+    for i in range(0, len(seeds), batch):
+        trained, done = LEARNERS[learner](), 0
+        for n in checkpoints:
+            frame = train(scenario, trained, n - done, seeds[i:i + batch])
+            done = n
+            frame["block_start"] = frame["episode"] // block * block
+            curves.append(frame.groupby(["seed", "block_start"])[
+                ["team_reward", "idle_time"]].sum().reset_index())
+            tests.append(_tagged(evaluate(scenario, trained, test_episodes), learner,
+                                 trained_episodes=n))
+    # A block cut by a checkpoint is summed in two parts, then averaged whole.
+    curve = pd.concat(curves).groupby(["seed", "block_start"]).sum().reset_index()
+    size = np.minimum(block, checkpoints[-1] - curve["block_start"])
+    curve[["team_reward", "idle_time"]] = curve[["team_reward", "idle_time"]].div(size, axis=0)
+    curve.insert(0, "model", learner)
+    return curve, pd.concat(tests, ignore_index=True)
+
+
+__all__ = ["LEARNERS", "Runs", "test_phase", "rate_change", "e1_mix", "mix_change",
+           "noise_test", "paper_runs", "per_seed", "one_at_a_time", "long_training"]

@@ -1,0 +1,325 @@
+"""Tests of the claims' rules and intervals on synthetic runs with known answers (no training)."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from balking import Scenario
+from balking.claims import (CLAIMS, COLUMNS, HEADLINES, VERDICTS, bootstrap, c1, c2, c3, c4,
+                            c5, c6, c7, c8, c9, c10, c11, claims_table, convergence_episode,
+                            headline, moving_average)
+from balking.experiments import Runs, e1_mix, one_at_a_time, per_seed
+
+SEEDS = 20
+EPISODES = 4000
+
+
+def _noise(rng, n, sd):
+    """Noise of exactly zero mean, so that a group's mean is exactly its target."""
+    z = rng.normal(0.0, sd, n)
+    return z - z.mean()
+
+
+def episodes_frame(means, seeds=SEEDS, episodes=5, sd=1.0, seed=0):
+    """Test episodes of each model with the given means of team_reward and idle_time."""
+    rng = np.random.default_rng(seed)
+    n = seeds * episodes
+    frames = []
+    for model, (reward, idle) in means.items():
+        idle_values = idle + _noise(rng, n, sd)
+        frames.append(pd.DataFrame({
+            "model": model, "seed": np.repeat(np.arange(seeds), episodes),
+            "episode": np.tile(np.arange(episodes), seeds),
+            "team_reward": reward + _noise(rng, n, sd), "idle_time": idle_values,
+            "wait_time": idle_values / 2, "decisions": 20}))
+    return pd.concat(frames, ignore_index=True)
+
+
+
+
+def curve_frame(curves, seeds=SEEDS, episodes=EPISODES, sd=1.0, seed=0, model="IL-O",
+                column=None):
+    """Training episodes: `curves` maps a model (or a value of `column`) to f(episode)."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(episodes)
+    frames = []
+    for key, f in curves.items():
+        frames.append(pd.DataFrame({
+            "model": key if column is None else model,
+            **({} if column is None else {column: key}),
+            "seed": np.repeat(np.arange(seeds), episodes), "episode": np.tile(t, seeds),
+            "team_reward": np.tile(f(t), seeds) + rng.normal(0.0, sd, seeds * episodes),
+            "idle_time": 10.0, "decisions": 20}))
+    return pd.concat(frames, ignore_index=True)
+
+
+def rise(start, end, tau):
+    return lambda t: end - (end - start) * np.exp(-t / tau)
+
+
+def runs_of(test=None, training=None, **parts):
+    return Runs(Scenario(), training, test, **parts)
+
+
+BASE = {"TL": (-120.0, 120.0), "IL-U": (-100.0, 100.0), "FIFO": (-150.0, 100.0),
+        "SJF": (-140.0, 95.0)}
+
+
+@pytest.mark.parametrize("idle, verdict", [(30.0, "reproduced"), (20.0, "reproduced"),
+                                           (70.0, "partly"), (110.0, "not reproduced")])
+def test_c1_rule(idle, verdict):
+    claim = c1(runs_of(episodes_frame({**BASE, "IL-O": (-90.0, idle)})))
+    assert claim.measured == pytest.approx(100 - idle)
+    assert claim.ci_low <= 100 - idle <= claim.ci_high
+    assert claim.verdict == verdict and claim.paper == 68
+
+
+@pytest.mark.parametrize("reward, verdict", [(-44.0, "reproduced"), (-80.0, "partly"),
+                                             (-120.0, "not reproduced")])
+def test_c2_rule(reward, verdict):
+    claim = c2(runs_of(episodes_frame({**BASE, "IL-O": (reward, 50.0)})))
+    assert claim.measured == pytest.approx((reward + 100) / 100 * 100)
+    assert claim.verdict == verdict
+
+
+def test_c2_gain_is_relative_to_the_size_of_a_positive_reward():
+    claim = c2(runs_of(episodes_frame({"IL-U": (10.0, 50.0), "IL-O": (16.0, 40.0)}, sd=0.1)))
+    assert claim.measured == pytest.approx(60.0) and claim.verdict == "reproduced"
+
+
+@pytest.mark.parametrize("idle, verdict", [(55.0, "reproduced"), (80.0, "partly"),
+                                           (100.0, "not reproduced")])
+def test_c3_rule(idle, verdict):
+    claim = c3(runs_of(episodes_frame({**BASE, "IL-O": (-90.0, idle)})))
+    assert claim.measured == pytest.approx(100 - idle)
+    assert claim.verdict == verdict
+
+
+@pytest.mark.parametrize("ilo, verdict", [((-100.0, 100.0), "reproduced"),
+                                          ((-100.0, 120.0), "partly"),
+                                          ((-120.0, 100.0), "partly"),
+                                          ((-120.0, 120.0), "not reproduced"),
+                                          ((-130.0, 130.0), "not reproduced")])
+def test_c4_rule(ilo, verdict):
+    claim = c4(runs_of(episodes_frame({**BASE, "IL-O": ilo})))
+    assert claim.measured == pytest.approx(ilo[0] + 120)
+    assert claim.verdict == verdict
+
+
+def test_convergence_episode_of_a_step():
+    step = (np.arange(EPISODES) >= 1000).astype(float)
+    # The centred average of 100 episodes, [i - 50, i + 50), holds 95 ones from i = 1045.
+    assert convergence_episode(step)[0] == 1045
+    assert convergence_episode(-step)[0] == 1045
+    assert convergence_episode(np.zeros(EPISODES))[0] == 0
+
+
+def test_moving_average_matches_a_direct_mean():
+    x = np.random.default_rng(1).normal(size=(2, 300))
+    ma = moving_average(x, 10)
+    assert ma[1, 100] == pytest.approx(x[1, 95:105].mean())
+    assert ma[0, 0] == pytest.approx(x[0, :5].mean())
+    assert ma[0, -1] == pytest.approx(x[0, -6:].mean())
+
+
+@pytest.mark.parametrize("ilo, tl, verdict", [
+    (rise(-200, -100, 100), rise(-200, -100, 400), "reproduced"),
+    (rise(-200, -100, 300), rise(-200, -100, 400), "partly"),
+    (rise(-200, -100, 100), rise(-200, -150, 400), "partly"),
+    (rise(-200, -100, 400), rise(-200, -150, 400), "not reproduced")])
+def test_c5_rule(ilo, tl, verdict):
+    claim = c5(runs_of(training=curve_frame({"IL-O": ilo, "TL": tl})))
+    assert claim.verdict == verdict
+
+
+def test_c5_ratio_of_exponential_rises():
+    claim = c5(runs_of(training=curve_frame({"IL-O": rise(-200, -100, 100),
+                                             "TL": rise(-200, -100, 400)}, sd=0.5)))
+
+    def converged(tau):
+        # The first 100 episodes' mean lies a = tau (1 - exp(-100 / tau)) / 100 of the
+        # rise below the end, so 95 % of the rest is made when exp(-t / tau) = 0.05 a.
+        a = tau * (1 - np.exp(-100 / tau)) / 100
+        return tau * np.log(20 / a)
+
+    assert claim.measured == pytest.approx(converged(100) / converged(400), abs=0.01)
+    # The interval is of the estimator, whose noise-free value the moving average shifts.
+    t = np.arange(EPISODES)
+    noise_free = convergence_episode(np.vstack([rise(-200, -100, 100)(t),
+                                                rise(-200, -100, 400)(t)]))
+    assert claim.ci_low <= noise_free[0] / noise_free[1] <= claim.ci_high
+
+
+@pytest.mark.parametrize("tl_idle, met, verdict", [(60.0, 6, "reproduced"),
+                                                    (97.0, 5, "partly"),
+                                                    (130.0, 4, "partly")])
+def test_c6_rule(tl_idle, met, verdict):
+    claim = c6(runs_of(episodes_frame({**BASE, "TL": (-100.0, tl_idle), "IL-U": (-95.0, 60.0),
+                                       "IL-O": (-90.0, 50.0)})))
+    assert claim.measured == met and claim.verdict == verdict
+
+
+def test_c6_nothing_below_the_baselines():
+    models = {m: (-100.0, 100.0) for m in ("TL", "IL-U", "IL-O", "FIFO", "SJF")}
+    assert c6(runs_of(episodes_frame(models))).verdict == "not reproduced"
+
+
+@pytest.mark.parametrize("sjf, verdict", [(90.0, "reproduced"), (99.8, "partly"),
+                                          (110.0, "not reproduced")])
+def test_c7_rule(sjf, verdict):
+    claim = c7(runs_of(episodes_frame({**BASE, "TL": (-100.0, 60.0), "IL-U": (-100.0, 60.0),
+                                   "IL-O": (-90.0, 50.0), "SJF": (-100.0, sjf)}, sd=3.0)))
+    assert claim.verdict == verdict
+    assert claim.measured == pytest.approx(100.0 - sjf)
+
+
+def rate_frame(after_up, after_down, sd=1.0):
+    def phase(after):
+        return lambda t: np.where(t < 2150, -100.0, after(t))
+    return curve_frame({0.37: phase(after_up), 0.17: phase(after_down)}, sd=sd,
+                       column="mu_after")
+
+
+@pytest.mark.parametrize("up, down, verdict", [
+    (lambda t: -80.0 + 0 * t, lambda t: -120.0 + 0 * t, "reproduced"),
+    (lambda t: -120.0 + 0 * t, lambda t: -120.0 + 0 * t, "partly"),
+    (lambda t: -120.0 - 0.01 * (t - 2150), lambda t: -80.0 + 0.01 * (t - 2150),
+     "not reproduced")])
+def test_c8_rule(up, down, verdict):
+    claim = c8(runs_of(rate_change=rate_frame(up, down)))
+    assert claim.verdict == verdict
+
+
+def test_c8_jump_and_slope_are_measured():
+    claim = c8(runs_of(rate_change=rate_frame(lambda t: -80.0 + 0 * t,
+                                              lambda t: -120.0 + 0 * t)))
+    assert claim.measured == pytest.approx(20.0, abs=0.2)
+    assert claim.ci_low < claim.measured < claim.ci_high < claim.ci_low + 1.0
+
+
+def mix_frame(plateaus, sd=1.0):
+    return curve_frame({p: (lambda t, r=r: np.where(t < 2150, -100.0, r))
+                        for p, r in plateaus.items()}, sd=sd, column="e1_share")
+
+
+@pytest.mark.parametrize("plateaus, verdict", [
+    ({1.0: -150, 0.8: -140, 0.5: -125, 0.1: -105, 0.0: -100}, "reproduced"),
+    ({1.0: -150, 0.8: -120, 0.5: -125, 0.1: -105, 0.0: -100}, "partly"),
+    ({1.0: -100, 0.8: -120, 0.5: -125, 0.1: -105, 0.0: -150}, "not reproduced")])
+def test_c9_rule(plateaus, verdict):
+    claim = c9(runs_of(mix_change=mix_frame(plateaus)))
+    assert claim.verdict == verdict
+    assert claim.measured == pytest.approx(plateaus[0.0] - plateaus[1.0], abs=0.5)
+
+
+def test_c9_equal_plateaus_are_not_ordered():
+    claim = c9(runs_of(mix_change=mix_frame({p: -100 for p in (1.0, 0.5, 0.0)}, sd=0.0)))
+    assert claim.verdict == "not reproduced"
+
+
+def noise_frame(reward_noisy, idle_noisy):
+    clean = episodes_frame({"IL-O": (-100.0, 50.0), "FIFO": (-150.0, 100.0)}).assign(noise=0.0)
+    noisy = episodes_frame({"IL-O": (reward_noisy, idle_noisy), "FIFO": (-150.0, 100.0)},
+                       seed=1).assign(noise=0.5)
+    return pd.concat([clean, noisy], ignore_index=True)
+
+
+@pytest.mark.parametrize("reward, idle, verdict", [(-105.0, 50.0, "reproduced"),
+                                                   (-130.0, 50.0, "partly"),
+                                                   (-105.0, 100.0, "partly"),
+                                                   (-130.0, 100.0, "not reproduced")])
+def test_c10_rule(reward, idle, verdict):
+    claim = c10(runs_of(noise=noise_frame(reward, idle)))
+    assert claim.measured == pytest.approx(reward + 100)
+    assert claim.verdict == verdict
+
+
+def test_c11_counts_decisions_per_model_and_seed():
+    claim = c11(runs_of(training=curve_frame({"IL-O": np.zeros_like, "TL": np.zeros_like},
+                                             seeds=3, episodes=100)))
+    assert claim.verdict == "not applicable" and claim.measured == 100 * 20
+
+
+def test_missing_runs_are_reported():
+    with pytest.raises(ValueError, match="rate_change"):
+        c8(runs_of(test=episodes_frame(BASE)))
+    with pytest.raises(ValueError, match="IL-O"):
+        c1(runs_of(test=episodes_frame(BASE)))
+
+
+def test_bootstrap_interval_of_a_mean_contains_the_truth():
+    x = np.random.default_rng(2).normal(5.0, 2.0, 400)
+    point, low, high = bootstrap(x, lambda m: m[:, 0])
+    assert point == pytest.approx(x.mean())
+    assert low < 5.0 < high
+    assert high - low == pytest.approx(2 * 1.96 * 2.0 / np.sqrt(400), rel=0.15)
+
+
+def test_bootstrap_resamples_seeds_jointly():
+    x = np.random.default_rng(3).normal(0.0, 10.0, 30)
+    point, low, high = bootstrap(np.column_stack([x + 1.0, x]), lambda m: m[:, 0] - m[:, 1])
+    assert point == pytest.approx(1.0) and low == pytest.approx(1.0)
+    assert high == pytest.approx(1.0)
+
+
+def test_bootstrap_interval_of_a_ratio_covers_the_truth_95_percent_of_the_time():
+    rng = np.random.default_rng(4)
+    covered = 0
+    for i in range(300):
+        x = np.column_stack([rng.normal(30.0, 5.0, 30), rng.normal(100.0, 10.0, 30)])
+        _, low, high = bootstrap(x, lambda m: 100 * (1 - m[:, 0] / m[:, 1]), 1000, seed=i)
+        covered += low <= 70.0 <= high
+    # A percentile bootstrap of 30 seeds covers slightly less than 95 %; 300 trials.
+    assert 0.89 <= covered / 300 <= 0.98
+
+
+def test_bootstrap_checks_its_input():
+    with pytest.raises(ValueError, match="seeds"):
+        bootstrap([1.0], lambda m: m[:, 0])
+    with pytest.raises(ValueError, match="n_resamples"):
+        bootstrap([1.0, 2.0], lambda m: m[:, 0], n_resamples=10)
+
+
+def full_runs():
+    test = episodes_frame({**BASE, "IL-O": (-90.0, 30.0)})
+    return runs_of(test=test, training=curve_frame({"IL-O": rise(-200, -100, 100),
+                                                    "TL": rise(-200, -100, 400)}),
+                   rate_change=rate_frame(lambda t: -80.0 + 0 * t, lambda t: -120.0 + 0 * t),
+                   mix_change=mix_frame({1.0: -150, 0.5: -125, 0.0: -100}),
+                   noise=noise_frame(-105.0, 50.0))
+
+
+def test_claims_table_has_every_claim_and_reading():
+    runs = full_runs()
+    table = claims_table({"literal": runs, "rates": runs})
+    assert list(table.columns) == COLUMNS
+    assert len(table) == 22 and set(table.claim) == set(CLAIMS)
+    assert set(table.verdict) <= set(VERDICTS)
+    assert set(zip(table.claim, table.reading)) == {(c, r) for c in CLAIMS
+                                                    for r in ("literal", "rates")}
+    assert (table.note.str.len() > 0).all()
+    assert table.set_index(["claim", "reading"]).loc[("C1", "rates"), "verdict"] == "reproduced"
+
+
+def test_headline_ratios():
+    table = headline(runs_of(test=episodes_frame({**BASE, "IL-O": (-90.0, 50.0)})))
+    assert list(table.ratio) == list(HEADLINES)
+    expected = {"idle IL-O vs FIFO": 50.0, "reward IL-O vs IL-U": 10.0,
+                "idle IL-O vs IL-U": 50.0, "reward IL-O vs TL": 25.0, "idle IL-O vs TL": 58.333}
+    assert table.set_index("ratio")["mean"].to_dict() == pytest.approx(expected, abs=1e-3)
+    assert (table.ci_low <= table["mean"]).all() and (table["mean"] <= table.ci_high).all()
+
+
+def test_per_seed_averages_within_seed_and_model():
+    frame = episodes_frame({"A": (1.0, 2.0), "B": (3.0, 4.0)}, seeds=3, episodes=4, sd=0.0)
+    means = per_seed(frame)
+    assert len(means) == 6 and "episode" not in means.columns
+    assert means.set_index(["model", "seed"]).loc[("B", 2), "idle_time"] == 4.0
+
+
+def test_e1_mix_and_factor_checks():
+    assert e1_mix(Scenario(), 0.5) == (0.5, 0.25, 0.25)
+    with pytest.raises(ValueError, match="share"):
+        e1_mix(Scenario(), 1.5)
+    with pytest.raises(ValueError, match="factors"):
+        next(one_at_a_time(Scenario(), {"speed": [1]}))
