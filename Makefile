@@ -91,9 +91,16 @@ NOTEBOOK_STAMPS := $(patsubst notebooks/%.ipynb,notebooks/.stamps/%,$(NOTEBOOKS)
 PACKAGE_SOURCES := $(wildcard balking/*.py)
 NBSTRIPOUT_KEYS := metadata.papermill cell.metadata.papermill cell.metadata.execution
 
-.PHONY: figures
+FIGURE_JOBS ?= 2
 
-figures: venv $(NOTEBOOK_STAMPS) ## Execute the notebooks that changed (notebooks/NN_*.ipynb), writing figures/ and data/
+.PHONY: figures executed-notebooks
+
+figures: venv ## Execute the notebooks that changed (notebooks/NN_*.ipynb), writing figures/ and data/
+	@$(MAKE) --no-print-directory -j$(FIGURE_JOBS) --output-sync=target executed-notebooks
+
+# Two notebooks at a time: each spends much of its run in one thread (kernel start,
+# plotting), so a second one fills the other core.
+executed-notebooks: $(NOTEBOOK_STAMPS)
 
 notebooks/.stamps/%: notebooks/%.ipynb $(PACKAGE_SOURCES) | $(VENV_STAMP)
 	@mkdir -p $(@D)
