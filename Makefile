@@ -93,10 +93,14 @@ NBSTRIPOUT_KEYS := metadata.papermill cell.metadata.papermill cell.metadata.exec
 
 FIGURE_JOBS ?= 2
 
-.PHONY: figures executed-notebooks
+.PHONY: figures executed-notebooks readme
 
 figures: venv ## Execute the notebooks that changed (notebooks/NN_*.ipynb), writing figures/ and data/
 	@$(MAKE) --no-print-directory -j$(FIGURE_JOBS) --output-sync=target executed-notebooks
+	@$(MAKE) --no-print-directory readme
+
+readme: venv ## Rewrite the README's claims table from data/claims.csv
+	$(VENV_PY) tools/readme.py
 
 # Two notebooks at a time: each spends much of its run in one thread (kernel start,
 # plotting), so a second one fills the other core.

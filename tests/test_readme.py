@@ -1,0 +1,34 @@
+"""The README's claims table is the one data/claims.csv holds."""
+
+import importlib.util
+
+import pandas as pd
+import pytest
+
+from balking.figures import ROOT
+
+spec = importlib.util.spec_from_file_location("readme", ROOT / "tools" / "readme.py")
+readme = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(readme)
+
+
+def test_the_readme_claims_table_matches_data_claims_csv():
+    claims = pd.read_csv(ROOT / "data" / "claims.csv")
+    text = (ROOT / "README.md").read_text()
+    assert readme.updated(text, claims) == text, "run `make readme` after `make figures`"
+
+
+def test_the_table_has_every_claim_under_both_readings():
+    claims = pd.read_csv(ROOT / "data" / "claims.csv")
+    assert len(claims) == 22
+    assert set(claims.claim) == {f"C{i}" for i in range(1, 12)}
+    assert set(claims.reading) == {"literal", "rates"}
+    assert set(claims.verdict) <= {"reproduced", "partly", "not reproduced", "not applicable"}
+    text = (ROOT / "README.md").read_text()
+    for row in claims.itertuples():
+        assert f"| {row.claim} | {row.statement} | {row.reading} |" in text
+
+
+def test_a_readme_without_markers_is_refused():
+    with pytest.raises(ValueError, match="claims:start"):
+        readme.updated("# no table here\n", pd.DataFrame())

@@ -1,0 +1,54 @@
+"""Write the README's claims table from data/claims.csv (`make readme`).
+
+The table stands between the lines `<!-- claims:start -->` and `<!-- claims:end -->`;
+`tests/test_readme.py` fails when it differs from what this script would write.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parent.parent
+START, END = "<!-- claims:start -->", "<!-- claims:end -->"
+
+
+def _number(x) -> str:
+    return "" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.3g}"
+
+
+def claims_markdown(claims: pd.DataFrame) -> str:
+    """The claims table as Markdown: one row per claim and reading."""
+    lines = ["| claim | statement | reading | paper | measured [95 % CI] | verdict | note |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for row in claims.itertuples(index=False):
+        ci = (f" [{_number(row.ci_low)}, {_number(row.ci_high)}]"
+              if _number(row.ci_low) else "")
+        cells = [row.claim, row.statement, row.reading, _number(row.paper),
+                 f"{_number(row.measured)}{ci}", f"**{row.verdict}**", row.note]
+        lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines)
+
+
+def updated(readme: str, claims: pd.DataFrame) -> str:
+    """`readme` with the text between the claims markers replaced by the table."""
+    head, sep, rest = readme.partition(START)
+    _, sep2, tail = rest.partition(END)
+    if not sep or not sep2:
+        raise ValueError(f"the README has no {START} ... {END} block")
+    return f"{head}{START}\n{claims_markdown(claims)}\n{END}{tail}"
+
+
+def main() -> None:
+    readme = ROOT / "README.md"
+    text = updated(readme.read_text(), pd.read_csv(ROOT / "data" / "claims.csv"))
+    tmp = readme.with_name(".README.md.part")
+    tmp.write_text(text)
+    tmp.replace(readme)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
