@@ -19,7 +19,7 @@ import pandas as pd
 from .learners import IndependentLearners, QLearner, TeamLearner
 from .policies import AlwaysBalk, AlwaysJoin, NaorPolicy
 from .runners import _seeds, evaluate, train
-from .scenario import Scenario
+from .scenario import Scenario, _is_int
 
 LEARNERS: dict[str, Callable[[], QLearner]] = {
     "TL": TeamLearner,
@@ -148,9 +148,17 @@ def paper_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[i
     return runs
 
 
-def per_seed(frame: pd.DataFrame, by: str | Iterable[str] = "model") -> pd.DataFrame:
-    """Mean of the episodes within each seed and group of `by` (the replications)."""
+def per_seed(frame: pd.DataFrame, by: str | Iterable[str] = "model",
+             last: int | None = None) -> pd.DataFrame:
+    """Mean of the episodes within each seed and group of `by` (the replications); with
+    `last`, of the `last` highest-numbered episodes of each seed and group only (e.g. the
+    end of a learning phase)."""
     by = [by] if isinstance(by, str) else list(by)
+    if last is not None:
+        if not _is_int(last) or last < 1:
+            raise ValueError(f"last must be an integer >= 1 or None, got {last!r}")
+        final = frame.groupby([*by, "seed"], sort=False)["episode"].transform("max")
+        frame = frame[frame["episode"] > final - last]
     metrics = [c for c in frame.columns
                if c not in (*by, "seed", "episode") and pd.api.types.is_numeric_dtype(frame[c])]
     return frame.groupby([*by, "seed"], sort=False)[metrics].mean().reset_index()

@@ -1,5 +1,5 @@
-"""Summaries of the runners' tables: means with standard errors and t intervals, and
-smoothed learning curves."""
+"""Summaries of the runners' tables: means with standard errors and t intervals, paired
+changes from a baseline, and smoothed learning curves."""
 
 from __future__ import annotations
 
@@ -28,6 +28,33 @@ def summary(frame: pd.DataFrame, by: str | list[str], metrics=("team_reward", "i
             rows.append((*key, m, n, mean, sem, mean - half, mean + half))
     by = [by] if isinstance(by, str) else list(by)
     return pd.DataFrame(rows, columns=[*by, "metric", "n", "mean", "sem", "ci_low", "ci_high"])
+
+
+def paired_change(frame: pd.DataFrame, condition: str, baseline,
+                  metrics=("team_reward", "idle_time"), by: str | list[str] = ()
+                  ) -> pd.DataFrame:
+    """Per seed and group of `by`, each metric minus its value at `condition == baseline`
+    in the same seed and group: one row per seed, group and other value of `condition`.
+
+    `frame` holds one row per (group, condition, seed), e.g. per-seed means of a test
+    phase; a seed without a baseline row is dropped. The changes are paired differences,
+    so `summary` of them gives their mean and its standard error over seeds.
+    """
+    by = [by] if isinstance(by, str) else list(by)
+    missing = [c for c in (*by, condition, "seed", *metrics) if c not in frame.columns]
+    if missing:
+        raise ValueError(f"frame has no column(s) {missing}")
+    keys = [*by, "seed"]
+    base = frame.loc[frame[condition] == baseline, [*keys, *metrics]]
+    if base.empty:
+        raise ValueError(f"baseline must be a value of {condition!r}, got {baseline!r}")
+    if base.duplicated(keys).any():
+        raise ValueError(f"frame must hold one row per {[*keys, condition]}")
+    change = frame[frame[condition] != baseline].merge(base, on=keys,
+                                                       suffixes=("", "_baseline"))
+    for m in metrics:
+        change[m] = change[m] - change.pop(f"{m}_baseline")
+    return change
 
 
 def learning_curve(frame: pd.DataFrame, metric: str = "team_reward", window: int = 50,

@@ -1,0 +1,80 @@
+"""Tests of the per-seed summaries on synthetic frames with known answers (no training)."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from balking.experiments import per_seed
+from balking.stats import paired_change, summary
+
+
+def learning_frame(lengths, seeds=3):
+    """Episodes 0 .. n - 1 of each seed of each model in `lengths` (model -> n), with
+    team_reward = 10 seed + episode."""
+    rows = [(model, seed, e, 10.0 * seed + e)
+            for model, n in lengths.items() for seed in range(seeds) for e in range(n)]
+    return pd.DataFrame(rows, columns=["model", "seed", "episode", "team_reward"])
+
+
+def test_per_seed_last_averages_the_final_episodes_of_each_group():
+    means = per_seed(learning_frame({"A": 10, "B": 4}), last=3).set_index(["model", "seed"])
+    assert len(means) == 6
+    # A: episodes 7, 8, 9; B: episodes 1, 2, 3.
+    assert means.loc[("A", 2), "team_reward"] == 28.0
+    assert means.loc[("B", 0), "team_reward"] == 2.0
+
+
+def test_per_seed_last_longer_than_the_run_takes_every_episode():
+    frame = learning_frame({"A": 4})
+    assert per_seed(frame, last=100).equals(per_seed(frame))
+
+
+@pytest.mark.parametrize("last", [0, -1, 2.5, True, "500"])
+def test_per_seed_rejects_a_bad_last(last):
+    with pytest.raises(ValueError, match="last"):
+        per_seed(learning_frame({"A": 4}), last=last)
+
+
+def per_seed_frame(effects, seeds=4):
+    """One row per (model, noise, seed): idle_time = 100 seed + effect of (model, noise),
+    team_reward = -idle_time."""
+    rows = [(model, noise, seed, 100.0 * seed + effect)
+            for (model, noise), effect in effects.items() for seed in range(seeds)]
+    frame = pd.DataFrame(rows, columns=["model", "noise", "seed", "idle_time"])
+    frame["team_reward"] = -frame["idle_time"]
+    return frame
+
+
+EFFECTS = {("IL-O", 0.0): 1.0, ("IL-O", 0.5): 4.0, ("FIFO", 0.0): 2.0, ("FIFO", 0.5): 7.0}
+
+
+def test_paired_change_removes_the_seed_effect():
+    change = paired_change(per_seed_frame(EFFECTS), "noise", 0.0, by="model")
+    assert len(change) == 8 and (change["noise"] == 0.5).all()
+    by_model = change.groupby("model")
+    assert by_model["idle_time"].agg(["min", "max"]).to_dict("index") == {
+        "FIFO": {"min": 5.0, "max": 5.0}, "IL-O": {"min": 3.0, "max": 3.0}}
+    assert (change["team_reward"] == -change["idle_time"]).all()
+    # Paired, the seed-to-seed spread (100 a seed) cancels: the SEM of the change is 0.
+    table = summary(change, by=["model", "noise"]).set_index(["model", "metric"])
+    assert table.loc[("IL-O", "idle_time"), "mean"] == 3.0
+    assert table.loc[("IL-O", "idle_time"), "sem"] == 0.0
+
+
+def test_paired_change_keeps_the_row_order_and_drops_seeds_without_baseline():
+    frame = per_seed_frame(EFFECTS).sample(frac=1.0, random_state=np.random.default_rng(1))
+    frame = frame[~((frame["noise"] == 0.0) & (frame["seed"] == 3))]
+    change = paired_change(frame, "noise", 0.0, by="model")
+    expected = frame[(frame["noise"] != 0.0) & (frame["seed"] != 3)]
+    assert list(zip(change["model"], change["seed"])) == list(zip(expected["model"],
+                                                                  expected["seed"]))
+
+
+def test_paired_change_checks_its_input():
+    frame = per_seed_frame(EFFECTS)
+    with pytest.raises(ValueError, match="baseline"):
+        paired_change(frame, "noise", 0.25, by="model")
+    with pytest.raises(ValueError, match="wait_time"):
+        paired_change(frame, "noise", 0.0, metrics=("wait_time",), by="model")
+    with pytest.raises(ValueError, match="one row per"):
+        paired_change(frame, "noise", 0.0)  # two models share each seed's baseline
