@@ -1,15 +1,33 @@
 """The compiled event loop: boats, the operator's queue and the deciding policy.
 
-All clocks of the model are exponential, so the loop races them: the next event of the
-team's Poisson stream (rate lam while some boat is in autonomy with tasks left), the next
-task completion (rate 1/task_time per such boat) and the operator's current service,
-whose length is drawn when its request arrives (so that SJF can know it). Every draw
-comes from the numpy Generator passed in, in a fixed order, so a seed fixes a run.
+State
+    Each boat is in autonomy (A, working through its tasks), waiting (W: its request is
+    queued or in service) or failed (F: its repair is queued or in service), with N_tasks
+    tasks left; a boat with none left is done. The operator serves one request at a time,
+    FIFO or SJF (shortest service first, non-preemptive). N_q, what a deciding boat sees,
+    counts the requests in the system, or only those queued behind the one in service.
+Event order
+    All clocks are exponential, so the loop races them: the team's next event (rate lam,
+    while some boat is in autonomy with tasks left; events are lost otherwise), the next
+    task completion (rate 1/task_time for each such boat) and the end of the operator's
+    current service, whose length was drawn when its request arrived. An event strikes a
+    boat drawn uniformly among those working, with a type drawn from the event mix, and
+    that boat decides at once.
+Actions and rewards (Section 4 of the paper)
+    Join: a request of length Exp(mu) enters the queue, the boat waits until it is served;
+    reward R_S - (N_q mu_bar + t_serv). Balk: with probability p_fail of the event type
+    the boat fails, a repair of length Exp(mu / repair_factor) enters the queue, reward
+    R_F (mu_bar / lam_bar) + N_q; otherwise it carries on, reward R_T.
+Learning
+    A learner's state is a mixed-radix key of the features it observes; its Q-update is
+    the paper's Eq. 2, made when the decision's successor (the same boat's next decision,
+    or the team's) is known, and at the episode's end with a terminal successor.
+Episode end
+    After `episode_events` decisions, or when no boat has tasks left; the requests still
+    in the system are then served, with no new events, so each idle time counts whole.
 
-A decision is taken either from a table of join probabilities indexed by event type and
-queue size (the fixed policies) or from a Q-table indexed by a mixed-radix key of the
-features a learner observes (the learners), with the Q-learning update of the paper's
-Eq. 2 applied when the decision's successor is known.
+Every draw comes from the numpy Generator passed in, in a fixed order, so a seed fixes a
+run. References: the paper (Raeissi & Farinelli), and Naor (1969) for the queue.
 """
 
 import numpy as np
