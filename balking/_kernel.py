@@ -273,12 +273,8 @@ def run_episodes(rng, ep, tasks0, episode_events, sjf, nq_system,
     return n_rows
 
 
-def episode_matrix(scenarios, lam=None, mu=None):
-    """The per-episode parameter matrix of a list of scenarios (one per episode).
-
-    `lam` and `mu`, if given, replace the generating rates episode by episode (the noise
-    study) while the reward keeps each scenario's own, estimated, values.
-    """
+def episode_matrix(scenarios):
+    """The per-episode parameter matrix of a list of scenarios (one per episode)."""
     n = len(scenarios)
     n_events = scenarios[0].n_events
     ep = np.empty((n, N_PARAMS + 2 * n_events))
@@ -292,8 +288,4 @@ def episode_matrix(scenarios, lam=None, mu=None):
                 np.cumsum(s.event_mix), s.p_fail))
         ep[i] = cache[id(s)]
     ep[:, N_PARAMS + n_events - 1] = 1.0
-    if lam is not None:
-        ep[:, LAM] = lam
-    if mu is not None:
-        ep[:, MU] = mu
     return ep

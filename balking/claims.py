@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 
 from .experiments import Runs, per_seed
+from .stats import moving_average
 
 VERDICTS = ("reproduced", "partly", "not reproduced", "not applicable")
 
@@ -188,17 +189,6 @@ def c4(runs: Runs) -> Claim:
     return Claim("C4", np.nan, *reward, _count_verdict(met, 2),
                  f"R_ILO - R_TL, team reward per episode; I_TL - I_ILO = "
                  f"{_fmt(*idle)} time units")
-
-
-def moving_average(curves: np.ndarray, window: int) -> np.ndarray:
-    """Centred moving average along the last axis: the mean of episodes
-    [i - window // 2, i + window - window // 2), clipped to the curve."""
-    n = curves.shape[-1]
-    cum = np.concatenate([np.zeros(curves.shape[:-1] + (1,)), np.cumsum(curves, axis=-1)],
-                         axis=-1)
-    i = np.arange(n)
-    lo, hi = np.maximum(i - window // 2, 0), np.minimum(i + window - window // 2, n)
-    return (cum[..., hi] - cum[..., lo]) / (hi - lo)
 
 
 def _crossing(ma, start, end, share):
@@ -440,6 +430,5 @@ def headline(runs: Runs) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["ratio", "mean", "ci_low", "ci_high"])
 
 
-__all__ = ["VERDICTS", "STATEMENTS", "Claim", "bootstrap", "moving_average",
-           "convergence_episode", "CLAIMS", "claims_table", "HEADLINES", "headline",
+__all__ = ["VERDICTS", "STATEMENTS", "Claim", "bootstrap", "convergence_episode", "CLAIMS", "claims_table", "HEADLINES", "headline",
            "c1", "c2", "c3", "c4", "c5", "c6", "c7", "c8", "c9", "c10", "c11"]

@@ -57,17 +57,28 @@ def paired_change(frame: pd.DataFrame, condition: str, baseline,
     return change
 
 
+def moving_average(curves: np.ndarray, window: int) -> np.ndarray:
+    """Centred moving average along the last axis: the mean of episodes
+    [i - window // 2, i + window - window // 2), clipped to the curve."""
+    n = curves.shape[-1]
+    cum = np.concatenate([np.zeros(curves.shape[:-1] + (1,)), np.cumsum(curves, axis=-1)],
+                         axis=-1)
+    i = np.arange(n)
+    lo, hi = np.maximum(i - window // 2, 0), np.minimum(i + window - window // 2, n)
+    return (cum[..., hi] - cum[..., lo]) / (hi - lo)
+
+
+
 def learning_curve(frame: pd.DataFrame, metric: str = "team_reward", window: int = 50,
                    by: str | list[str] = "policy") -> pd.DataFrame:
-    """Mean over seeds of `metric` per episode, smoothed by a centred moving average of
-    `window` episodes within each seed, with the standard error over seeds."""
+    """Mean over seeds of `metric` per episode, smoothed by `moving_average` of `window`
+    episodes within each seed, with the standard error over seeds."""
     if not isinstance(window, (int, np.integer)) or window < 1:
         raise ValueError(f"window must be an integer >= 1, got {window!r}")
     by = [by] if isinstance(by, str) else list(by)
     smooth = frame.sort_values([*by, "seed", "episode"]).copy()
     smooth["smoothed"] = (smooth.groupby([*by, "seed"], sort=False)[metric]
-                          .transform(lambda s: s.rolling(window, center=True,
-                                                         min_periods=1).mean()))
+                          .transform(lambda s: moving_average(s.to_numpy(float), window)))
     curve = (smooth.groupby([*by, "episode"], sort=False)["smoothed"]
              .agg(mean="mean", sem="sem", seeds="count").reset_index())
     return curve

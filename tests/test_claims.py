@@ -7,8 +7,9 @@ import pytest
 from balking import Scenario
 from balking.claims import (CLAIMS, COLUMNS, HEADLINES, VERDICTS, bootstrap, c1, c2, c3, c4,
                             c5, c6, c7, c8, c9, c10, c11, claims_table, convergence_episode,
-                            headline, moving_average)
+                            headline)
 from balking.experiments import Runs, e1_mix, one_at_a_time, per_seed
+from balking.stats import moving_average
 
 SEEDS = 20
 EPISODES = 4000
