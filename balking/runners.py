@@ -49,16 +49,15 @@ def _episodes(episodes) -> int:
 
 
 def _show_progress(progress: bool | None) -> bool:
-    if progress is not None:
-        return bool(progress)
-    if os.environ.get("BALKING_PROGRESS", "1") == "0":
+    """Whether to draw a progress bar: `progress` when given, else only with
+    BALKING_PROGRESS=1; never when tqdm's own TQDM_DISABLE is set."""
+    if progress is not None and not isinstance(progress, bool):
+        raise TypeError(f"progress must be None or a bool, got {progress!r}")
+    if os.environ.get("TQDM_DISABLE"):
         return False
-    try:
-        from IPython import get_ipython
-    except ImportError:
-        return False
-    shell = get_ipython()
-    return shell is not None and shell.__class__.__name__ == "ZMQInteractiveShell"
+    if progress is None:
+        return os.environ.get("BALKING_PROGRESS") == "1"
+    return progress
 
 
 _NO_KEYS = typed.Dict.empty(types.int64, types.int64)
