@@ -1,15 +1,37 @@
 """Checks for the notebooks' papermill parameters.
 
-papermill injects parameters as plain assignments after a notebook's `parameters` cell,
-and a misspelt name is only logged. A notebook therefore ends its parameters cell with
-`PARAMETERS = parameter_names(globals())` and calls `check_parameters(globals(),
-PARAMETERS)` in the next cell: an injected name that is not a parameter, or a value
-whose type differs from the default's, stops the run with a clear error.
+papermill injects parameters as plain assignments in a cell after a notebook's
+`parameters` cell, and a misspelt name is only logged. A notebook therefore ends its
+parameters cell with `record_defaults(namespace=globals())`, which stores the defaults
+(a bare call, so that papermill's parser does not take it for a parameter; the keyword
+keeps it from being read as part of the last parameter's line), and starts the next cell
+with
+
+    params = check_parameters(globals(), seeds=integer(1), reading=field("reading"), ...)
+
+which stops the run, before anything is computed or written, when an injected name is not
+a parameter, a value's type differs from its default's, or a value breaks its rule. Every
+bad parameter is named in one `ValueError`, with what it allows. `check` applies rules
+that depend on other, already checked, parameters (`check(params, last=integer(1,
+episodes))`).
+
+A rule is a function `rule(name, value)` that raises `ValueError` naming `name`:
+`integer`, `real`, `one_of`, `field` (a `Scenario` field's own check) and `each` (every
+item of a list).
 """
 
 from __future__ import annotations
 
 import copy
+import math
+from collections.abc import Callable, Iterable
+
+from .scenario import Scenario, _is_int, _is_real
+
+Rule = Callable[[str, object], None]
+
+_DEFAULTS = "__parameter_defaults__"
+"""Where `record_defaults` keeps the defaults in the notebook's namespace."""
 
 
 def _public(namespace: dict) -> dict:
@@ -18,34 +40,151 @@ def _public(namespace: dict) -> dict:
             and not callable(v) and type(v).__name__ != "module"}
 
 
-def parameter_names(namespace: dict) -> dict:
-    """The parameters defined so far and their default values (a snapshot)."""
-    return copy.deepcopy(_public(namespace))
+def record_defaults(namespace: dict) -> None:
+    """Store the parameters defined so far and their default values in `namespace`."""
+    namespace[_DEFAULTS] = copy.deepcopy(_public(namespace))
 
 
-def check_parameters(namespace: dict, defaults: dict) -> dict:
-    """The current values of the parameters, after checking names and types.
+def _type_error(name: str, default, value) -> str | None:
+    """Why `value` cannot replace `default` (an int may replace a float), or None."""
+    if isinstance(default, float):
+        ok = _is_real(value)
+    elif isinstance(default, int) and not isinstance(default, bool):
+        ok = _is_int(value)
+    else:
+        ok = isinstance(value, type(default))
+    if ok:
+        return None
+    return (f"{name} must be of type {type(default).__name__} like its default "
+            f"{default!r}, got {value!r}")
 
-    Raises `ValueError` for a name set after the parameters cell that is not a parameter,
-    and `TypeError` for a value of another type than its default (an int is accepted
-    for a float).
+
+def _failures(params: dict, rules: dict[str, Rule]) -> list[str]:
+    problems = []
+    for name, rule in rules.items():
+        try:
+            rule(name, params[name])
+        except ValueError as error:
+            problems.append(str(error))
+    return problems
+
+
+def _raise(problems: list[str]) -> None:
+    if len(problems) == 1:
+        raise ValueError(problems[0])
+    if problems:
+        raise ValueError("\n".join([f"{len(problems)} problems with the parameters:",
+                                    *problems]))
+
+
+def check_parameters(namespace: dict, **rules: Rule) -> dict:
+    """The parameters' values after checking their names, types and `rules`.
+
+    One `ValueError` names every name set after the parameters cell that is not a
+    parameter, and every parameter whose value has another type than its default or
+    breaks its rule (a rule is applied only to a value of the right type).
     """
-    unknown = sorted(set(_public(namespace)) - set(defaults) - {"PARAMETERS"})
+    if _DEFAULTS not in namespace:
+        raise RuntimeError("the parameters cell must end with "
+                           "record_defaults(namespace=globals())")
+    defaults = namespace[_DEFAULTS]
+    not_parameters = sorted(set(rules) - set(defaults))
+    if not_parameters:
+        raise RuntimeError(f"rules for {not_parameters}, which are not parameters")
+    problems = []
+    unknown = sorted(set(_public(namespace)) - set(defaults))
     if unknown:
-        raise ValueError(f"unknown parameter(s) {unknown}; this notebook's parameters are "
-                         f"{sorted(k for k in defaults if k != 'PARAMETERS')}")
-    values = {}
-    for name, default in defaults.items():
-        if name == "PARAMETERS":
-            continue
-        value = namespace[name]
-        ok = isinstance(value, type(default)) or (
-            isinstance(default, float) and isinstance(value, int)
-            and not isinstance(value, bool))
-        if isinstance(default, int) and isinstance(value, bool) != isinstance(default, bool):
-            ok = False
-        if not ok:
-            raise TypeError(f"parameter {name} must be of type {type(default).__name__} "
-                            f"like its default {default!r}, got {value!r}")
-        values[name] = value
+        problems.append(f"unknown parameter(s) {unknown}; this notebook's parameters are "
+                        f"{sorted(defaults)}")
+    values = {name: namespace[name] for name in defaults}
+    mistyped = {name: message for name in defaults
+                if (message := _type_error(name, defaults[name], values[name]))}
+    problems += mistyped.values()
+    problems += _failures(values, {n: r for n, r in rules.items() if n not in mistyped})
+    _raise(problems)
     return values
+
+
+def check(params: dict, **rules: Rule) -> None:
+    """Apply `rules` to the values of `params`; one `ValueError` names every failure."""
+    _raise(_failures(params, rules))
+
+
+def _interval(low, high, low_open: bool = False, high_open: bool = False) -> str:
+    if high is None:
+        return f"> {low}" if low_open else f">= {low}"
+    if low is None:
+        return f"< {high}" if high_open else f"<= {high}"
+    return f"in {'(' if low_open else '['}{low}, {high}{')' if high_open else ']'}"
+
+
+def _within(x, low, high, low_open: bool, high_open: bool) -> bool:
+    return ((low is None or (x > low if low_open else x >= low))
+            and (high is None or (x < high if high_open else x <= high)))
+
+
+def integer(low: int | None = None, high: int | None = None) -> Rule:
+    """An integer (not a bool) in [low, high] (either bound may be None)."""
+    def rule(name, value):
+        if not (_is_int(value) and _within(value, low, high, False, False)):
+            raise ValueError(f"{name} must be an integer {_interval(low, high)}, "
+                             f"got {value!r}")
+    return rule
+
+
+def real(low: float | None = None, high: float | None = None, *, low_open: bool = False,
+         high_open: bool = False) -> Rule:
+    """A finite real number (an int is accepted) between `low` and `high`, each bound
+    included unless `low_open` or `high_open`."""
+    def rule(name, value):
+        if not (_is_real(value) and math.isfinite(value)
+                and _within(value, low, high, low_open, high_open)):
+            raise ValueError(f"{name} must be a finite number "
+                             f"{_interval(low, high, low_open, high_open)}, got {value!r}")
+    return rule
+
+
+def one_of(options: Iterable) -> Rule:
+    """One of `options`."""
+    options = tuple(options)
+
+    def rule(name, value):
+        if value not in options:
+            raise ValueError(f"{name} must be one of {options}, got {value!r}")
+    return rule
+
+
+def field(scenario_field: str) -> Rule:
+    """A valid value of the `Scenario` field `scenario_field`, by the Scenario's own
+    check; its message is given under the parameter's name."""
+    def rule(name, value):
+        try:
+            Scenario(**{scenario_field: value})
+        except (TypeError, ValueError) as error:
+            message = str(error)
+            if message.startswith(f"{scenario_field} "):
+                message = name + message[len(scenario_field):]
+            else:
+                message = f"{name}: {message}"
+            if name.partition("[")[0] != scenario_field:
+                message += f" (it sets Scenario.{scenario_field})"
+            raise ValueError(message) from None
+    return rule
+
+
+def each(rule: Rule, *, min_len: int = 1, including: Iterable = ()) -> Rule:
+    """A list of at least `min_len` distinct items, each passing `rule` (checked as
+    `name[i]`), holding every value of `including`."""
+    including = tuple(including)
+
+    def check_list(name, values):
+        if len(values) < min_len:
+            raise ValueError(f"{name} must list at least {min_len} value(s), got {values!r}")
+        for i, value in enumerate(values):
+            rule(f"{name}[{i}]", value)
+        if len(set(values)) != len(values):
+            raise ValueError(f"{name} must list distinct values, got {values!r}")
+        missing = [v for v in including if v not in values]
+        if missing:
+            raise ValueError(f"{name} must include {missing}, got {values!r}")
+    return check_list

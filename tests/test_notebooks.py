@@ -2,14 +2,13 @@
 
 nbval passes a notebook that was never executed, so these tests (no kernel) require each
 notebooks/NN_*.ipynb to hold the outputs of one full, clean papermill run at its default
-parameters, and the figures and tables its source saves to exist in the repository. Two
-tests run a notebook with a bad parameter and expect it to stop at its checks.
+parameters, and the figures and tables its source saves to exist in the repository (the
+parameters' checks: tests/test_notebook_parameters.py).
 """
 
 import re
 
 import nbformat
-import papermill
 import pytest
 
 from balking.figures import ROOT
@@ -71,32 +70,3 @@ def test_saved_figures_and_tables_exist(notebook):
     expected += [f"data/{label}.csv" for label in SAVED.findall(source) + TABLED.findall(source)]
     missing = [path for path in expected if not (ROOT / path).is_file()]
     assert not missing, f"missing outputs: {missing}"
-
-
-@pytest.fixture
-def run_naor(tmp_path, monkeypatch):
-    """Run notebooks/01_naor_analysis.ipynb with `parameters`, writing only under tmp_path."""
-    monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path))
-    monkeypatch.setenv("BALKING_PROGRESS", "0")
-
-    def run(parameters):
-        with pytest.raises(papermill.PapermillExecutionError) as error:
-            papermill.execute_notebook(
-                ROOT / "notebooks" / "01_naor_analysis.ipynb", tmp_path / "out.ipynb",
-                parameters=parameters, kernel_name="python3", cwd=ROOT / "notebooks",
-                progress_bar=False)
-        return error.value
-
-    return run
-
-
-def test_misspelt_parameter_stops_the_notebook(run_naor):
-    error = run_naor({"episods": 3})
-    assert error.ename == "ValueError"
-    assert "episods" in error.evalue
-
-
-def test_bad_parameter_value_stops_the_notebook(run_naor):
-    error = run_naor({"lam": -0.25})
-    assert error.ename == "ValueError"
-    assert "lam" in error.evalue and "> 0" in error.evalue

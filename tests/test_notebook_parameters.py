@@ -1,0 +1,184 @@
+"""The notebooks' parameters: what papermill sees, and the checks that stop a bad run.
+
+The rules of `balking.notebook` are tested directly; then every notebook runs under
+papermill with a bad value of each of its parameters (several at once where they are
+independent) and must stop in the cell after its parameters, naming each one, before
+writing anything.
+"""
+
+import ast
+import io
+import math
+import re
+import tokenize
+
+import nbformat
+import papermill
+import pytest
+
+from balking.figures import ROOT
+from balking.notebook import (check, check_parameters, each, field, integer, real,
+                              record_defaults)
+
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+
+
+def parameters_cell(path) -> tuple[int, str]:
+    nb = nbformat.read(path, as_version=4)
+    (index,) = [i for i, c in enumerate(nb.cells) if "parameters" in c.metadata.get("tags", [])]
+    return index, nb.cells[index].source
+
+
+def declared(source: str) -> list[dict]:
+    """The annotated assignments of a parameters cell, read with ast and tokenize."""
+    comments = {t.start[0]: t.string.lstrip("#").strip()
+                for t in tokenize.generate_tokens(io.StringIO(source).readline)
+                if t.type == tokenize.COMMENT}
+    return [{"name": node.target.id, "inferred_type_name": ast.unparse(node.annotation),
+             "default": ast.get_source_segment(source, node.value),
+             "help": comments.get(node.lineno, "")}
+            for node in ast.parse(source).body if isinstance(node, ast.AnnAssign)]
+
+
+# --- what papermill sees ---
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_papermill_lists_exactly_the_parameters_cell(path):
+    _, source = parameters_cell(path)
+    expected = declared(source)
+    assert expected, "the parameters cell declares no annotated parameter"
+    assert list(papermill.inspect_notebook(path).values()) == expected
+    assert all(p["help"] for p in expected), "every parameter needs a comment"
+
+
+def test_the_defaults_snapshot_is_not_a_parameter():
+    source = "from x import f\n\nseeds: int = 30  # runs\n\nrecord_defaults(namespace=globals())\n"
+    assert declared(source) == [{"name": "seeds", "inferred_type_name": "int",
+                                 "default": "30", "help": "runs"}]
+
+
+# --- the rules ---
+
+def namespace(**injected) -> dict:
+    ns = {}
+    exec("rate: float = 0.5\ncount: int = 3\nnames: list = ['literal']\nword: str = 'a'\n", ns)
+    record_defaults(ns)
+    ns.update(injected)
+    return ns
+
+
+def problems(error) -> list[str]:
+    lines = str(error.value).splitlines()
+    return lines[1:] if len(lines) > 1 else lines
+
+
+def test_defaults_pass_and_come_back():
+    assert check_parameters(namespace(), count=integer(1), rate=real(0, 1)) == {
+        "rate": 0.5, "count": 3, "names": ["literal"], "word": "a"}
+
+
+def test_every_problem_is_named_in_one_error():
+    with pytest.raises(ValueError) as error:
+        check_parameters(namespace(count=0, rate=True, names=["x"], typo=1),
+                         count=integer(1), rate=real(0), names=each(field("reading")))
+    assert problems(error) == [
+        "unknown parameter(s) ['typo']; this notebook's parameters are "
+        "['count', 'names', 'rate', 'word']",
+        "rate must be of type float like its default 0.5, got True",
+        "count must be an integer >= 1, got 0",
+        "names[0] must be one of ('literal', 'rates'), got 'x' (it sets Scenario.reading)",
+    ]
+
+
+def test_an_int_may_replace_a_float_but_not_a_bool_an_int():
+    assert check_parameters(namespace(rate=1))["rate"] == 1
+    with pytest.raises(ValueError, match="count must be of type int"):
+        check_parameters(namespace(count=False))
+
+
+@pytest.mark.parametrize("rule, value, message", [
+    (integer(1, 9), 10, "x must be an integer in [1, 9], got 10"),
+    (integer(2), 1.5, "x must be an integer >= 2, got 1.5"),
+    (real(0, low_open=True), 0, "x must be a finite number > 0, got 0"),
+    (real(0, 1, high_open=True), 1.0, "x must be a finite number in [0, 1), got 1.0"),
+    (real(0), math.nan, "x must be a finite number >= 0, got nan"),
+    (each(integer(1)), [], "x must list at least 1 value(s), got []"),
+    (each(integer(1)), [2, 2], "x must list distinct values, got [2, 2]"),
+    (each(integer(1), including=[4]), [2], "x must include [4], got [2]"),
+    (each(integer(1)), [1, 0], "x[1] must be an integer >= 1, got 0"),
+    (field("episode_events"), 0,
+     "x must be an integer >= 1, got 0 (it sets Scenario.episode_events)"),
+])
+def test_a_rule_names_the_parameter_and_what_it_allows(rule, value, message):
+    with pytest.raises(ValueError) as error:
+        check({"x": value}, x=rule)
+    assert str(error.value) == message
+
+
+def test_a_notebook_without_the_snapshot_or_with_a_rule_for_no_parameter_is_refused():
+    with pytest.raises(RuntimeError, match="record_defaults"):
+        check_parameters({"seeds": 3})
+    with pytest.raises(RuntimeError, match="rules for \\['seed'\\]"):
+        check_parameters(namespace(), seed=integer(1))
+
+
+# --- every notebook, bad values of every parameter ---
+
+BAD = {  # per notebook, runs of bad values: each run's values fail together
+    "01_naor_analysis": [
+        {"lam": -0.25, "mu": 0, "rc_max": math.inf, "rc_points": 1, "k_max": 0,
+         "sim_k_max": 0, "sim_events": 0, "sim_seeds": 1, "reading": "both", "episodes": 0,
+         "seeds": 0, "episods": 3},
+    ],
+    "02_learning_phase": [
+        {"seeds": 0, "episodes": 1, "mu_after": [-1], "e1_after": [1.5], "reading": "rate"},
+        {"window": 4001, "change_at": 4000, "print_every": 0, "last": 5000},
+    ],
+    "03_test_phase": [
+        {"reading": "x", "task_time": 0, "repair_factor": math.inf, "nq_counts": "all",
+         "seeds": "ten", "episodes": 0, "test_episodes": 0},
+    ],
+    "04_noise": [
+        {"reading": "", "task_time": -1.0, "repair_factor": True, "nq_counts": "x",
+         "seeds": 0, "episodes": -5, "test_episodes": 0, "noise_levels": [0.2, 1.0]},
+    ],
+    "05_claims": [
+        {"readings": [], "task_time": -1, "repair_factor": 0, "nq_counts": "x", "seeds": 1,
+         "episodes": 199, "test_episodes": 0, "mu_after": [0.3, 0.3], "e1_after": [-0.1],
+         "noise_levels": [0.5]},
+        {"change_at": 3950},
+    ],
+    "06_sensitivity": [
+        {"readings": ["literal", "literal"], "task_times": [-1], "repair_factors": [],
+         "nq_counts_values": ["x"], "seeds": 1, "episodes": 0, "test_episodes": 0,
+         "long_checkpoints": [0], "long_seeds": 0, "block": 0},
+        {"training_episodes": [1000]},
+    ],
+}
+CASES = [(name, run) for name, runs in BAD.items() for run in runs]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_every_parameter_has_a_bad_value_below(path):
+    covered = {p for run in BAD[path.stem] for p in run}
+    assert set(papermill.inspect_notebook(path)) <= covered
+
+
+@pytest.mark.parametrize("name, bad", CASES, ids=[f"{n}-{i}" for i, (n, _) in enumerate(CASES)])
+def test_bad_parameters_stop_the_notebook_in_its_check_cell(tmp_path, monkeypatch, name, bad):
+    path = ROOT / "notebooks" / f"{name}.ipynb"
+    monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path / "out"))
+    with pytest.raises(papermill.PapermillExecutionError) as error:
+        papermill.execute_notebook(path, tmp_path / "run.ipynb", parameters=bad,
+                                   kernel_name="python3", cwd=path.parent, progress_bar=False)
+    index, _ = parameters_cell(path)
+    assert error.value.cell_index == index + 2, "not the cell after the injected parameters"
+    assert error.value.ename == "ValueError"
+    lines = error.value.evalue.splitlines()
+    known = [p for p in bad if p in papermill.inspect_notebook(path)]
+    for p in known:
+        assert any(re.match(rf"{p}(\[\d+\])? must ", line) for line in lines), (p, lines)
+    for p in set(bad) - set(known):
+        assert any(line.startswith(f"unknown parameter(s) ['{p}']") for line in lines)
+    assert len(lines) == (1 if len(bad) == 1 else len(bad) + 1), lines
+    assert not (tmp_path / "out").exists(), "the notebook wrote before failing"
