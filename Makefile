@@ -17,7 +17,7 @@ PYTEST_ARGS ?=
 # Direct dependencies of the research environment; `make lock` resolves them
 # (latest compatible versions) and freezes the full closure into environment.txt.
 DIRECT_DEPS := numba numpy scipy pandas matplotlib seaborn jupyter papermill \
-               nbval pytest hypothesis nbstripout ipykernel tqdm
+               nbval pytest hypothesis nbstripout ipykernel tqdm psutil
 
 # Reproducibility for every recipe (and the processes they start).
 export SOURCE_DATE_EPOCH := 0
@@ -33,19 +33,39 @@ help: ## Show this help (targets and one-line descriptions)
 
 venv: $(VENV_STAMP) ## Build .venv/ from environment.txt + editable balking (no-op when up to date)
 
-# Real file target: rebuilt only when environment.txt or pyproject.toml change.
-# The stamp is removed first and touched last, so a failed build never looks done.
+# A PYTHON given on the command line or in the environment must be the interpreter the
+# venv was built with; if it is not (or no venv works), the venv is rebuilt with it.
+ifneq ($(filter command line environment,$(origin PYTHON)),)
+PYTHON_PATH := import os, sys; print(os.path.realpath(getattr(sys, "_base_executable", sys.executable)))
+ifneq ($(shell $(PYTHON) -c '$(PYTHON_PATH)' 2>/dev/null),$(shell $(VENV_PY) -c '$(PYTHON_PATH)' 2>/dev/null))
+$(VENV_STAMP): FORCE
+endif
+endif
+
+# Real file target: rebuilt only when environment.txt or pyproject.toml change (or PYTHON,
+# above). PYTHON is tried first; the stamp is removed next and touched last, so a failed
+# build never looks done.
+PYTHON_OK := import sys, importlib.util as u; sys.exit( \
+  "it lacks the venv or ensurepip module" if not (u.find_spec("venv") and u.find_spec("ensurepip")) \
+  else "it is Python " + sys.version.split()[0] if sys.version_info < (3, 11) else 0)
+
 $(VENV_STAMP): environment.txt pyproject.toml
+	@why=$$($(PYTHON) -c '$(PYTHON_OK)' 2>&1 | head -n 1) || { \
+	  echo "venv: PYTHON=$(PYTHON) does not run a Python 3.11 or later with venv" \
+	       "($${why:-no message}); give one, e.g. make PYTHON=python3.11 venv" >&2; exit 1; }
 	@rm -f $@
-	$(PYTHON) -m venv $(VENV)
+	$(PYTHON) -m venv --clear $(VENV)
 	$(VENV_PY) -m pip install --upgrade pip
 	$(VENV_PY) -m pip install -r environment.txt
 	$(VENV_PY) -m pip install --no-deps -e .
 	touch $@
 
+.PHONY: FORCE
+FORCE:
+
 test: venv ## Run the test suite, then nbval on notebooks/ (extra pytest args: make test PYTEST_ARGS='-m "not slow"')
 	@out=$$(mktemp -d); trap 'rm -rf "$$out"' EXIT; \
-	export BALKING_OUTPUT="$$out" BALKING_PROGRESS=0; \
+	export BALKING_OUTPUT="$$out"; \
 	$(VENV_PY) -m pytest $(PYTEST_ARGS) tests notebooks --nbval --nbval-current-env \
 	  --nbval-sanitize-with tests/nbval_sanitize.cfg
 
@@ -81,46 +101,34 @@ distclean: clean ## clean, and also remove the virtualenv (.venv/)
 # --- figures ---
 # Every notebooks/NN_*.ipynb is executed by papermill at its default parameters and
 # rewritten in place with its outputs (the committed notebooks are nbval's references),
-# then stripped of volatile metadata. papermill writes to a temporary file that replaces
-# the notebook only when every cell succeeded. A notebook's stamp depends on the notebook
-# and the package; after the rewrite, both the stamp and the rewritten notebook get the
-# time the run started, so the rewrite does not make the notebook look changed, while a
-# package file edited during the run does. Force a rerun with `rm -rf notebooks/.stamps`.
+# stripped of volatile metadata, by tools/make_figures.py: its figures and tables go to a
+# fresh folder beside its stamp and are moved into figures/ and data/ only when every cell
+# succeeded. A notebook's stamp depends on the notebook and the package, and records the
+# files the run wrote with their sha256; before deciding what to run, `make figures`
+# deletes the stamps whose files are missing or changed, so their notebooks run again.
+# Both the stamp and the rewritten notebook get the time the run started, so the rewrite
+# does not make the notebook look changed, while a package file edited during the run
+# does. SIGTERM or SIGINT stop papermill and its kernel (the recipe execs the script).
+# Force a rerun with `rm -rf notebooks/.stamps`.
 NOTEBOOKS := $(sort $(wildcard notebooks/[0-9][0-9]_*.ipynb))
 NOTEBOOK_STAMPS := $(patsubst notebooks/%.ipynb,notebooks/.stamps/%,$(NOTEBOOKS))
 PACKAGE_SOURCES := $(wildcard balking/*.py)
-NBSTRIPOUT_KEYS := metadata.papermill cell.metadata.papermill cell.metadata.execution
 
 FIGURE_JOBS ?= 2
 
 .PHONY: figures executed-notebooks readme
 
 figures: venv ## Execute the notebooks that changed (notebooks/NN_*.ipynb), writing figures/ and data/
+	@$(VENV_PY) tools/make_figures.py check $(NOTEBOOK_STAMPS)
 	@$(MAKE) --no-print-directory -j$(FIGURE_JOBS) --output-sync=target executed-notebooks
 	@$(MAKE) --no-print-directory readme
 
-readme: venv ## Rewrite the README's claims table from data/claims.csv
-	$(VENV_PY) tools/readme.py
+readme: venv ## Rewrite the README's claims table from data/claims.csv (only if it changed)
+	@$(VENV_PY) tools/readme.py
 
 # Two notebooks at a time: each spends much of its run in one thread (kernel start,
 # plotting), so a second one fills the other core.
 executed-notebooks: $(NOTEBOOK_STAMPS)
 
 notebooks/.stamps/%: notebooks/%.ipynb $(PACKAGE_SOURCES) | $(VENV_STAMP)
-	@mkdir -p $(@D)
-	@tmp=$$(mktemp --suffix=.ipynb $(@D)/$*.XXXXXX); \
-	trap 'rm -f "$$tmp" "$$tmp.log" "$$tmp.start"' EXIT; \
-	touch "$$tmp.start"; \
-	echo "figures: executing $<"; \
-	if ! BALKING_PROGRESS=0 $(VENV)/bin/papermill --no-progress-bar -k python3 \
-	    --cwd notebooks $< "$$tmp" 2> "$$tmp.log"; then \
-	  echo "figures: $< FAILED (the notebook is left unchanged); papermill said:" >&2; \
-	  if grep -q PapermillExecutionError "$$tmp.log"; then \
-	    sed -n '/^papermill.exceptions.PapermillExecutionError/,$$p' "$$tmp.log" >&2; \
-	  else cat "$$tmp.log" >&2; fi; \
-	  exit 1; \
-	fi; \
-	$(VENV)/bin/nbstripout --keep-output --keep-count --extra-keys "$(NBSTRIPOUT_KEYS)" "$$tmp"; \
-	chmod --reference=$< "$$tmp"; \
-	mv "$$tmp" $<; \
-	touch -r "$$tmp.start" $< $@
+	@exec $(VENV_PY) tools/make_figures.py run $< $@

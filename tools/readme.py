@@ -1,4 +1,4 @@
-"""Write the README's claims table from data/claims.csv (`make readme`).
+"""Write the README's claims table from data/claims.csv (`make readme`), if it changed.
 
 The table stands between the lines `<!-- claims:start -->` and `<!-- claims:end -->`;
 `tests/test_readme.py` fails when it differs from what this script would write.
@@ -43,11 +43,16 @@ def updated(readme: str, claims: pd.DataFrame) -> str:
 
 
 def main() -> None:
+    """Rewrite README.md (through a temporary file) if its table differs from the CSV."""
     readme = ROOT / "README.md"
-    text = updated(readme.read_text(), pd.read_csv(ROOT / "data" / "claims.csv"))
-    tmp = readme.with_name(".README.md.part")
+    current = readme.read_text()
+    text = updated(current, pd.read_csv(ROOT / "data" / "claims.csv"))
+    if text == current:
+        return
+    tmp = readme.with_name(".README.md.tmp")
     tmp.write_text(text)
     tmp.replace(readme)
+    print(f"readme: rewrote the claims table of {readme.name} from data/claims.csv")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,182 @@
+"""The steps of `make figures`: run one notebook, and check what earlier runs wrote.
+
+`make_figures.py run NOTEBOOK STAMP` executes NOTEBOOK with papermill at its default
+parameters, with `BALKING_OUTPUT` pointing to a fresh folder `STAMP.run/`. Only when every
+cell succeeded does it strip the notebook's volatile metadata, move the figures and tables
+into the repository's figures/ and data/ and the executed notebook over NOTEBOOK, and
+write STAMP: the files the run wrote, with their sha256. A failed run, or one stopped by
+SIGTERM or SIGINT (which stop papermill; the kernel is then killed and waited for),
+changes nothing there and removes its folder.
+
+`make_figures.py check STAMP...` deletes each stamp whose recorded files are missing or
+changed, so that make runs its notebook again, and the folders of runs that were killed.
+It writes nothing when there is nothing to mend.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+OUTPUT_FOLDERS = ("figures", "data")
+NBSTRIPOUT_KEYS = "metadata.papermill cell.metadata.papermill cell.metadata.execution"
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def run_folder(stamp: Path) -> Path:
+    return stamp.with_name(f"{stamp.name}.run")
+
+
+def stale(stamp: Path) -> str | None:
+    """Why the outputs recorded in `stamp` no longer stand, or None."""
+    try:
+        outputs = json.loads(stamp.read_text())["outputs"]
+    except (ValueError, KeyError, TypeError):
+        return f"{stamp} lists no outputs"
+    for name, digest in outputs.items():
+        path = ROOT / name
+        if not path.is_file():
+            return f"{name} was deleted since {stamp.name} wrote it"
+        if sha256(path) != digest:
+            return f"{name} changed since {stamp.name} wrote it"
+    return None
+
+
+def check(stamps: list[Path]) -> None:
+    """Delete the stamps whose outputs no longer stand, and the folders of killed runs."""
+    for stamp in stamps:
+        if stamp.is_file() and (reason := stale(stamp)):
+            print(f"figures: {reason}: running {stamp.name} again")
+            stamp.unlink()
+    for folder in {stamp.parent for stamp in stamps}:
+        for run in folder.glob("*.run"):
+            shutil.rmtree(run)
+
+
+@contextmanager
+def stderr_to(log: Path):
+    """File descriptor 2 (this process's and the kernel's stderr) goes to `log`."""
+    saved = os.dup(2)
+    with log.open("w") as f:
+        os.dup2(f.fileno(), 2)
+    try:
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
+@contextmanager
+def signals_blocked():
+    """SIGINT and SIGTERM wait until the block ends (for the moves into the repository)."""
+    stop = {signal.SIGINT, signal.SIGTERM}
+    signal.pthread_sigmask(signal.SIG_BLOCK, stop)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, stop)
+
+
+class CellFailed(Exception):
+    """A cell of the notebook raised (the message is papermill's, with the traceback)."""
+
+
+def execute(notebook: Path, executed: Path, output: Path, log: Path) -> None:
+    """Run `notebook` into `executed` with its figures and tables going to `output`."""
+    import papermill  # here, not above: `check` does without its second of imports
+
+    os.environ["BALKING_OUTPUT"] = str(output)
+    try:
+        with stderr_to(log):
+            papermill.execute_notebook(notebook, executed, kernel_name="python3",
+                                       cwd=notebook.parent, progress_bar=False)
+    except papermill.PapermillExecutionError as error:
+        raise CellFailed(str(error)) from None
+    subprocess.run([Path(sys.executable).parent / "nbstripout", "--keep-output",
+                    "--keep-count", "--extra-keys", NBSTRIPOUT_KEYS, executed], check=True)
+
+
+def stop_children() -> None:
+    """Kill the processes this one started (papermill's kernel, whenever it was stopped),
+    and wait for them."""
+    import psutil
+
+    children = psutil.Process().children(recursive=True)
+    for child in children:
+        child.kill()
+    psutil.wait_procs(children, timeout=10)
+
+
+def install(notebook: Path, executed: Path, output: Path, stamp: Path, start: float) -> None:
+    """Move the run's figures, tables and notebook into place and write `stamp`."""
+    outputs = {}
+    for path in sorted(p for folder in OUTPUT_FOLDERS for p in (output / folder).glob("*")):
+        if path.is_file() and not path.name.startswith("."):
+            name = str(path.relative_to(output))
+            outputs[name] = sha256(path)
+            (ROOT / name).parent.mkdir(parents=True, exist_ok=True)
+            os.replace(path, ROOT / name)
+    shutil.copymode(notebook, executed)
+    os.replace(executed, notebook)
+    record = stamp.with_name(f".{stamp.name}.tmp")
+    record.write_text(json.dumps({"notebook": str(notebook), "outputs": outputs}, indent=1))
+    os.replace(record, stamp)
+    # Both get the start time: a package file edited during the run makes them stale.
+    for path in (notebook, stamp):
+        os.utime(path, (start, start))
+
+
+def run(notebook: Path, stamp: Path) -> int:
+    """Execute `notebook` and, if it succeeded, install its outputs; the exit status."""
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    folder = run_folder(stamp).absolute()  # the kernel runs in the notebook's folder
+    shutil.rmtree(folder, ignore_errors=True)
+    folder.mkdir(parents=True)
+    executed, output, log = folder / notebook.name, folder / "output", folder / "log"
+    start = time.time()
+    print(f"figures: executing {notebook}", flush=True)
+    try:
+        execute(notebook, executed, output, log)
+        with signals_blocked():
+            install(notebook, executed, output, stamp, start)
+        return 0
+    except KeyboardInterrupt:
+        stop_children()
+        print(f"figures: {notebook} interrupted (nothing changed)", file=sys.stderr)
+        return 130
+    except CellFailed as error:
+        print(f"figures: {notebook} FAILED (nothing changed): {error}", file=sys.stderr)
+        return 1
+    except Exception:
+        print(f"figures: {notebook} FAILED (nothing changed); its log:\n{log.read_text()}",
+              file=sys.stderr)
+        raise
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def main(argv: list[str]) -> int:
+    command, *paths = argv
+    if command == "run" and len(paths) == 2:
+        return run(Path(paths[0]), Path(paths[1]))
+    if command == "check":
+        check([Path(p) for p in paths])
+        return 0
+    print(__doc__, file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
