@@ -45,3 +45,10 @@ def snapshot(repo: Path, *folders: str) -> dict:
                                        hashlib.sha256(p.read_bytes()).hexdigest()
                                        if p.is_file() and not p.is_symlink() else None)
             for p in paths}
+
+
+def user_environment() -> dict:
+    """This process's environment as a new user's shell would have it: without PYTHON,
+    BALKING_OUTPUT, BALKING_PROGRESS and the variables of a make running the tests."""
+    unset = {"PYTHON", "BALKING_OUTPUT", "BALKING_PROGRESS", "MAKEFLAGS", "MFLAGS", "MAKELEVEL"}
+    return {k: v for k, v in os.environ.items() if k not in unset}

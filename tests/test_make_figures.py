@@ -17,7 +17,7 @@ import nbformat
 import psutil
 import pytest
 
-from clones import VENV, clone_repository, git_status, snapshot
+from clones import VENV, clone_repository, git_status, snapshot, user_environment
 
 TINY = """from balking.notebook import record_defaults
 
@@ -57,10 +57,10 @@ def add_notebook(repo, name, label, fail=False, seconds=0) -> str:
 
 def make_figures(repo, notebook, **popen):
     args = ["make", "--no-print-directory", "figures", f"NOTEBOOKS={notebook}", f"VENV={VENV}"]
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHON", "BALKING_OUTPUT")}
     if popen:
-        return subprocess.Popen(args, cwd=repo, env=env, **popen)
-    return subprocess.run(args, cwd=repo, env=env, capture_output=True, text=True, timeout=300)
+        return subprocess.Popen(args, cwd=repo, env=user_environment(), **popen)
+    return subprocess.run(args, cwd=repo, env=user_environment(), capture_output=True,
+                          text=True, timeout=300)
 
 
 def sha256(path) -> str:
@@ -99,6 +99,17 @@ def test_with_nothing_to_do_nothing_runs_and_nothing_is_written(made):
     assert result.returncode == 0, result.stderr
     assert "executing" not in result.stdout
     assert snapshot(repo) == before
+
+
+def test_the_folder_of_a_killed_run_is_ignored_by_git_then_removed(made):
+    repo, notebook, _ = made
+    left = repo / "notebooks" / ".stamps" / "93_killed.run" / "output" / "figures"
+    left.mkdir(parents=True)
+    (left / "half.png").write_bytes(b"\x89PNG")
+    assert "93_killed" not in git_status(repo)
+    result = make_figures(repo, notebook)
+    assert result.returncode == 0, result.stderr
+    assert not left.parent.parent.exists()
 
 
 def test_with_nothing_to_do_a_read_only_checkout_is_fine(made):

@@ -5,7 +5,7 @@ import re
 import subprocess
 
 from balking.figures import ROOT
-from clones import clone_repository, git_status, snapshot
+from clones import clone_repository, git_status, snapshot, user_environment
 
 
 def notebook_commands() -> list[str]:
@@ -18,7 +18,7 @@ def notebook_commands() -> list[str]:
 def run(command: str, repo, tmp_path) -> subprocess.CompletedProcess:
     """`command` in `repo`, with its /tmp/ paths moved into `tmp_path`."""
     return subprocess.run(["bash", "-c", command.replace("/tmp/", f"{tmp_path}/")], cwd=repo,
-                          capture_output=True, text=True, timeout=600)
+                          env=user_environment(), capture_output=True, text=True, timeout=600)
 
 
 def test_the_readme_has_notebook_commands():
