@@ -16,8 +16,8 @@ that depend on other, already checked, parameters (`check(params, last=integer(1
 episodes))`).
 
 A rule is a function `rule(name, value)` that raises `ValueError` naming `name`:
-`integer`, `real`, `one_of`, `field` (a `Scenario` field's own check) and `each` (every
-item of a list).
+`integer`, `real`, `field` (a `Scenario` field's own check) and `each` (every item of a
+list).
 """
 
 from __future__ import annotations
@@ -141,16 +141,6 @@ def real(low: float | None = None, high: float | None = None, *, low_open: bool 
                 and _within(value, low, high, low_open, high_open)):
             raise ValueError(f"{name} must be a finite number "
                              f"{_interval(low, high, low_open, high_open)}, got {value!r}")
-    return rule
-
-
-def one_of(options: Iterable) -> Rule:
-    """One of `options`."""
-    options = tuple(options)
-
-    def rule(name, value):
-        if value not in options:
-            raise ValueError(f"{name} must be one of {options}, got {value!r}")
     return rule
 
 

@@ -78,17 +78,6 @@ def stderr_to(log: Path):
         os.close(saved)
 
 
-@contextmanager
-def signals_blocked():
-    """SIGINT and SIGTERM wait until the block ends (for the moves into the repository)."""
-    stop = {signal.SIGINT, signal.SIGTERM}
-    signal.pthread_sigmask(signal.SIG_BLOCK, stop)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, stop)
-
-
 class CellFailed(Exception):
     """A cell of the notebook raised (the message is papermill's, with the traceback)."""
 
@@ -109,8 +98,8 @@ def execute(notebook: Path, executed: Path, output: Path, log: Path) -> None:
 
 
 def stop_children() -> None:
-    """Kill the processes this one started (papermill's kernel, whenever it was stopped),
-    and wait for them."""
+    """Kill the processes this one started and that still run (papermill's kernel, if
+    papermill was stopped before it shut it down), and wait for them."""
     import psutil
 
     children = psutil.Process().children(recursive=True)
@@ -149,11 +138,11 @@ def run(notebook: Path, stamp: Path) -> int:
     print(f"figures: executing {notebook}", flush=True)
     try:
         execute(notebook, executed, output, log)
-        with signals_blocked():
-            install(notebook, executed, output, stamp, start)
+        # From here on SIGINT and SIGTERM wait for the end: the moves are not cut short.
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        install(notebook, executed, output, stamp, start)
         return 0
     except KeyboardInterrupt:
-        stop_children()
         print(f"figures: {notebook} interrupted (nothing changed)", file=sys.stderr)
         return 130
     except CellFailed as error:
@@ -164,6 +153,7 @@ def run(notebook: Path, stamp: Path) -> int:
               file=sys.stderr)
         raise
     finally:
+        stop_children()
         shutil.rmtree(folder, ignore_errors=True)
 
 
