@@ -32,3 +32,20 @@ def test_the_table_has_every_claim_under_both_readings():
 def test_a_readme_without_markers_is_refused():
     with pytest.raises(ValueError, match="claims:start"):
         readme.updated("# no table here\n", pd.DataFrame())
+
+
+def test_make_readme_writes_only_a_changed_table(tmp_path, monkeypatch):
+    (tmp_path / "data").mkdir()
+    (tmp_path / "data" / "claims.csv").write_bytes((ROOT / "data" / "claims.csv").read_bytes())
+    current = (ROOT / "README.md").read_text()
+    (tmp_path / "README.md").write_text(current)
+    monkeypatch.setattr(readme, "ROOT", tmp_path)
+    before = (tmp_path / "README.md").stat().st_mtime_ns
+    readme.main()
+    assert (tmp_path / "README.md").stat().st_mtime_ns == before
+    stale = current.replace("| C1 | IL-O", "| C1 | old IL-O", 1)
+    assert stale != current
+    (tmp_path / "README.md").write_text(stale)
+    readme.main()
+    assert (tmp_path / "README.md").read_text() == current
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["README.md", "data"]
