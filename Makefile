@@ -118,7 +118,7 @@ FIGURE_JOBS ?= 2
 
 .PHONY: figures executed-notebooks readme
 
-figures: venv ## Execute the notebooks that changed (notebooks/NN_*.ipynb), writing figures/ and data/
+figures: venv ## Execute the notebooks (notebooks/NN_*.ipynb) whose source, package or outputs changed, writing figures/ and data/
 	@$(VENV_PY) tools/make_figures.py check $(NOTEBOOK_STAMPS)
 	@$(MAKE) --no-print-directory -j$(FIGURE_JOBS) --output-sync=target executed-notebooks
 	@$(MAKE) --no-print-directory readme
