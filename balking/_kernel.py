@@ -1,291 +1,724 @@
-"""The compiled event loop: boats, the operator's queue and the deciding policy.
+"""The compiled simulator: the model's dynamics, the Q-tables and the loops built on them.
 
-State
-    Each boat is in autonomy (A, working through its tasks), waiting (W: its request is
-    queued or in service) or failed (F: its repair is queued or in service), with N_tasks
-    tasks left; a boat with none left is done. The operator serves one request at a time,
-    FIFO or SJF (shortest service first, non-preemptive). N_q, what a deciding boat sees,
-    counts the requests in the system, or only those queued behind the one in service.
+The dynamics are three steps: `start` begins an episode, `advance` runs it to the next
+decision (services, task completions and events, in time order), `act` applies the
+deciding boat's action. The loops (`run_fixed` for a fixed policy, `run_learner` for a
+Q-learner learning or acting) and the step-by-step environments of `balking.env`
+(through `reset` and `step`) are all built from these functions: there is one
+implementation of the dynamics. All compiled code is in this one module because numba's
+cache notices only changes to the file that holds a function, and these inline each
+other.
+
+State (`Sim`, arrays changed in place)
+    Each boat is in autonomy (A), waiting (W: a request of its own is queued or in
+    service) or failed (F: a repair of its own is queued or in service), with N_tasks
+    tasks left; a boat with none left is done. The boats in autonomy with tasks left
+    ("working") form a binary heap ordered by the time their current task would end.
+    The operator serves one request at a time, FIFO or SJF (shortest first,
+    non-preemptive), from a ring buffer. N_q, what a deciding boat sees, counts the
+    requests in the system, or only those queued behind the one in service.
 Event order
-    All clocks are exponential, so the loop races them: the team's next event (rate lam,
-    while some boat is in autonomy with tasks left; events are lost otherwise), the next
-    task completion (rate 1/task_time for each such boat) and the end of the operator's
-    current service, whose length was drawn when its request arrived. An event strikes a
-    boat drawn uniformly among those working, with a type drawn from the event mix, and
-    that boat decides at once.
+    The next happening is the earliest of: the end of the operator's current service,
+    the end of a working boat's task, the next event. Events come as a Poisson process
+    of rate lam in the time during which the event process is on (`event_rate`: while
+    some boat works, in the paper's reading); each strikes a boat drawn uniformly among
+    those it can strike, with a type drawn from the event mix, and that boat decides at
+    once. After `episode_events` decisions, or when no boat has tasks left, no more
+    events come and the task clocks stop; the requests still in the system are served,
+    so each idle time counts whole.
 Actions and rewards (Section 4 of the paper)
-    Join: a request of length Exp(mu) enters the queue, the boat waits until it is served;
-    reward R_S - (N_q mu_bar + t_serv). Balk: with probability p_fail of the event type
-    the boat fails, a repair of length Exp(mu / repair_factor) enters the queue, reward
-    R_F (mu_bar / lam_bar) + N_q; otherwise it carries on, reward R_T.
-Learning
-    A learner's state is a mixed-radix key of the features it observes; its Q-update is
-    the paper's Eq. 2, made when the decision's successor (the same boat's next decision,
-    or the team's) is known, and at the episode's end with a terminal successor.
-Episode end
-    After `episode_events` decisions, or when no boat has tasks left; the requests still
-    in the system are then served, with no new events, so each idle time counts whole.
+    Join: a request of length Exp(mu) enters the queue and the boat waits until it is
+    served; balk: with probability p_fail of the event type the boat fails and a repair
+    of length Exp(mu / repair_factor) enters the queue, otherwise it carries on. The
+    rewards are the scenario's own, tabulated by N_q (`Scenario.reward_join`,
+    `Scenario.reward_fail` and R_T, in the columns R_JOIN, R_FAIL, R_T of `Env.par`).
+Random numbers (common random numbers)
+    `start` draws the whole episode's randomness at once from the environment's
+    generator, a fixed count per episode whatever the policy: for the k-th decision, its
+    event's gap (a standard exponential, over lam, in the event process's time), the
+    uniform that picks the struck boat, the uniform of its type, the uniform of the
+    failure draw if it balks, and a standard exponential that is its request's length
+    (over mu for a join, times repair_factor over mu for a repair); for each boat, the
+    work of each of its tasks (standard exponentials times task_time). So, on one seed,
+    every policy meets the same k-th event of the same episode, with the same type, the
+    same service or repair length and the same failure draw, and every boat the same
+    task lengths; which boat an event strikes, and when, depends on the policy.
+Arrays
+    The functions take the arrays themselves: the model `cfg, par` and the state
+    `boats, clocks, queue, qtimes, draws, ints, floats` (the fields of `Env` and `Sim`).
+    Numba counts the references of every array handed from one compiled function to
+    another, with atomic operations that cost more than the model itself; the loops
+    therefore hand on `borrowed` views, which hold no reference.
 
-Every draw comes from the numpy Generator passed in, in a fixed order, so a seed fixes a
-run. References: the paper (Raeissi & Farinelli), and Naor (1969) for the queue.
+Q-tables
+    A table (`Table`) holds Q(s, a) and the update counts n(s, a), one row per state. A
+    learner observes some of the features (boat, event, tasks, queue) and maybe the
+    team's joint state; their mixed-radix index is the row of a dense table. A table over
+    the joint state is sparse: its rows are the states visited, found through an
+    open-addressing hash table on the whole key (the index and every boat's status and
+    tasks, compared exactly, so that no fleet is too large for its key).
+Learning
+    A learner's update, the paper's Eq. 2 (`update`), is made when its decision's
+    successor is known (the same boat's next decision, the team's, or at once when the
+    successor is the state right after the action), and at the episode's end with a
+    terminal successor. The environment's randomness comes from one generator, the
+    agent's (exploration, ties, a random policy's draws) from another.
+
+References: the paper (Raeissi & Farinelli), and Naor (1969) for the queue.
 """
+
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
+from numba.core import cgutils
+from numba.extending import intrinsic
 
-# Boat status codes.
 AUTONOMY, WAITING, FAILED = 0, 1, 2
+"""Boat status codes; a request's kind is WAITING (a join's) or FAILED (a repair)."""
+JOIN, BALK = 0, 1
+"""Actions."""
 
-# Columns of the per-episode parameter matrix; the event mix (cumulative) and the failure
-# probabilities follow, one column per event type each.
-LAM, MU, TASK_RATE, REPAIR, R_S, MU_BAR, T_SERV, FAIL0, R_T = range(9)
-N_PARAMS = 9
+AUTONOMY_ONLY, PER_BOAT, ANY_BOAT = 0, 1, 2
+"""Event processes: events strike only working boats, at rate lam while some boat works;
+each working boat has its own clock of rate lam / n_boats; events strike any boat with
+tasks left, waiting or failed ones too, at rate lam while some boat has tasks left."""
 
-# Columns of the per-episode metrics.
+Env = namedtuple("Env", "cfg par")
+"""A scenario: cfg int64, the settings N_BOATS .. N_EVENTS then each boat's tasks at the
+start (from TASKS0); par (phases, columns), per phase of its schedule: LAM, MU,
+TASK_TIME, REPAIR, R_T, then the cumulative event mix and p_fail (n_events each) and the
+rewards of a join and of a failure by N_q (capacity + 1 each), from `columns(cfg)`."""
+N_BOATS, EPISODE_EVENTS, SJF, NQ_SYSTEM, PROCESS, CAPACITY, MAX_TASKS, N_EVENTS = range(8)
+TASKS0 = 8
+LAM, MU, TASK_TIME, REPAIR, R_T = range(5)
+MIX = 5
+
+Sim = namedtuple("Sim", "boats clocks queue qtimes draws ints floats")
+"""An episode's state. boats: int64 (n, 9), by boat STATUS .. ALIVE_POS, by position
+HEAP (the working boats, a binary heap on FINISH) and ALIVE (the boats with tasks left);
+clocks: (n, 2 + max tasks), FINISH (when the current task ends if the boat keeps
+working), REMAINING (its work left while it is stopped), then each task's work (from
+WORK0, standard exponentials); queue: int64 (capacity, 2) Q_BOAT, Q_KIND and qtimes:
+(capacity, 2) Q_ARRIVAL, Q_LENGTH of the queued requests, a ring buffer; draws:
+(episode_events, 5) GAP .. LENGTH of each decision; ints, floats: the scalars I_*, F_*."""
+STATUS, TASKS, TASK_NO, PENDING, REPAIRS, HEAP_POS, ALIVE_POS, HEAP, ALIVE = range(9)
+FINISH, REMAINING, WORK0 = range(3)
+Q_BOAT, Q_KIND = range(2)
+Q_ARRIVAL, Q_LENGTH = range(2)
+GAP, WHO, TYPE, FAIL, LENGTH = range(5)
+(I_PHASE, I_WORKING, I_ALIVE, I_IDLE, I_HEAD, I_QUEUED, I_BUSY, I_S_BOAT, I_S_KIND,
+ I_BOAT, I_EVENT, I_NQ, I_DECISIONS, I_JOINS, I_BALKS, I_FAILURES, I_SUM_NQ, I_MAX_SYSTEM,
+ I_TASKS_DONE) = range(19)
+(F_T, F_DEP, F_GAP, F_LAM, F_MU, F_REWARD, F_IDLE, F_WAIT, F_SERVICE) = range(9)
+
 METRICS = ("team_reward", "idle_time", "wait_time", "service_time", "joins", "balks",
            "failures", "decisions", "mean_queue", "mission_time", "max_in_system",
            "tasks_done")
-(TEAM_REWARD, IDLE, WAIT, SERVICE, JOINS, BALKS, FAILURES, DECISIONS, MEAN_QUEUE,
- MISSION, MAX_SYSTEM, TASKS_DONE) = range(len(METRICS))
-
-# Features a learner can observe, in the order of its key's strides.
-FEATURES = ("boat", "event", "tasks", "queue", "team")
+"""Columns of an episode's metrics (`metrics`)."""
 
 
-@njit(cache=True, nogil=True)
-def _row(key, keys, sparse, grow, n_rows):
-    """Row of `key` in the Q-table: itself if dense, else looked up (added if `grow`)."""
-    if not sparse:
-        return key, n_rows
-    row = -1
-    if key in keys:
-        row = keys[key]
-    elif grow:
-        row = n_rows
-        keys[key] = row
-        n_rows += 1
-    return row, n_rows
+def columns(cfg) -> dict[str, int]:
+    """The first column of each block of `Env.par`."""
+    e, k = int(cfg[N_EVENTS]), int(cfg[CAPACITY]) + 1
+    return {"mix": MIX, "p_fail": MIX + e, "r_join": MIX + 2 * e, "r_fail": MIX + 2 * e + k,
+            "end": MIX + 2 * e + 2 * k}
 
 
-@njit(cache=True, nogil=True)
-def _greedy(rng, q0, q1):
-    """Argmax over (join, balk) of the two Q-values, ties broken at random."""
-    if q0 == q1:
-        return rng.integers(0, 2)
-    return 0 if q0 > q1 else 1
+def new_sim(env: Env) -> Sim:
+    """Arrays for the episodes of `env` (filled by `start`)."""
+    cfg = env.cfg
+    n, c = cfg[N_BOATS], cfg[CAPACITY]
+    return Sim(np.zeros((n, 9), np.int64), np.zeros((n, WORK0 + cfg[MAX_TASKS])),
+               np.zeros((c, 2), np.int64), np.zeros((c, 2)),
+               np.zeros((cfg[EPISODE_EVENTS], 5)), np.zeros(19, np.int64), np.zeros(9))
 
 
-@njit(cache=True, nogil=True)
-def run_episodes(rng, ep, tasks0, episode_events, sjf, nq_system,
-                 use_q, join_prob, Q, keys, strides, sparse, team_successor, learn,
-                 alpha, epsilon, gamma, n_rows, out):
-    """Simulate `ep.shape[0]` episodes, writing their metrics into `out`.
+@intrinsic
+def borrowed(typingctx, array):
+    """A view of `array` that holds no reference to its memory (a NULL meminfo), so that
+    passing it on costs no reference counting. Valid only while `array` is alive: use it
+    on arrays the calling function holds, and never return or store it."""
+    def codegen(context, builder, signature, args):
+        original = context.make_array(array)(context, builder, value=args[0])
+        view = context.make_array(array)(context, builder)
+        cgutils.copy_struct(view, original)
+        view.meminfo = cgutils.get_null_value(view.meminfo.type)
+        return view._getvalue()
+    return array(array), codegen
 
-    Returns the number of rows of `Q` in use (it grows only for a sparse table).
-    Action 0 is Join, 1 is Balk.
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def unpack(env, sim):
+    """Borrowed views of the model's and the state's arrays, in the functions' order."""
+    cfg, par = env
+    boats, clocks, queue, qtimes, draws, ints, floats = sim
+    return (borrowed(cfg), borrowed(par), borrowed(boats), borrowed(clocks), borrowed(queue),
+            borrowed(qtimes), borrowed(draws), borrowed(ints), borrowed(floats))
+
+
+# --- the heap of working boats, on the time their current task ends ---
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _swap(boats, i, j):
+    a, b = boats[i, HEAP], boats[j, HEAP]
+    boats[i, HEAP], boats[j, HEAP] = b, a
+    boats[b, HEAP_POS], boats[a, HEAP_POS] = i, j
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _sift(boats, clocks, n, i):
+    """Restore the order of the heap of n boats around position i."""
+    while i > 0 and clocks[boats[i, HEAP], FINISH] < clocks[boats[(i - 1) // 2, HEAP], FINISH]:
+        _swap(boats, i, (i - 1) // 2)
+        i = (i - 1) // 2
+    while True:
+        child = 2 * i + 1
+        if child >= n:
+            return
+        if (child + 1 < n
+                and clocks[boats[child + 1, HEAP], FINISH] < clocks[boats[child, HEAP], FINISH]):
+            child += 1
+        if clocks[boats[child, HEAP], FINISH] >= clocks[boats[i, HEAP], FINISH]:
+            return
+        _swap(boats, i, child)
+        i = child
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _start_work(boats, clocks, ints, b, t):
+    """Boat b works from time t: its task ends after the work it has left."""
+    clocks[b, FINISH] = t + clocks[b, REMAINING]
+    i = ints[I_WORKING]
+    boats[i, HEAP] = b
+    boats[b, HEAP_POS] = i
+    ints[I_WORKING] = i + 1
+    _sift(boats, clocks, i + 1, i)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _stop_work(boats, clocks, ints, b, t):
+    """Boat b stops working at time t, keeping the work it has left."""
+    clocks[b, REMAINING] = clocks[b, FINISH] - t
+    i, last = boats[b, HEAP_POS], ints[I_WORKING] - 1
+    ints[I_WORKING] = last
+    if i != last:
+        _swap(boats, i, last)
+        _sift(boats, clocks, last, i)
+    boats[b, HEAP_POS] = -1
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _retire(boats, ints, b):
+    """Boat b has no task left: it leaves the boats events can strike."""
+    i, last = boats[b, ALIVE_POS], ints[I_ALIVE] - 1
+    other = boats[last, ALIVE]
+    boats[i, ALIVE] = other
+    boats[other, ALIVE_POS] = i
+    boats[b, ALIVE_POS] = -1
+    ints[I_ALIVE] = last
+
+
+# --- an episode ---
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phase,
+          lam_factor, mu_factor):
+    """Begin an episode of `phase` with all boats in autonomy, drawing its randomness.
+
+    The generating rates are the phase's lam and mu times the factors (noise); the
+    rewards stay the phase's.
     """
-    n_boats = tasks0.shape[0]
-    n_events = (ep.shape[1] - N_PARAMS) // 2
-    radix_t = tasks0.max() + 1
-    radix_tb = 3 * radix_t
-    status = np.empty(n_boats, np.int64)
-    tasks = np.empty(n_boats, np.int64)
-    q_boat = np.empty(n_boats, np.int64)
-    q_arrival = np.empty(n_boats)
-    q_service = np.empty(n_boats)
-    pend_row = np.empty(n_boats, np.int64)
-    pend_action = np.empty(n_boats, np.int64)
-    pend_reward = np.empty(n_boats)
-    for e in range(ep.shape[0]):
-        lam = ep[e, LAM]
-        mu = ep[e, MU]
-        task_rate = ep[e, TASK_RATE]
-        status[:] = AUTONOMY
-        tasks[:] = tasks0
-        n_left = 0
-        for b in range(n_boats):
-            if tasks[b] > 0:
-                n_left += 1
-        pend_row[:] = -1
-        t = 0.0
-        busy = False
-        t_dep = np.inf
-        s_boat = -1
-        s_arrival = 0.0
-        q_len = 0
-        reward = 0.0
-        idle = 0.0
-        service = 0.0
-        joins = 0
-        balks = 0
-        failures = 0
-        decisions = 0
-        sum_nq = 0.0
-        max_system = 0
-        tasks_done = 0
-        while True:
-            working = 0
-            if decisions < episode_events and n_left > 0:
-                for b in range(n_boats):
-                    if status[b] == AUTONOMY and tasks[b] > 0:
-                        working += 1
-            rate = 0.0
-            if working > 0:
-                rate = lam + working * task_rate
-            t_next = t + rng.exponential(1.0 / rate) if rate > 0.0 else np.inf
-            if busy and t_dep <= t_next:
-                # The operator finishes the request in service; the boat resumes.
-                t = t_dep
-                idle += t - s_arrival
-                status[s_boat] = AUTONOMY
-                if q_len > 0:
-                    k = 0
-                    if sjf:
-                        for j in range(1, q_len):
-                            if q_service[j] < q_service[k]:
-                                k = j
-                    s_boat = q_boat[k]
-                    s_arrival = q_arrival[k]
-                    t_dep = t + q_service[k]
-                    for j in range(k, q_len - 1):
-                        q_boat[j] = q_boat[j + 1]
-                        q_arrival[j] = q_arrival[j + 1]
-                        q_service[j] = q_service[j + 1]
-                    q_len -= 1
-                else:
-                    busy = False
-                    t_dep = np.inf
-                continue
-            if t_next == np.inf:
+    task_time = par[phase, TASK_TIME]
+    for k in range(draws.shape[0]):
+        draws[k, GAP] = rng.standard_exponential()
+        draws[k, WHO] = rng.random()
+        draws[k, TYPE] = rng.random()
+        draws[k, FAIL] = rng.random()
+        draws[k, LENGTH] = rng.standard_exponential()
+    if task_time < np.inf:
+        for b in range(boats.shape[0]):
+            for j in range(WORK0, clocks.shape[1]):
+                clocks[b, j] = rng.standard_exponential()
+    for j in range(ints.shape[0]):
+        ints[j] = 0
+    for j in range(floats.shape[0]):
+        floats[j] = 0.0
+    ints[I_PHASE] = phase
+    floats[F_LAM] = par[phase, LAM] * lam_factor
+    floats[F_MU] = par[phase, MU] * mu_factor
+    floats[F_GAP] = draws[0, GAP] / floats[F_LAM]
+    for b in range(boats.shape[0]):
+        tasks = cfg[TASKS0 + b]
+        for j in range(HEAP):
+            boats[b, j] = 0
+        boats[b, TASKS] = tasks
+        boats[b, HEAP_POS] = -1
+        boats[b, ALIVE_POS] = -1
+        if tasks > 0:
+            clocks[b, REMAINING] = (clocks[b, WORK0] * task_time if task_time < np.inf
+                                    else np.inf)
+            _start_work(boats, clocks, ints, b, 0.0)
+            boats[ints[I_ALIVE], ALIVE] = b
+            boats[b, ALIVE_POS] = ints[I_ALIVE]
+            ints[I_ALIVE] += 1
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def event_rate(cfg, ints):
+    """Speed of the event clock while events can come: they come at lam times this."""
+    if cfg[PROCESS] == AUTONOMY_ONLY:
+        return 1.0 if ints[I_WORKING] > 0 else 0.0
+    if cfg[PROCESS] == PER_BOAT:
+        return ints[I_WORKING] / cfg[N_BOATS]
+    return 1.0
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _elapse(ints, floats, t, rate):
+    """Move the clock to t: the idle boats idle, the event clock runs at `rate`."""
+    dt = t - floats[F_T]
+    floats[F_IDLE] += ints[I_IDLE] * dt
+    floats[F_GAP] -= rate * dt
+    floats[F_T] = t
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _serve(ints, floats, b, kind, arrival, length):
+    """The operator starts on boat b's request of `kind`, which arrived at `arrival`."""
+    ints[I_BUSY] = 1
+    ints[I_S_BOAT] = b
+    ints[I_S_KIND] = kind
+    floats[F_DEP] = floats[F_T] + length
+    floats[F_WAIT] += floats[F_T] - arrival
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _service_end(cfg, boats, clocks, queue, qtimes, ints, floats):
+    """The request in service is done; its boat resumes if it has no other."""
+    b = ints[I_S_BOAT]
+    boats[b, PENDING] -= 1
+    if ints[I_S_KIND] == FAILED:
+        boats[b, REPAIRS] -= 1
+    if boats[b, PENDING] == 0:
+        boats[b, STATUS] = AUTONOMY
+        ints[I_IDLE] -= 1
+        if boats[b, TASKS] > 0:
+            _start_work(boats, clocks, ints, b, floats[F_T])
+    elif boats[b, REPAIRS] == 0:
+        boats[b, STATUS] = WAITING
+    queued = ints[I_QUEUED]
+    if queued == 0:
+        ints[I_BUSY] = 0
+        return
+    capacity, head = queue.shape[0], ints[I_HEAD]
+    k = head
+    if cfg[SJF]:
+        for j in range(1, queued):
+            m = (head + j) % capacity
+            if qtimes[m, Q_LENGTH] < qtimes[k, Q_LENGTH]:
+                k = m
+    nb, kind = queue[k, Q_BOAT], queue[k, Q_KIND]
+    arrival, length = qtimes[k, Q_ARRIVAL], qtimes[k, Q_LENGTH]
+    if k != head:  # SJF: the head takes the chosen one's place
+        queue[k, Q_BOAT], queue[k, Q_KIND] = queue[head, Q_BOAT], queue[head, Q_KIND]
+        qtimes[k, Q_ARRIVAL], qtimes[k, Q_LENGTH] = qtimes[head, Q_ARRIVAL], qtimes[head, Q_LENGTH]
+    ints[I_HEAD] = (head + 1) % capacity
+    ints[I_QUEUED] = queued - 1
+    _serve(ints, floats, nb, kind, arrival, length)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _task_end(par, boats, clocks, ints, floats):
+    """The working boat whose task ends first finishes it and starts its next."""
+    b = boats[0, HEAP]
+    boats[b, TASKS] -= 1
+    ints[I_TASKS_DONE] += 1
+    if boats[b, TASKS] > 0:
+        boats[b, TASK_NO] += 1
+        clocks[b, FINISH] = (floats[F_T] + clocks[b, WORK0 + boats[b, TASK_NO]]
+                             * par[ints[I_PHASE], TASK_TIME])
+        _sift(boats, clocks, ints[I_WORKING], 0)
+    else:
+        _stop_work(boats, clocks, ints, b, floats[F_T])
+        _retire(boats, ints, b)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _strike(cfg, par, boats, draws, ints):
+    """The event now due strikes a boat: record who decides, on what, seeing which N_q."""
+    k = ints[I_DECISIONS]
+    if cfg[PROCESS] == ANY_BOAT:
+        pool, size = ALIVE, ints[I_ALIVE]
+    else:
+        pool, size = HEAP, ints[I_WORKING]
+    ints[I_BOAT] = boats[min(int(draws[k, WHO] * size), size - 1), pool]
+    p, last = ints[I_PHASE], MIX + cfg[N_EVENTS] - 1
+    u, event = draws[k, TYPE], last - MIX
+    for j in range(MIX, last):
+        if u < par[p, j]:
+            event = j - MIX
+            break
+    ints[I_EVENT] = event
+    ints[I_NQ] = ints[I_QUEUED] + (ints[I_BUSY] if cfg[NQ_SYSTEM] else 0)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
+    """Run the episode to its next decision (True) or to its end, drained (False)."""
+    while True:
+        # Events come, and tasks progress, until the last decision or the last task.
+        taking = ints[I_DECISIONS] < cfg[EPISODE_EVENTS] and ints[I_ALIVE] > 0
+        rate = event_rate(cfg, ints) if taking else 0.0
+        t_event = floats[F_T] + floats[F_GAP] / rate if rate > 0.0 else np.inf
+        t_task = (clocks[boats[0, HEAP], FINISH] if taking and ints[I_WORKING] > 0
+                  else np.inf)
+        t_dep = floats[F_DEP] if ints[I_BUSY] else np.inf
+        if t_dep <= t_task and t_dep <= t_event:
+            if t_dep == np.inf:
+                return False
+            _elapse(ints, floats, t_dep, rate)
+            _service_end(cfg, boats, clocks, queue, qtimes, ints, floats)
+        elif t_task <= t_event:
+            _elapse(ints, floats, t_task, rate)
+            _task_end(par, boats, clocks, ints, floats)
+        else:
+            _elapse(ints, floats, t_event, rate)
+            _strike(cfg, par, boats, draws, ints)
+            return True
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _request(boats, clocks, queue, qtimes, ints, floats, b, kind, length):
+    """Boat b's request of `kind` and `length` enters the system."""
+    if boats[b, PENDING] == 0:
+        ints[I_IDLE] += 1
+        if boats[b, HEAP_POS] >= 0:
+            _stop_work(boats, clocks, ints, b, floats[F_T])
+    boats[b, PENDING] += 1
+    if kind == FAILED:
+        boats[b, REPAIRS] += 1
+    boats[b, STATUS] = FAILED if boats[b, REPAIRS] > 0 else WAITING
+    floats[F_SERVICE] += length
+    in_system = ints[I_QUEUED] + ints[I_BUSY] + 1
+    if in_system > ints[I_MAX_SYSTEM]:
+        ints[I_MAX_SYSTEM] = in_system
+    if not ints[I_BUSY]:
+        _serve(ints, floats, b, kind, floats[F_T], length)
+        return
+    k = (ints[I_HEAD] + ints[I_QUEUED]) % queue.shape[0]
+    queue[k, Q_BOAT] = b
+    queue[k, Q_KIND] = kind
+    qtimes[k, Q_ARRIVAL] = floats[F_T]
+    qtimes[k, Q_LENGTH] = length
+    ints[I_QUEUED] += 1
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action):
+    """The deciding boat joins (0) or balks (1); returns the decision's reward."""
+    k, p, b, nq = ints[I_DECISIONS], ints[I_PHASE], ints[I_BOAT], ints[I_NQ]
+    blocks = MIX + 2 * cfg[N_EVENTS]
+    length = draws[k, LENGTH] / floats[F_MU]
+    if action == JOIN:
+        reward = par[p, blocks + nq]
+        ints[I_JOINS] += 1
+        _request(boats, clocks, queue, qtimes, ints, floats, b, WAITING, length)
+    else:
+        ints[I_BALKS] += 1
+        if draws[k, FAIL] < par[p, MIX + cfg[N_EVENTS] + ints[I_EVENT]]:
+            reward = par[p, blocks + cfg[CAPACITY] + 1 + nq]
+            ints[I_FAILURES] += 1
+            _request(boats, clocks, queue, qtimes, ints, floats, b, FAILED,
+                     length * par[p, REPAIR])
+        else:
+            reward = par[p, R_T]
+    floats[F_REWARD] += reward
+    ints[I_SUM_NQ] += nq
+    ints[I_DECISIONS] = k + 1
+    if k + 1 < draws.shape[0]:
+        floats[F_GAP] = draws[k + 1, GAP] / floats[F_LAM]
+    return reward
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def metrics(ints, floats, out):
+    """Write the ended episode's metrics, in the order of `METRICS`, into `out`."""
+    decisions = ints[I_DECISIONS]
+    out[0] = floats[F_REWARD]
+    out[1] = floats[F_IDLE]
+    out[2] = floats[F_WAIT]
+    out[3] = floats[F_SERVICE]
+    out[4] = ints[I_JOINS]
+    out[5] = ints[I_BALKS]
+    out[6] = ints[I_FAILURES]
+    out[7] = decisions
+    out[8] = ints[I_SUM_NQ] / decisions if decisions > 0 else np.nan
+    out[9] = floats[F_T]
+    out[10] = ints[I_MAX_SYSTEM]
+    out[11] = ints[I_TASKS_DONE]
+
+
+@njit(cache=True, error_model="numpy")
+def reset(env, sim, rng, phase, lam_factor, mu_factor):
+    """`start` then `advance`, on the tuples: False if the episode has no decision."""
+    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = unpack(env, sim)
+    start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phase,
+          lam_factor, mu_factor)
+    return advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
+
+
+@njit(cache=True, error_model="numpy")
+def step(env, sim, action):
+    """`act` then `advance`, on the tuples: the reward and whether a decision follows."""
+    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = unpack(env, sim)
+    reward = act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action)
+    return reward, advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
+
+
+# --- Q-tables ---
+
+Table = namedtuple("Table", "Q N keys slots size")
+"""Q: (R, 2) Q-values (join, balk); N: int64 (R, 2) updates; keys: int64 (R, width) the
+key of each row (sparse) or (0, width) (dense); slots: int64 (C,) the row in each hash
+slot, -1 if empty (sparse) or (0,) (dense); size: int64 (1,) rows in use."""
+
+Spec = namedtuple("Spec", "strides team tasks_radix")
+"""What a learner observes: strides int64 (4,) of boat, event, tasks, queue in the row
+index (0: not observed); team: 1 if the key also holds every boat's status and tasks;
+tasks_radix: max tasks + 1, the radix of a boat's tasks in its status-and-tasks cell."""
+
+Rule = namedtuple("Rule", "target step alpha omega epsilon decay gamma ties successor q_init")
+"""The learning rule, with codes below: target (Q_LEARNING, SARSA, EXPECTED_SARSA); step
+(CONSTANT: alpha, VISITS: n(s, a)^-omega); epsilon at episode e = epsilon / (1 + decay e);
+gamma; ties (RANDOM, TO_JOIN, TO_BALK); successor (OWN: the boat's next decision, TEAM:
+the team's, AFTER_ACTION: the state right after the action, which has no action); q_init
+the initial Q-value."""
+Q_LEARNING, SARSA, EXPECTED_SARSA = range(3)
+CONSTANT, VISITS = range(2)
+RANDOM, TO_JOIN, TO_BALK = range(3)
+OWN, TEAM, AFTER_ACTION = range(3)
+
+FIRST_ROWS = 1024
+"""Rows a sparse table starts with; it doubles as needed before each episode."""
+
+
+def dense_table(n_states: int, width: int, q_init: float) -> Table:
+    return Table(np.full((n_states, 2), float(q_init)), np.zeros((n_states, 2), np.int64),
+                 np.zeros((0, width), np.int64), np.zeros(0, np.int64),
+                 np.array([n_states], np.int64))
+
+
+def sparse_table(width: int, q_init: float) -> Table:
+    return Table(np.full((FIRST_ROWS, 2), float(q_init)),
+                 np.zeros((FIRST_ROWS, 2), np.int64), np.zeros((FIRST_ROWS, width), np.int64),
+                 np.full(2 * FIRST_ROWS, -1, np.int64), np.zeros(1, np.int64))
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def observe(strides, team, tasks_radix, boats, ints, key):
+    """The deciding boat's state key, into `key` (the index, then the team's cells)."""
+    b = ints[I_BOAT]
+    key[0] = (b * strides[0] + ints[I_EVENT] * strides[1] + boats[b, TASKS] * strides[2]
+              + ints[I_NQ] * strides[3])
+    if team:
+        for j in range(boats.shape[0]):
+            key[1 + j] = boats[j, STATUS] * tasks_radix + boats[j, TASKS]
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _hash(key):
+    h = np.uint64(0x9E3779B97F4A7C15)
+    for v in key:
+        h ^= np.uint64(v)
+        h *= np.uint64(0xBF58476D1CE4E5B9)
+        h ^= h >> np.uint64(31)
+    return h
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _probe(keys, slots, key):
+    """The slot of `key`: where it is, or the empty one it would take."""
+    mask = slots.shape[0] - 1
+    i = np.int64(_hash(key) & np.uint64(mask))
+    while True:
+        r = slots[i]
+        if r < 0:
+            return i
+        same = True
+        for j in range(key.shape[0]):
+            if keys[r, j] != key[j]:
+                same = False
                 break
-            t = t_next
-            # Which working boat is struck, and by what: a task's end or an event.
-            # One uniform picks both, the boat being uniform within either kind.
-            u = rng.random() * rate
-            is_event = u >= working * task_rate
-            if is_event:
-                j = int((u - working * task_rate) / lam * working)
-            else:
-                j = int(u / task_rate)
-            j = min(j, working - 1)
-            boat = 0
-            for b in range(n_boats):
-                if status[b] == AUTONOMY and tasks[b] > 0:
-                    if j == 0:
-                        boat = b
-                        break
-                    j -= 1
-            if not is_event:
-                tasks[boat] -= 1
-                tasks_done += 1
-                if tasks[boat] == 0:
-                    n_left -= 1
-                continue
-            x = rng.random()
-            event = n_events - 1
-            for k in range(n_events):
-                if x < ep[e, N_PARAMS + k]:
-                    event = k
-                    break
-            in_system = q_len + (1 if busy else 0)
-            nq = in_system if nq_system else q_len
-            row = -1
-            slot = 0
-            if use_q:
-                key = (boat * strides[0] + event * strides[1] + tasks[boat] * strides[2]
-                       + nq * strides[3])
-                if strides[4] != 0:
-                    code = 0
-                    for b in range(n_boats - 1, -1, -1):
-                        code = code * radix_tb + status[b] * radix_t + tasks[b]
-                    key += code * strides[4]
-                row, n_rows = _row(key, keys, sparse, learn, n_rows)
-                if learn and rng.random() < epsilon:
-                    action = rng.integers(0, 2)
-                elif row >= 0:
-                    action = _greedy(rng, Q[row, 0], Q[row, 1])
-                else:
-                    action = rng.integers(0, 2)
-                slot = 0 if team_successor else boat
-                if learn and pend_row[slot] >= 0:
-                    p = pend_row[slot]
-                    a = pend_action[slot]
-                    target = pend_reward[slot] + gamma * max(Q[row, 0], Q[row, 1])
-                    Q[p, a] += alpha * (target - Q[p, a])
-            else:
-                action = 0 if rng.random() < join_prob[event, nq] else 1
-            # The decision's outcome: a request in the queue, or a balk.
-            enqueue = True
-            if action == 0:
-                r = ep[e, R_S] - (nq * ep[e, MU_BAR] + ep[e, T_SERV])
-                joins += 1
-                status[boat] = WAITING
-                length = rng.exponential(1.0 / mu)
-            else:
-                balks += 1
-                if rng.random() < ep[e, N_PARAMS + n_events + event]:
-                    r = ep[e, FAIL0] + nq
-                    failures += 1
-                    status[boat] = FAILED
-                    length = rng.exponential(ep[e, REPAIR] / mu)
-                else:
-                    r = ep[e, R_T]
-                    enqueue = False
-            if use_q and learn:
-                pend_row[slot] = row
-                pend_action[slot] = action
-                pend_reward[slot] = r
-            if enqueue:
-                service += length
-                if busy:
-                    q_boat[q_len] = boat
-                    q_arrival[q_len] = t
-                    q_service[q_len] = length
-                    q_len += 1
-                else:
-                    busy = True
-                    s_boat = boat
-                    s_arrival = t
-                    t_dep = t + length
-                if in_system + 1 > max_system:
-                    max_system = in_system + 1
-            reward += r
-            sum_nq += nq
-            decisions += 1
-        if use_q and learn:
-            for slot in range(n_boats):
-                p = pend_row[slot]
-                if p >= 0:
-                    a = pend_action[slot]
-                    Q[p, a] += alpha * (pend_reward[slot] - Q[p, a])
-        out[e, TEAM_REWARD] = reward
-        out[e, IDLE] = idle
-        out[e, WAIT] = idle - service
-        out[e, SERVICE] = service
-        out[e, JOINS] = joins
-        out[e, BALKS] = balks
-        out[e, FAILURES] = failures
-        out[e, DECISIONS] = decisions
-        out[e, MEAN_QUEUE] = sum_nq / decisions if decisions > 0 else np.nan
-        out[e, MISSION] = t
-        out[e, MAX_SYSTEM] = max_system
-        out[e, TASKS_DONE] = tasks_done
-    return n_rows
+        if same:
+            return i
+        i = (i + 1) & mask
 
 
-def episode_matrix(scenarios):
-    """The per-episode parameter matrix of a list of scenarios (one per episode)."""
-    n = len(scenarios)
-    n_events = scenarios[0].n_events
-    ep = np.empty((n, N_PARAMS + 2 * n_events))
-    cache = {}
-    for i, s in enumerate(scenarios):
-        if id(s) not in cache:
-            terms = s.reward_terms
-            cache[id(s)] = np.concatenate((
-                [s.lam, s.mu, 1.0 / s.task_time, s.repair_factor, s.R_S, terms["mu_bar"],
-                 terms["t_serv"], s.reward_fail(0), s.R_T],
-                np.cumsum(s.event_mix), s.p_fail))
-        ep[i] = cache[id(s)]
-    ep[:, N_PARAMS + n_events - 1] = 1.0
-    return ep
+@njit(cache=True, nogil=True, error_model="numpy")
+def grown(table, q_init, rows):
+    """A sparse table like `table` with room for `rows` rows (doubling its size as often
+    as needed), its keys rehashed. It takes the table itself, not views of its arrays, so
+    that the old table lives until it is copied."""
+    Q, N, keys, slots, size = table
+    old, new = Q.shape[0], Q.shape[0]
+    while new < rows:
+        new *= 2
+    Q2 = np.full((new, 2), q_init)
+    N2 = np.zeros((new, 2), np.int64)
+    keys2 = np.zeros((new, keys.shape[1]), np.int64)
+    slots2 = np.full(2 * new, -1, np.int64)
+    Q2[:old] = Q
+    N2[:old] = N
+    keys2[:old] = keys
+    for r in range(size[0]):
+        slots2[_probe(keys2, slots2, keys2[r])] = r
+    return Table(Q2, N2, keys2, slots2, size.copy())
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def find(keys, slots, key):
+    """The row of `key` in a sparse table, -1 if it has none."""
+    return slots[_probe(keys, slots, key)]
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def insert(keys, slots, size, key):
+    """A new row for `key` (absent) in a sparse table with room for it (see `grown`);
+    returns it."""
+    row = size[0]
+    keys[row] = key
+    slots[_probe(keys, slots, key)] = row
+    size[0] = row + 1
+    return row
+
+
+TIE = -1
+"""What `choose` returns for a tie to be broken at random."""
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def choose(Q, row, epsilon, ties, u):
+    """Epsilon-greedy with the uniform u: explore if u < epsilon (u also picks the
+    action), else the larger Q-value, a tie going as `ties` says (TIE: at random, drawn
+    by the caller; row -1, a state never visited, is all ties)."""
+    if u < epsilon:
+        return JOIN if u < 0.5 * epsilon else BALK
+    if row >= 0:
+        if Q[row, 0] > Q[row, 1]:
+            return JOIN
+        if Q[row, 1] > Q[row, 0]:
+            return BALK
+    if ties == TO_JOIN:
+        return JOIN
+    if ties == TO_BALK:
+        return BALK
+    return TIE
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def successor_value(Q, row, action, rule, epsilon):
+    """V(s') in the target: max_a' Q(s', a') (Q-learning), Q(s', a') of the action taken
+    (SARSA), or its expectation under the epsilon-greedy policy (expected SARSA)."""
+    if rule.target == SARSA:
+        return Q[row, action]
+    best, worst = max(Q[row, 0], Q[row, 1]), min(Q[row, 0], Q[row, 1])
+    if rule.target == EXPECTED_SARSA:
+        return (1.0 - 0.5 * epsilon) * best + 0.5 * epsilon * worst
+    return best
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def update(Q, N, row, action, target, rule):
+    """The paper's Eq. 2: Q(s, a) <- Q(s, a) + alpha (target - Q(s, a)), where target is
+    r + gamma V(s') (r at the end); alpha the constant step or n(s, a)^-omega."""
+    N[row, action] += 1
+    alpha = rule.alpha if rule.step == CONSTANT else N[row, action] ** -rule.omega
+    Q[row, action] += alpha * (target - Q[row, action])
+
+
+# --- the loops ---
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _borrowed_table(table):
+    Q, N, keys, slots, size = table
+    return borrowed(Q), borrowed(N), borrowed(keys), borrowed(slots), borrowed(size)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def run_fixed(env, sim, phase, factors, rng_env, rng_agent, join, out):
+    """Episodes e = 0 .. len(phase) - 1 of phase[e], the rates scaled by factors[e]
+    (lam, mu), under the policy P(Join) = join[event, tasks, N_q]; metrics into out[e]."""
+    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = unpack(env, sim)
+    join = borrowed(join)
+    for e in range(phase.shape[0]):
+        start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng_env, phase[e],
+              factors[e, 0], factors[e, 1])
+        while advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
+            p = join[ints[I_EVENT], boats[ints[I_BOAT], TASKS], ints[I_NQ]]
+            if p >= 1.0:
+                action = JOIN
+            elif p <= 0.0:
+                action = BALK
+            else:
+                action = JOIN if rng_agent.random() < p else BALK
+            act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action)
+        metrics(ints, floats, out[e])
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def run_learner(env, sim, phase, factors, rng_env, rng_agent, table, spec, rule, learn,
+                first, key, out):
+    """Episodes as `run_fixed`, a Q-learner acting on `table` (epsilon-greedy and
+    learning if `learn`, else greedy); `first` numbers the first episode (for the
+    exploration schedule), `key` holds a state's key. Returns the table (a new one if a
+    sparse table grew)."""
+    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = unpack(env, sim)
+    strides, team, tasks_radix = spec
+    strides = borrowed(strides)
+    Q, N, keys, slots, size = _borrowed_table(table)
+    sparse = slots.shape[0] > 0
+    n_slots = cfg[N_BOATS] if rule.successor == OWN else 1
+    pend_row = np.full(n_slots, -1, np.int64)
+    pend_action = np.zeros(n_slots, np.int64)
+    pend_reward = np.zeros(n_slots)
+    key = borrowed(key)
+    for e in range(phase.shape[0]):
+        epsilon = rule.epsilon / (1.0 + rule.decay * (first + e)) if learn else 0.0
+        if sparse and learn and size[0] + cfg[EPISODE_EVENTS] > Q.shape[0]:
+            # Room for every state the episode may add, so that no decision waits.
+            table = grown(table, rule.q_init, size[0] + cfg[EPISODE_EVENTS])
+            Q, N, keys, slots, size = _borrowed_table(table)
+        start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng_env, phase[e],
+              factors[e, 0], factors[e, 1])
+        pend_row[:] = -1
+        while advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
+            observe(strides, team, tasks_radix, boats, ints, key)
+            row = key[0]
+            if sparse:
+                row = find(keys, slots, key)
+                if row < 0 and learn:
+                    row = insert(keys, slots, size, key)
+            u = rng_agent.random() if epsilon > 0.0 else 1.0
+            action = choose(Q, row, epsilon, rule.ties, u)
+            if action == TIE:
+                action = JOIN if rng_agent.random() < 0.5 else BALK
+            slot = ints[I_BOAT] if rule.successor == OWN else 0
+            if learn and pend_row[slot] >= 0:
+                target = pend_reward[slot] + rule.gamma * successor_value(
+                    Q, row, action, rule, epsilon)
+                update(Q, N, pend_row[slot], pend_action[slot], target, rule)
+            reward = act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action)
+            if learn:
+                if rule.successor == AFTER_ACTION:
+                    update(Q, N, row, action, reward, rule)
+                else:
+                    pend_row[slot] = row
+                    pend_action[slot] = action
+                    pend_reward[slot] = reward
+        if learn:
+            for slot in range(n_slots):
+                if pend_row[slot] >= 0:
+                    update(Q, N, pend_row[slot], pend_action[slot], pend_reward[slot], rule)
+        metrics(ints, floats, out[e])
+    return table

@@ -1,10 +1,14 @@
 """Tabular Q-learners: the team learner (TL) and independent learners (IL-U, IL-O).
 
 A learner is defined by what it observes when an event strikes a boat (a subset of
-`FEATURES`) and by whose next decision is the successor s' in the paper's Eq. 2:
+`FEATURES`), by whose next decision is the successor s' in the paper's Eq. 2,
 
-    Q(s, a) <- Q(s, a) + alpha (r + gamma max_a' Q(s', a') - Q(s, a))
+    Q(s, a) <- Q(s, a) + alpha (r + gamma max_a' Q(s', a') - Q(s, a)),
 
+and by its learning rule, whose defaults are the paper's (Q-learning's max, a constant
+alpha = 0.1, epsilon = 0.1, gamma = 0.9) and whose alternatives are settings: SARSA or
+expected SARSA, a step size n(s, a)^-omega, a decaying epsilon, optimistic initial
+values, how ties are broken, the successor read as the state right after the action.
 For an independent learner the successor is the same boat's next decision (its states
 W, F and A have no actions to bootstrap from); for the team learner it is the team's next
 decision. Per-boat tables are a key that includes the feature "boat". To add a learner,
@@ -18,21 +22,29 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from numba import typed, types
 
-from ._kernel import FEATURES
+from . import _kernel
 from .scenario import Scenario, _is_real
+
+FEATURES = ("boat", "event", "tasks", "queue", "team")
+"""What a learner can observe: the deciding boat, its event type, its tasks left, the
+queue size N_q it sees, and the team's joint state (every boat's status and tasks)."""
 
 DENSE_LIMIT = 1 << 20
 """Tables with more states than this are stored sparsely (only the states visited)."""
 
 STATUS_NAMES = ("A", "W", "F")
 
+TARGETS = {"q-learning": _kernel.Q_LEARNING, "sarsa": _kernel.SARSA,
+           "expected-sarsa": _kernel.EXPECTED_SARSA}
+STEPS = {"constant": _kernel.CONSTANT, "visits": _kernel.VISITS}
+TIES = {"random": _kernel.RANDOM, "join": _kernel.TO_JOIN, "balk": _kernel.TO_BALK}
+SUCCESSORS = {"own": _kernel.OWN, "team": _kernel.TEAM, "after-action": _kernel.AFTER_ACTION}
+
 
 def _radices(scenario: Scenario) -> dict[str, int]:
-    t1 = max(scenario.tasks) + 1
-    return {"boat": scenario.n_boats, "event": scenario.n_events, "tasks": t1,
-            "queue": scenario.n_boats, "team": (3 * t1) ** scenario.n_boats}
+    return {"boat": scenario.n_boats, "event": scenario.n_events,
+            "tasks": max(scenario.tasks) + 1, "queue": scenario.capacity}
 
 
 @dataclass
@@ -41,51 +53,68 @@ class QTable:
 
     features: tuple[str, ...]
     radices: dict[str, int]
-    Q: np.ndarray
-    keys: typed.Dict | None
-    n_rows: int
-    rng: np.random.Generator | None = None
-    """The training stream, continued by further training of the same seed."""
+    arrays: _kernel.Table
+    """The compiled table (`balking._kernel.Table`)."""
+    streams: tuple[np.random.Generator, np.random.Generator] | None = None
+    """The environment's and the agent's training streams, continued by further training."""
     episodes: int = 0
     """Training episodes done: a further `train` call numbers its episodes from here."""
 
     @classmethod
-    def empty(cls, features, scenario):
+    def empty(cls, features, scenario, q_init: float = 0.0):
         radices = _radices(scenario)
-        n_states = math.prod(radices[f] for f in features)
-        if n_states >= 2**62:
-            raise ValueError(f"the state space of features {features} has {n_states} keys, "
-                             f"more than a 64-bit key holds: n_boats must be smaller "
-                             f"(got {scenario.n_boats})")
-        sparse = n_states > DENSE_LIMIT
-        keys = typed.Dict.empty(types.int64, types.int64) if sparse else None
-        return cls(features, radices, np.zeros((0 if sparse else n_states, 2)), keys,
-                   0 if sparse else n_states)
+        indexed = [f for f in features if f != "team"]
+        n_states = math.prod(radices[f] for f in indexed)
+        width = 1 + (scenario.n_boats if "team" in features else 0)
+        if "team" in features or n_states > DENSE_LIMIT:
+            arrays = _kernel.sparse_table(width, q_init)
+        else:
+            arrays = _kernel.dense_table(n_states, width, q_init)
+        return cls(tuple(features), radices, arrays)
 
     @property
     def sparse(self) -> bool:
-        return self.keys is not None
+        return self.arrays.slots.shape[0] > 0
+
+    @property
+    def n_rows(self) -> int:
+        """States in the table: all of a dense one, those visited of a sparse one."""
+        return int(self.arrays.size[0])
+
+    @property
+    def Q(self) -> np.ndarray:
+        """Q-values (join, balk) of the rows in use."""
+        return self.arrays.Q[: self.n_rows]
+
+    @property
+    def visits(self) -> np.ndarray:
+        """Updates of each (state, action) of the rows in use."""
+        return self.arrays.N[: self.n_rows]
+
+    @property
+    def keys(self) -> np.ndarray:
+        """A sparse table's keys: the row index of the other features, then each boat's
+        status and tasks cell (status * (max tasks + 1) + tasks)."""
+        return self.arrays.keys[: self.n_rows]
 
     @property
     def strides(self) -> np.ndarray:
-        """Multiplier of each of `FEATURES` in a state's key (0: not observed)."""
-        strides, s = np.zeros(len(FEATURES), np.int64), 1
-        for f in reversed(self.features):
+        """Multiplier of boat, event, tasks and queue in a state's row index (0: not
+        observed)."""
+        strides, s = np.zeros(4, np.int64), 1
+        for f in reversed([f for f in self.features if f != "team"]):
             strides[FEATURES.index(f)] = s
             s *= self.radices[f]
         return strides
 
-    def reserve(self, rows: int) -> None:
-        """Make room for `rows` more states (sparse tables only)."""
-        if self.sparse and self.Q.shape[0] < self.n_rows + rows:
-            grown = np.zeros((self.n_rows + rows, 2))
-            grown[: self.n_rows] = self.Q[: self.n_rows]
-            self.Q = grown
+    @property
+    def spec(self) -> _kernel.Spec:
+        return _kernel.Spec(self.strides, int("team" in self.features), self.radices["tasks"])
 
     @property
     def nbytes(self) -> int:
-        """Memory held by the table (Q-values, and keys at 16 bytes each if sparse)."""
-        return self.Q.nbytes + (16 * len(self.keys) if self.sparse else 0)
+        """Memory held by the table's arrays."""
+        return sum(a.nbytes for a in self.arrays)
 
     def to_frame(self) -> pd.DataFrame:
         """One row per state: the decoded features, Q-values and the greedy action.
@@ -94,33 +123,23 @@ class QTable:
         decoded into each boat's status and tasks, the deciding boat's `tasks` and the
         `queue`, the number of other boats waiting or failed.
         """
-        if self.sparse:
-            keys = np.fromiter(self.keys.keys(), np.int64, len(self.keys))
-            rows = np.fromiter(self.keys.values(), np.int64, len(self.keys))
-        else:
-            keys = rows = np.arange(self.n_rows)
-        cols = {}
-        rest = keys.copy()
-        for f in reversed(self.features):
+        index = self.keys[:, 0] if self.sparse else np.arange(self.n_rows)
+        cols, rest = {}, index.copy()
+        for f in reversed([f for f in self.features if f != "team"]):
             cols[f] = rest % self.radices[f]
             rest //= self.radices[f]
-        if "team" in cols:
-            n_boats, t1 = self.radices["boat"], self.radices["tasks"]
-            code = cols.pop("team")
-            in_queue = np.zeros_like(code)
-            for b in range(n_boats):
-                cell = code % (3 * t1)
-                code //= 3 * t1
-                cols[f"status_{b}"] = np.asarray(STATUS_NAMES)[cell // t1]
-                cols[f"tasks_{b}"] = cell % t1
-                in_queue += cell // t1 > 0
+        if "team" in self.features:
+            t1 = self.radices["tasks"]
+            cells = self.keys[:, 1:]
+            for b in range(cells.shape[1]):
+                cols[f"status_{b}"] = np.asarray(STATUS_NAMES)[cells[:, b] // t1]
+                cols[f"tasks_{b}"] = cells[:, b] % t1
             if "boat" in cols:
-                deciding = cols["boat"]
-                cols["tasks"] = np.choose(deciding, [cols[f"tasks_{b}"] for b in range(n_boats)])
-            cols["queue"] = in_queue
+                cols["tasks"] = cells[np.arange(len(cells)), cols["boat"]] % t1
+            cols["queue"] = (cells // t1 > 0).sum(axis=1)
         frame = pd.DataFrame({f: cols[f] for f in sorted(cols, key=_column_order)})
-        frame["q_join"] = self.Q[rows, 0]
-        frame["q_balk"] = self.Q[rows, 1]
+        frame["q_join"] = self.Q[:, 0]
+        frame["q_balk"] = self.Q[:, 1]
         frame["action"] = np.where(frame["q_join"] > frame["q_balk"], "join",
                                    np.where(frame["q_join"] < frame["q_balk"], "balk", "tie"))
         return frame
@@ -131,16 +150,35 @@ def _column_order(name: str):
     return (order.index(name), "") if name in order else (len(order), name)
 
 
+def _choice(name: str, value, allowed: dict) -> None:
+    if value not in allowed:
+        raise ValueError(f"{name} must be one of {tuple(allowed)}, got {value!r}")
+
+
 @dataclass(kw_only=True)
 class QLearner:
-    """Tabular epsilon-greedy Q-learning over the features the learner observes."""
+    """Tabular epsilon-greedy learning over the features the learner observes."""
 
+    target: str = "q-learning"
+    """[paper] The update's target: "q-learning" (max over a', Eq. 2), "sarsa" (the action
+    taken at s'), "expected-sarsa" (its expectation under epsilon-greedy)."""
     alpha: float = 0.1
-    """[paper] Learning rate."""
+    """[paper] The constant learning rate (with step="constant")."""
+    step: str = "constant"
+    """[paper] "constant" (alpha), or "visits": n(s, a)^-omega at the n-th update of (s, a)."""
+    omega: float = 0.8
+    """Exponent of the "visits" step size, in (0, 1] (1: the running mean of the targets)."""
     epsilon: float = 0.1
-    """[paper] Exploration probability during training."""
+    """[paper] Exploration probability during training (at episode 0 if it decays)."""
+    epsilon_decay: float = 0.0
+    """Exploration at training episode e is epsilon / (1 + epsilon_decay e); 0: constant."""
     gamma: float = 0.9
     """[paper] Discount factor."""
+    q_init: float = 0.0
+    """[choice] Initial Q-value of every state and action (above the rewards: optimistic)."""
+    ties: str = "random"
+    """[choice] Equal Q-values: act at random ("random", a draw of the agent's stream), or
+    always "join" or "balk"."""
     tables: dict[int, QTable] = field(default_factory=dict, repr=False, compare=False)
     """The table learned for each training seed (filled by `train`)."""
 
@@ -149,22 +187,39 @@ class QLearner:
     name = "q-learner"
 
     def __post_init__(self):
-        for p in ("alpha", "gamma", "epsilon"):
+        for p in ("alpha", "gamma", "epsilon", "omega"):
             value = getattr(self, p)
-            if not (_is_real(value) and 0.0 <= value <= 1.0) or (p == "alpha" and value == 0):
-                raise ValueError(f"{p} must be in {'(0, 1]' if p == 'alpha' else '[0, 1]'}, "
+            open_low = p in ("alpha", "omega")
+            if not (_is_real(value) and 0.0 <= value <= 1.0) or (open_low and value == 0):
+                raise ValueError(f"{p} must be in {'(0, 1]' if open_low else '[0, 1]'}, "
                                  f"got {value!r}")
+        for p in ("epsilon_decay", "q_init"):
+            value = getattr(self, p)
+            if not (_is_real(value) and math.isfinite(value)) or (
+                    p == "epsilon_decay" and value < 0):
+                raise ValueError(f"{p} must be a finite number"
+                                 f"{' >= 0' if p == 'epsilon_decay' else ''}, got {value!r}")
+        _choice("target", self.target, TARGETS)
+        _choice("step", self.step, STEPS)
+        _choice("ties", self.ties, TIES)
+        _choice("successor", self.successor, SUCCESSORS)
         unknown = set(self.features) - set(FEATURES)
         if unknown or not self.features:
             raise ValueError(f"features must be a non-empty subset of {FEATURES}, "
                              f"got {self.features!r}")
-        if self.successor not in ("own", "team"):
-            raise ValueError(f"successor must be 'own' or 'team', got {self.successor!r}")
+
+    @property
+    def rule(self) -> _kernel.Rule:
+        """The learning rule as the compiled loop takes it."""
+        return _kernel.Rule(TARGETS[self.target], STEPS[self.step], float(self.alpha),
+                            float(self.omega), float(self.epsilon), float(self.epsilon_decay),
+                            float(self.gamma), TIES[self.ties], SUCCESSORS[self.successor],
+                            float(self.q_init))
 
     def table(self, seed: int, scenario: Scenario) -> QTable:
         """The table of `seed`, new and empty if that seed has not been trained."""
         if seed not in self.tables:
-            self.tables[seed] = QTable.empty(self.features, scenario)
+            self.tables[seed] = QTable.empty(self.features, scenario, self.q_init)
         return self.tables[seed]
 
     def policy_frame(self) -> pd.DataFrame:

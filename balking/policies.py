@@ -31,7 +31,7 @@ class AlwaysJoin(Policy):
     name = "always-join"
 
     def join_table(self, scenario):
-        return np.ones((scenario.n_events, scenario.n_boats + 1))
+        return np.ones((scenario.n_events, scenario.capacity + 1))
 
 
 @dataclass(frozen=True)
@@ -41,7 +41,7 @@ class AlwaysBalk(Policy):
     name = "always-balk"
 
     def join_table(self, scenario):
-        return np.zeros((scenario.n_events, scenario.n_boats + 1))
+        return np.zeros((scenario.n_events, scenario.capacity + 1))
 
 
 @dataclass(frozen=True)
@@ -56,7 +56,7 @@ class RandomPolicy(Policy):
             raise ValueError(f"p_join must be a probability in [0, 1], got {self.p_join!r}")
 
     def join_table(self, scenario):
-        return np.full((scenario.n_events, scenario.n_boats + 1), self.p_join)
+        return np.full((scenario.n_events, scenario.capacity + 1), self.p_join)
 
 
 @dataclass(frozen=True)
@@ -70,7 +70,7 @@ class ThresholdPolicy(Policy):
         if len(self.thresholds) != scenario.n_events:
             raise ValueError(f"thresholds must have one entry per event type "
                              f"({scenario.n_events}), got {self.thresholds!r}")
-        n_q = np.arange(scenario.n_boats + 1)
+        n_q = np.arange(scenario.capacity + 1)
         return (n_q[None, :] <= np.asarray(self.thresholds)[:, None]).astype(float)
 
 

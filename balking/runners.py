@@ -1,11 +1,10 @@
 """Runners: experiments in, tidy tables out.
 
 `train` runs the learning phase of a learner, `evaluate` the test phase of a trained
-learner or a fixed policy. Both return one row per (seed, episode). Seed `s` drives two
-independent streams, `SeedSequence(s).spawn(2)`: the first for training, the second for
-testing, so a test never replays a training episode and the same seeds always give the
-same frame, whatever else ran. Seeds run in threads (the compiled loop releases the GIL),
-on every core.
+learner or a fixed policy. Both return one row per (seed, episode). Seed `s` drives the
+streams of `balking.streams`: one set for training, one for testing, the environment's
+apart from the agent's, so that on one seed every policy meets the same environment.
+Seeds run in threads (the compiled loops release the GIL), on every core.
 """
 
 from __future__ import annotations
@@ -16,17 +15,27 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pandas as pd
-from numba import typed, types
 
 from . import _kernel
-from .learners import QLearner, QTable, _radices
+from .learners import QLearner, _radices
 from .policies import Policy
 from .scenario import Scenario, Schedule, _is_int, _is_real, as_schedule
+from .streams import streams
 
 CHUNK = 500
 """Episodes a thread simulates between two progress updates (results do not depend on it)."""
 
 COUNTS = ("joins", "balks", "failures", "decisions", "max_in_system", "tasks_done")
+
+NOISE_SCALES = ("half-width", "stdev")
+"""What a noise level a means: the half-width of the uniform factor 1 + U(-a, a), or its
+standard deviation (a half-width of a sqrt(3))."""
+
+PROCESSES = {"autonomy": _kernel.AUTONOMY_ONLY, "per-boat": _kernel.PER_BOAT,
+             "any-boat": _kernel.ANY_BOAT}
+
+_FRAME_BYTES = 8 * (5 + len(_kernel.METRICS))
+"""Bytes of one row of a runner's table."""
 
 
 def _seeds(seeds) -> list[int]:
@@ -48,6 +57,17 @@ def _episodes(episodes) -> int:
     return int(episodes)
 
 
+def _check_size(episodes: int, seeds: list[int]) -> None:
+    """Refuse a run whose table would not fit in half the machine's memory."""
+    need = episodes * len(seeds) * _FRAME_BYTES
+    limit = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") // 2
+    if need > limit:
+        raise ValueError(f"episodes x seeds = {episodes} x {len(seeds)} rows need about "
+                         f"{need / 2**30:.1f} GiB for the result table, more than half this "
+                         f"machine's memory ({limit / 2**30:.1f} GiB): run fewer episodes "
+                         f"or seeds per call")
+
+
 def _show_progress(progress: bool | None) -> bool:
     if progress is not None:
         return bool(progress)
@@ -61,53 +81,43 @@ def _show_progress(progress: bool | None) -> bool:
     return shell is not None and shell.__class__.__name__ == "ZMQInteractiveShell"
 
 
-_NO_KEYS = typed.Dict.empty(types.int64, types.int64)
-_NO_Q = np.zeros((1, 2))
+def environment(schedule: Scenario | Schedule) -> _kernel.Env:
+    """The compiled model of a scenario or schedule: one row of parameters per phase."""
+    schedule = as_schedule(schedule)
+    base = schedule.base
+    cfg = np.zeros(_kernel.TASKS0 + base.n_boats, np.int64)
+    cfg[:_kernel.TASKS0] = (base.n_boats, base.episode_events, base.discipline == "sjf",
+                          base.nq_counts == "system", PROCESSES[base.event_process],
+                          base.capacity, max(base.tasks), base.n_events)
+    cfg[_kernel.TASKS0:] = base.tasks
+    n_q = np.arange(base.capacity + 1)
+    par = np.array([np.concatenate((
+        [s.lam, s.mu, s.task_time, s.repair_factor, s.R_T], np.cumsum(s.event_mix),
+        s.p_fail, s.reward_join(n_q), s.reward_fail(n_q))) for _, s in schedule.phases])
+    par[:, _kernel.MIX + base.n_events - 1] = 1.0
+    return _kernel.Env(cfg, par)
 
 
-def _simulate(rng, ep, scenario: Scenario, policy, table: QTable | None, learn: bool,
-              tick) -> np.ndarray:
-    """Metrics of the episodes of `ep` (one per row) under `policy`, run in chunks.
-
-    `table` is the learner's Q-table (None for a fixed policy); `learn` updates it.
-    """
-    out = np.empty((ep.shape[0], len(_kernel.METRICS)))
-    if table is None:
-        q = dict(use_q=False, join_prob=policy.join_table(scenario), Q=_NO_Q, keys=_NO_KEYS,
-                 strides=np.zeros(len(_kernel.FEATURES), np.int64), sparse=False,
-                 team_successor=False, alpha=0.0, epsilon=0.0, gamma=0.0)
-    else:
-        q = dict(use_q=True, join_prob=np.zeros((1, 1)),
-                 keys=table.keys if table.sparse else _NO_KEYS, strides=table.strides,
-                 sparse=table.sparse, team_successor=policy.successor == "team",
-                 alpha=policy.alpha, epsilon=policy.epsilon, gamma=policy.gamma)
-    for start in range(0, ep.shape[0], CHUNK):
-        stop = min(start + CHUNK, ep.shape[0])
-        if table is not None:
-            if learn:
-                table.reserve((stop - start) * scenario.episode_events)
-            q["Q"] = table.Q
-        n_rows = _kernel.run_episodes(
-            rng, ep[start:stop], np.asarray(scenario.tasks, np.int64), scenario.episode_events,
-            scenario.discipline == "sjf", scenario.nq_counts == "system", q["use_q"],
-            q["join_prob"], q["Q"], q["keys"], q["strides"], q["sparse"], q["team_successor"],
-            learn, q["alpha"], q["epsilon"], q["gamma"],
-            0 if table is None else table.n_rows, out[start:stop])
-        if table is not None:
-            table.n_rows = n_rows
-        tick(stop - start)
-    return out
+def _phase_of(schedule: Schedule, first: int, n: int) -> np.ndarray:
+    """The phase in force at each of the episodes first .. first + n - 1."""
+    starts = np.array([start for start, _ in schedule.phases])
+    return np.searchsorted(starts, np.arange(first, first + n), side="right") - 1
 
 
-def _frame(out, ep, first_episode: int, seed: int, name: str) -> pd.DataFrame:
-    frame = pd.DataFrame(out, columns=_kernel.METRICS)
-    frame[list(COUNTS)] = frame[list(COUNTS)].astype(np.int64)
-    frame.insert(0, "mu", ep[:, _kernel.MU])
-    frame.insert(0, "lam", ep[:, _kernel.LAM])
-    frame.insert(0, "episode", np.arange(first_episode, first_episode + len(frame)))
-    frame.insert(0, "seed", seed)
-    frame.insert(0, "policy", name)
-    return frame
+def _check_horizon(schedule: Schedule, last: int) -> None:
+    late = [start for start, _ in schedule.phases if start > last]
+    if late:
+        raise ValueError(f"scenario: the schedule's change at episode {late[0]} lies beyond "
+                         f"this run's last episode ({last}) and would never apply")
+
+
+def _frame(out, env, phase, factors, first: int, seed: int, name: str) -> pd.DataFrame:
+    columns = {"policy": name, "seed": seed, "episode": np.arange(first, first + len(out)),
+               "lam": env.par[phase, _kernel.LAM] * factors[:, 0],
+               "mu": env.par[phase, _kernel.MU] * factors[:, 1]}
+    for j, metric in enumerate(_kernel.METRICS):
+        columns[metric] = out[:, j].astype(np.int64) if metric in COUNTS else out[:, j]
+    return pd.DataFrame(columns)
 
 
 def _parallel(one, seeds: list[int], total: int, progress: bool | None, desc: str):
@@ -126,47 +136,86 @@ def _parallel(one, seeds: list[int], total: int, progress: bool | None, desc: st
             bar.close()
 
 
+def _chunks(n: int, tick):
+    for start in range(0, n, CHUNK):
+        stop = min(start + CHUNK, n)
+        yield start, stop
+        tick(stop - start)
+
+
+def _run_learner(env, learner: QLearner, table, phase, factors, rngs, learn: bool, tick):
+    """A learner's episodes, in chunks; the table grows in place of the old one."""
+    sim = _kernel.new_sim(env)
+    out = np.empty((len(phase), len(_kernel.METRICS)))
+    spec, rule = table.spec, learner.rule
+    key = np.zeros(table.arrays.keys.shape[1], np.int64)
+    for start, stop in _chunks(len(phase), tick):
+        table.arrays = _kernel.run_learner(
+            env, sim, phase[start:stop], factors[start:stop], rngs[0], rngs[1], table.arrays,
+            spec, rule, learn, table.episodes + start, key, out[start:stop])
+    return out
+
+
+def _run_fixed(env, join, phase, factors, rngs, tick):
+    sim = _kernel.new_sim(env)
+    out = np.empty((len(phase), len(_kernel.METRICS)))
+    for start, stop in _chunks(len(phase), tick):
+        _kernel.run_fixed(env, sim, phase[start:stop], factors[start:stop], rngs[0],
+                          rngs[1], join, out[start:stop])
+    return out
+
+
 def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,
           seeds: int | Iterable[int] = 30, progress: bool | None = None) -> pd.DataFrame:
-    """Learning phase: `episodes` episodes of epsilon-greedy Q-learning per seed.
+    """Learning phase: `episodes` episodes of epsilon-greedy learning per seed.
 
     `learner` keeps one table per seed (`learner.tables`) and training a seed again
-    continues from its table. Returns one row per (seed, episode) with the episode's
-    metrics (see `balking.METRICS`) and its generating `lam` and `mu`. `progress` shows a
-    bar (default: in a Jupyter kernel unless BALKING_PROGRESS=0).
+    continues from its table and its streams. Returns one row per (seed, episode) with
+    the episode's metrics (see `balking.METRICS`) and its generating `lam` and `mu`.
+    `progress` shows a bar (default: in a Jupyter kernel unless BALKING_PROGRESS=0).
     """
     if not isinstance(learner, QLearner):
         raise TypeError(f"learner must be a QLearner, got {type(learner).__name__}")
     schedule = as_schedule(scenario)
     episodes, seeds = _episodes(episodes), _seeds(seeds)
+    _check_size(episodes, seeds)
     _check_tables(learner, schedule.base)
     tables = {seed: learner.table(seed, schedule.base) for seed in seeds}
+    _check_horizon(schedule, max(t.episodes for t in tables.values()) + episodes - 1)
+    env = environment(schedule)
+    factors = np.ones((episodes, 2))
 
     def one(seed, tick):
         table = tables[seed]
-        if table.rng is None:
-            table.rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(2)[0])
+        if table.streams is None:
+            table.streams = streams(seed, "train")[:2]
         first = table.episodes
-        ep = _kernel.episode_matrix([schedule.at(e) for e in range(first, first + episodes)])
-        out = _simulate(table.rng, ep, schedule.base, learner, table, True, tick)
+        phase = _phase_of(schedule, first, episodes)
+        out = _run_learner(env, learner, table, phase, factors, table.streams, True, tick)
         table.episodes += episodes
-        return _frame(out, ep, first, seed, learner.name)
+        return _frame(out, env, phase, factors, first, seed, learner.name)
 
     return _parallel(one, seeds, episodes * len(seeds), progress, f"train {learner.name}")
 
 
 def evaluate(scenario: Scenario | Schedule, policy: Policy | QLearner, episodes: int = 30,
              seeds: int | Iterable[int] | None = None, noise: float = 0.0,
-             progress: bool | None = None) -> pd.DataFrame:
+             noise_scale: str = "half-width", progress: bool | None = None) -> pd.DataFrame:
     """Test phase: `episodes` episodes per seed of a fixed policy or a trained learner.
 
     A learner acts greedily on the table of each seed, without exploring or learning;
     `seeds` defaults to the seeds it was trained on (30 for a fixed policy). `noise` = a
-    draws, per episode, the generating rates lam (1 + U(-a, a)) and mu (1 + U(-a, a))
-    while the reward keeps the nominal values the boats estimated.
+    draws, per episode, the generating rates lam (1 + U(-h, h)) and mu (1 + U(-h, h)),
+    h = a (`noise_scale` "half-width") or a sqrt(3) ("stdev": a is the factor's standard
+    deviation), while the reward keeps the nominal values the boats estimated.
     """
-    if not (_is_real(noise) and 0.0 <= noise < 1.0):
-        raise ValueError(f"noise must be in [0, 1), got {noise!r}")
+    if noise_scale not in NOISE_SCALES:
+        raise ValueError(f"noise_scale must be one of {NOISE_SCALES}, got {noise_scale!r}")
+    half_width = noise * (3 ** 0.5 if noise_scale == "stdev" else 1.0) if _is_real(noise) else -1
+    if not (_is_real(noise) and noise >= 0 and half_width < 1.0):
+        bound = "1" if noise_scale == "half-width" else "1/sqrt(3)"
+        raise ValueError(f"noise must be in [0, {bound}) with noise_scale={noise_scale!r} "
+                         f"(the rates must stay > 0), got {noise!r}")
     schedule = as_schedule(scenario)
     episodes = _episodes(episodes)
     if isinstance(policy, QLearner):
@@ -180,29 +229,55 @@ def evaluate(scenario: Scenario | Schedule, policy: Policy | QLearner, episodes:
         _check_tables(policy, schedule.base)
     elif isinstance(policy, Policy):
         seeds = _seeds(30 if seeds is None else seeds)
+        join = policy_array(policy, schedule)
     else:
         raise TypeError(f"policy must be a Policy or a QLearner, got {type(policy).__name__}")
-    nominal = _kernel.episode_matrix([schedule.at(e) for e in range(episodes)])
+    _check_size(episodes, seeds)
+    _check_horizon(schedule, episodes - 1)
+    env = environment(schedule)
+    phase = _phase_of(schedule, 0, episodes)
     name = getattr(policy, "name", type(policy).__name__)
 
     def one(seed, tick):
-        rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(2)[1])
-        ep = nominal
+        rngs = streams(seed, "test")
+        factors = np.ones((episodes, 2))
         if noise > 0:
-            factors = 1.0 + rng.uniform(-noise, noise, size=(episodes, 2))
-            ep = nominal.copy()
-            ep[:, _kernel.LAM] *= factors[:, 0]
-            ep[:, _kernel.MU] *= factors[:, 1]
-        table = policy.tables[seed] if isinstance(policy, QLearner) else None
-        return _frame(_simulate(rng, ep, schedule.base, policy, table, False, tick), ep, 0,
-                      seed, name)
+            factors += half_width * (2.0 * rngs.noise.random((episodes, 2)) - 1.0)
+        if isinstance(policy, QLearner):
+            out = _run_learner(env, policy, policy.tables[seed], phase, factors, rngs, False,
+                               tick)
+        else:
+            out = _run_fixed(env, join, phase, factors, rngs, tick)
+        return _frame(out, env, phase, factors, 0, seed, name)
 
     return _parallel(one, seeds, episodes * len(seeds), progress, f"evaluate {name}")
+
+
+def policy_array(policy: Policy, scenario: Scenario | Schedule) -> np.ndarray:
+    """A fixed policy's P(Join) as the compiled loop reads it: [event, tasks, N_q].
+
+    `policy.join_table(scenario)` has shape (n_events, capacity + 1), by event and N_q, or
+    (n_events, max tasks + 1, capacity + 1), by event, tasks left and N_q; its values must
+    be probabilities.
+    """
+    base = as_schedule(scenario).base
+    table = np.asarray(policy.join_table(base), dtype=float)
+    E, T, K = base.n_events, max(base.tasks) + 1, base.capacity + 1
+    if table.shape == (E, K):
+        table = np.broadcast_to(table[:, None, :], (E, T, K))
+    if table.shape != (E, T, K):
+        raise ValueError(f"{policy.name}'s join_table must have shape {(E, K)} (event, N_q) "
+                         f"or {(E, T, K)} (event, tasks, N_q) for this scenario, got "
+                         f"{table.shape}")
+    if not np.all((table >= 0.0) & (table <= 1.0)):
+        raise ValueError(f"{policy.name}'s join_table must hold probabilities in [0, 1] "
+                         f"(no NaN)")
+    return np.ascontiguousarray(table)
 
 
 def _check_tables(learner: QLearner, scenario: Scenario) -> None:
     radices = _radices(scenario)
     for table in learner.tables.values():
-        if any(table.radices[f] != radices[f] for f in table.features):
+        if table.radices != radices:
             raise ValueError(f"{learner.name} was trained on a scenario of another shape "
                              f"({table.radices}); this one has {radices}")

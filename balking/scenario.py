@@ -17,6 +17,7 @@ import numpy as np
 READINGS = ("literal", "rates")
 NQ_CONVENTIONS = ("system", "queue")
 DISCIPLINES = ("fifo", "sjf")
+EVENT_PROCESSES = ("autonomy", "per-boat", "any-boat")
 
 
 def _is_int(value) -> bool:
@@ -78,6 +79,12 @@ class Scenario:
     """[choice] N_q and S_q count the requests in the "system" or only in the "queue"."""
     discipline: str = "fifo"
     """[paper] Operator's order: "fifo", or "sjf" (shortest service first, non-preemptive)."""
+    event_process: str = "autonomy"
+    """[choice] Which boats events strike: "autonomy" (the team's stream of rate lam, while
+    some boat works, strikes a working boat), "per-boat" (each working boat has its own
+    stream of rate lam / n_boats), "any-boat" (the team's stream, while some boat has
+    tasks left, strikes any such boat, waiting or failed ones too, which may then queue
+    a second request)."""
 
     def __post_init__(self) -> None:
         for name in ("n_boats", "n_locations", "episode_events"):
@@ -115,6 +122,8 @@ class Scenario:
                  f"one of {NQ_CONVENTIONS}", self.nq_counts)
         _require(self.discipline in DISCIPLINES, "discipline",
                  f"one of {DISCIPLINES}", self.discipline)
+        _require(self.event_process in EVENT_PROCESSES, "event_process",
+                 f"one of {EVENT_PROCESSES}", self.event_process)
 
     @property
     def n_events(self) -> int:
@@ -128,6 +137,14 @@ class Scenario:
         return tuple(q + (b < r) for b in range(self.n_boats))
 
     @property
+    def capacity(self) -> int:
+        """Most requests the system can hold: one per boat, unless events also strike
+        waiting boats ("any-boat"), when each decision may add one."""
+        if self.event_process == "any-boat":
+            return max(self.n_boats, self.episode_events)
+        return self.n_boats
+
+    @property
     def reward_terms(self) -> dict[str, float]:
         """The reward's estimated symbols mu_bar, lam_bar and t_serv under `reading`."""
         if self.reading == "literal":
@@ -136,13 +153,14 @@ class Scenario:
             mu_bar, t_serv = self.mu, self.mu
         return {"mu_bar": mu_bar, "lam_bar": self.lam, "t_serv": t_serv}
 
-    def reward_join(self, n_q: int) -> float:
-        """R(S_i, Join) = R_S - (N_q mu_bar + t_serv)."""
+    def reward_join(self, n_q):
+        """R(S_i, Join) = R_S - (N_q mu_bar + t_serv), for a number or an array of N_q."""
         t = self.reward_terms
         return self.R_S - (n_q * t["mu_bar"] + t["t_serv"])
 
-    def reward_fail(self, n_q: int) -> float:
-        """R(S_i, Balk) when the boat then fails: R_F (mu_bar / lam_bar) + N_q."""
+    def reward_fail(self, n_q):
+        """R(S_i, Balk) when the boat then fails: R_F (mu_bar / lam_bar) + N_q, for a number
+        or an array of N_q."""
         t = self.reward_terms
         return self.R_F * (t["mu_bar"] / t["lam_bar"]) + n_q
 
