@@ -5,6 +5,17 @@ mu = 0.27, twenty events an episode, the rewards of Section 4, the events of Tab
 as named fields with defaults, every choice the paper leaves open (see the README's
 ambiguity ledger). `Schedule` changes some of its values from a given episode on, as in
 the paper's service-rate and event-mix experiments.
+
+Bounds. The rates, the reward constants and the sizes are bounded (`RATE_RANGE`,
+`REWARD_LIMIT`, `SIZE_LIMITS`) so that every reward, team reward and Q-value stays
+finite. A deciding boat sees N_q <= n_boats - 1 < 1e3; mu_bar = t_serv (1/mu or mu) is
+at most 1e9 and lam_bar = lam at least 1e-9. A join thus earns at most
+|R_S| + N_q mu_bar + t_serv < 1e13 in size, a failure |R_F| mu_bar / lam_bar + N_q < 2e27
+and a balk that ends well |R_T| <= 1e9. A team reward sums at most episode_events <= 1e7
+of them (< 1e35), and a Q-value (gamma <= 1) is an average of sums of the rewards left in
+an episode, no larger: all far below the largest float, 1.8e308. A request lasts on
+average at most repair_factor / mu <= 1e18 time units. The sizes keep a fixed policy's
+table, n_events x (n_boats + 1), and an episode's row of parameters within a few MiB.
 """
 
 from __future__ import annotations
@@ -12,26 +23,20 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields, replace
 
-import numpy as np
+from .validation import (_as_tuple, _check_choice, _check_int, _check_real, _is_int,
+                         _is_real, _require)
 
 READINGS = ("literal", "rates")
 NQ_CONVENTIONS = ("system", "queue")
 DISCIPLINES = ("fifo", "sjf")
 
-
-def _is_int(value) -> bool:
-    """An integer that is not a bool."""
-    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
-
-
-def _is_real(value) -> bool:
-    """A real number (not a bool); NaN is left to the range checks, which refuse it."""
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-
-
-def _require(ok: bool, name: str, allowed: str, value) -> None:
-    if not ok:
-        raise ValueError(f"{name} must be {allowed}, got {value!r}")
+RATE_RANGE = (1e-9, 1e9)
+"""Range of the rates lam and mu, of task_time (besides math.inf) and of repair_factor."""
+REWARD_LIMIT = 1e9
+"""Largest size of the reward constants R_S, R_F and R_T."""
+SIZE_LIMITS = {"n_boats": 1000, "n_locations": 10**7, "episode_events": 10**7,
+               "event types": 1000}
+"""Largest number of boats, locations, decisions an episode and event types."""
 
 
 @dataclass(frozen=True)
@@ -81,40 +86,37 @@ class Scenario:
 
     def __post_init__(self) -> None:
         for name in ("n_boats", "n_locations", "episode_events"):
-            value = getattr(self, name)
-            _require(_is_int(value) and value >= 1, name,
-                     "an integer >= 1", value)
+            _check_int(name, getattr(self, name), 1, SIZE_LIMITS[name])
         _require(self.n_locations >= self.n_boats, "n_locations",
                  f"an integer >= n_boats ({self.n_boats})", self.n_locations)
         for name in ("lam", "mu"):
-            value = getattr(self, name)
-            _require(_is_real(value) and math.isfinite(value) and value > 0, name,
-                     "a finite rate > 0", value)
+            _check_real(name, getattr(self, name), *RATE_RANGE, what="a finite rate",
+                        note=" (> 0, and bounded so that every reward stays finite)")
         for name in ("R_S", "R_F", "R_T"):
-            value = getattr(self, name)
-            _require(_is_real(value) and math.isfinite(value), name, "a finite number", value)
-        _require(_is_real(self.task_time) and self.task_time > 0, "task_time",
-                 "a number > 0 (math.inf for tasks that never end)", self.task_time)
-        _require(_is_real(self.repair_factor) and math.isfinite(self.repair_factor)
-                 and self.repair_factor > 0, "repair_factor", "a finite number > 0",
-                 self.repair_factor)
-        n = len(self.event_names)
-        _require(n >= 1, "event_names", "a non-empty tuple", self.event_names)
-        _require(len(self.p_fail) == n, "p_fail",
-                 f"a tuple of {n} probabilities, one per event type", self.p_fail)
-        _require(all(_is_real(p) and 0.0 <= p <= 1.0 for p in self.p_fail), "p_fail",
-                 "probabilities in [0, 1]", self.p_fail)
-        _require(len(self.event_mix) == n, "event_mix",
-                 f"a tuple of {n} probabilities, one per event type", self.event_mix)
-        _require(all(_is_real(p) and 0.0 <= p <= 1.0 for p in self.event_mix), "event_mix",
-                 "probabilities in [0, 1]", self.event_mix)
+            _check_real(name, getattr(self, name), -REWARD_LIMIT, REWARD_LIMIT,
+                        what="a finite number")
+        if not (_is_real(self.task_time) and self.task_time == math.inf):
+            _check_real("task_time", self.task_time, *RATE_RANGE,
+                        what="math.inf (tasks that never end) or a mean time")
+        _check_real("repair_factor", self.repair_factor, *RATE_RANGE, what="a finite number")
+        names = _as_tuple("event_names", self.event_names, "a tuple of event type names")
+        n = len(names)
+        _require(1 <= n <= SIZE_LIMITS["event types"]
+                 and all(isinstance(e, str) and e for e in names) and len(set(names)) == n,
+                 "event_names", f"a tuple of 1 to {SIZE_LIMITS['event types']} distinct "
+                 "non-empty strings", self.event_names)
+        object.__setattr__(self, "event_names", names)
+        for name in ("p_fail", "event_mix"):
+            allowed = f"a tuple of {n} probabilities in [0, 1], one per event type"
+            values = _as_tuple(name, getattr(self, name), allowed)
+            _require(len(values) == n and all(_is_real(p) and 0.0 <= p <= 1.0 for p in values),
+                     name, allowed, getattr(self, name))
+            object.__setattr__(self, name, values)
         _require(abs(sum(self.event_mix) - 1.0) <= 1e-9, "event_mix",
                  "probabilities summing to 1", self.event_mix)
-        _require(self.reading in READINGS, "reading", f"one of {READINGS}", self.reading)
-        _require(self.nq_counts in NQ_CONVENTIONS, "nq_counts",
-                 f"one of {NQ_CONVENTIONS}", self.nq_counts)
-        _require(self.discipline in DISCIPLINES, "discipline",
-                 f"one of {DISCIPLINES}", self.discipline)
+        _check_choice("reading", self.reading, READINGS)
+        _check_choice("nq_counts", self.nq_counts, NQ_CONVENTIONS)
+        _check_choice("discipline", self.discipline, DISCIPLINES)
 
     @property
     def n_events(self) -> int:
@@ -163,7 +165,17 @@ class Schedule:
     phases: tuple[tuple[int, Scenario], ...] = field(default=((0, Scenario()),))
 
     def __post_init__(self) -> None:
-        _require(len(self.phases) >= 1, "phases", "a non-empty tuple", self.phases)
+        allowed = "a non-empty tuple of (episode, Scenario) pairs"
+        phases = _as_tuple("phases", self.phases, allowed)
+        _require(len(phases) >= 1, "phases", allowed, self.phases)
+        for pair in phases:
+            _require(isinstance(pair, (tuple, list)) and len(pair) == 2, "phases", allowed,
+                     pair)
+            _require(_is_int(pair[0]) and pair[0] >= 0, "phases",
+                     "pairs whose episode is an integer >= 0", pair[0])
+            _require(isinstance(pair[1], Scenario), "phases", "(episode, Scenario) pairs",
+                     pair[1])
+        object.__setattr__(self, "phases", tuple((int(start), s) for start, s in phases))
         starts = [start for start, _ in self.phases]
         _require(starts[0] == 0, "phases", "a tuple whose first phase starts at episode 0",
                  starts)
@@ -171,7 +183,6 @@ class Schedule:
                  "phases with strictly increasing start episodes", starts)
         first = self.phases[0][1]
         for _, s in self.phases:
-            _require(isinstance(s, Scenario), "phases", "(episode, Scenario) pairs", s)
             for f in fields(Scenario):
                 if f.name not in SCHEDULABLE and getattr(s, f.name) != getattr(first, f.name):
                     raise ValueError(
@@ -195,6 +206,7 @@ class Schedule:
 
     def at(self, episode: int) -> Scenario:
         """The scenario in force at `episode`."""
+        _check_int("episode", episode, 0)
         current = self.phases[0][1]
         for start, s in self.phases:
             if start <= episode:
@@ -209,3 +221,12 @@ def as_schedule(scenario: Scenario | Schedule) -> Schedule:
     if isinstance(scenario, Scenario):
         return Schedule(((0, scenario),))
     raise TypeError(f"scenario must be a Scenario or a Schedule, got {type(scenario).__name__}")
+
+
+def _check_scenario(scenario, name: str = "scenario") -> Scenario:
+    """`scenario`, or TypeError unless it is a `Scenario` (a `Schedule` is not)."""
+    if not isinstance(scenario, Scenario):
+        hint = (" (for a Schedule, pass one of its scenarios: schedule.base or "
+                "schedule.at(episode))" if isinstance(scenario, Schedule) else "")
+        raise TypeError(f"{name} must be a Scenario, got {type(scenario).__name__}{hint}")
+    return scenario
