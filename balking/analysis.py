@@ -6,6 +6,10 @@ system, and join or balk; service is exponential of rate ``mu``. Each customer g
 threshold policy turns the queue into an M/M/1/K chain, the individual, social and
 revenue-maximising policies all reduce to a choice of K.
 
+Inputs are checked: R, C, lam and mu must lie in `REAL_RANGE`, capacities be integers
+>= 0, and a distribution or a search that would need more memory than
+`balking.validation.MEMORY_LIMIT` is refused before anything is allocated.
+
 References
 ----------
 P. Naor (1969), "The regulation of queue size by levying tolls",
@@ -22,7 +26,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .validation import _check_int, _check_memory, _check_real, _int_text
+
 __all__ = [
+    "REAL_RANGE",
     "MM1K",
     "mm1k",
     "naor_threshold",
@@ -33,32 +40,39 @@ __all__ = [
 ]
 
 
-def _check_real(name: str, value, *, allow_zero: bool = False) -> float:
-    """Return ``value`` as a float, or raise ValueError unless finite and > 0 (>= 0)."""
-    bound = ">= 0" if allow_zero else "> 0"
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a finite real number {bound}, got {value!r}")
-    number = float(value)
-    if not (math.isfinite(number) and (number > 0 or (allow_zero and number == 0))):
-        raise ValueError(f"{name} must be a finite real number {bound}, got {value!r}")
-    return number
+REAL_RANGE = (1e-100, 1e100)
+"""Range of the rates lam and mu, the gain R and the cost rate C. The largest quantity
+formed, R mu / C, is then at most 1e300, and every other (rho, C / mu, lam R, a toll) is
+finite too."""
+
+_FLOAT = 8
+"""Bytes of a float64."""
 
 
-def _check_capacity(name: str, value) -> int:
-    """Return ``value`` as an int, or raise ValueError unless it is an integer >= 0."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
-        raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
-    return int(value)
+def _check_positive(name: str, value) -> float:
+    """`value` as a float, or ValueError unless it is a real number in `REAL_RANGE`."""
+    return _check_real(name, value, *REAL_RANGE, what="a finite real number")
+
+
+def _check_rtol(value) -> float:
+    """A relative tolerance in [0, 1): 1 or more would make every value a tie."""
+    return _check_real("rtol", value, 0.0, 1.0, what="a relative tolerance", open_high=True)
 
 
 def _check_capacities(name: str, value) -> np.ndarray:
     """Return ``value`` as an int64 array, or raise ValueError unless all are integers >= 0."""
     if isinstance(value, numbers.Integral):
-        return np.asarray(_check_capacity(name, value), dtype=np.int64)
+        return np.asarray(_check_int(name, value, 0), dtype=np.int64)
     array = np.asarray(value)
-    if array.size and (array.dtype.kind not in "iu" or array.min() < 0):
+    if array.size and (array.dtype.kind not in "iu" or array.min() < 0
+                       or array.max() > np.iinfo(np.int64).max):
         raise ValueError(f"{name} must be integers >= 0, got {value!r}")
     return array.astype(np.int64)
+
+
+def _check_states(what: str, K: int, arrays: int) -> None:
+    """Refuse, before allocating, `arrays` working arrays of K + 1 floats beyond the limit."""
+    _check_memory(arrays * _FLOAT * (K + 1), f"{what} ({arrays} arrays of K + 1 floats)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,9 +95,10 @@ class MM1K:
     """Stationary distribution of the number in system, length ``K + 1`` (read-only)."""
 
     def __post_init__(self):
-        lam = _check_real("lam", self.lam)
-        mu = _check_real("mu", self.mu)
-        K = _check_capacity("K", self.K)
+        lam = _check_positive("lam", self.lam)
+        mu = _check_positive("mu", self.mu)
+        K = _check_int("K", self.K, 0)
+        _check_states(f"K = {_int_text(K)}", K, 4)
         log_weights = np.arange(K + 1) * (math.log(lam) - math.log(mu))
         weights = np.exp(log_weights - log_weights.max())
         pi = weights / weights.sum()
@@ -152,10 +167,10 @@ def naor_threshold(R: float, C: float, mu: float, *, rtol: float = 1e-9) -> int:
     so that float round-off (``1 * 0.3 / 0.1 == 2.9999999999999996``) does not
     lose one.
     """
-    R = _check_real("R", R)
-    C = _check_real("C", C)
-    mu = _check_real("mu", mu)
-    rtol = _check_real("rtol", rtol, allow_zero=True)
+    R = _check_positive("R", R)
+    C = _check_positive("C", C)
+    mu = _check_positive("mu", mu)
+    rtol = _check_rtol(rtol)
     ratio = R * mu / C
     nearest = round(ratio)
     if math.isclose(ratio, nearest, rel_tol=rtol, abs_tol=0.0):
@@ -198,12 +213,12 @@ def _revenue_curve(R: float, C: float, lam: float, mu: float, K_max: int) -> np.
 
 def _on_curve(curve, R, C, lam, mu, K):
     """Evaluate ``curve`` at the capacities ``K`` (an int or an array of ints)."""
-    R = _check_real("R", R)
-    C = _check_real("C", C)
-    lam = _check_real("lam", lam)
-    mu = _check_real("mu", mu)
+    R, C = _check_positive("R", R), _check_positive("C", C)
+    lam, mu = _check_positive("lam", lam), _check_positive("mu", mu)
     ks = _check_capacities("K", K)
-    values = curve(R, C, lam, mu, int(ks.max()) if ks.size else 0)[ks]
+    K_max = int(ks.max()) if ks.size else 0
+    _check_states(f"K up to {_int_text(K_max)}", K_max, _CURVE_ARRAYS)
+    values = curve(R, C, lam, mu, K_max)[ks]
     return float(values) if values.ndim == 0 else values
 
 
@@ -226,6 +241,22 @@ def revenue(R: float, C: float, lam: float, mu: float, K):
     return _on_curve(_revenue_curve, R, C, lam, mu, K)
 
 
+_CURVE_ARRAYS = 10
+"""Working arrays of K_max + 1 floats that a welfare or revenue curve allocates."""
+
+
+def _search(R, C, lam, mu, rtol) -> tuple[float, float, float, float, float, int]:
+    """The checked R, C, lam, mu, rtol and the largest capacity searched,
+    naor_threshold(R, C, mu) + 1."""
+    R, C = _check_positive("R", R), _check_positive("C", C)
+    lam, mu = _check_positive("lam", lam), _check_positive("mu", mu)
+    rtol = _check_rtol(rtol)
+    K_max = naor_threshold(R, C, mu) + 1
+    _check_states(f"R * mu / C = {R * mu / C:.3g}, searched up to K = {_int_text(K_max)},",
+                  K_max, _CURVE_ARRAYS)
+    return R, C, lam, mu, rtol, K_max
+
+
 def _first_argmax(values: np.ndarray, rtol: float) -> int:
     """Smallest index whose value is within ``rtol * max|values|`` of the maximum."""
     best = values.max()
@@ -238,13 +269,11 @@ def social_threshold(R: float, C: float, lam: float, mu: float, *, rtol: float =
 
     Customers join iff fewer than K are present. The search runs over
     K = 0..naor_threshold(R, C, mu) + 1, which holds the optimum since Naor proved
-    ``n_o <= n_s``; cost is O(R mu / C) time and memory. Values within relative
-    ``rtol`` of the best count as ties, resolved to the smallest K.
+    ``n_o <= n_s``; cost is O(R mu / C) time and memory (refused beyond the memory
+    limit). Values within relative ``rtol`` of the best count as ties, resolved to the
+    smallest K.
     """
-    R, C = _check_real("R", R), _check_real("C", C)
-    lam, mu = _check_real("lam", lam), _check_real("mu", mu)
-    rtol = _check_real("rtol", rtol, allow_zero=True)
-    K_max = naor_threshold(R, C, mu) + 1
+    R, C, lam, mu, rtol, K_max = _search(R, C, lam, mu, rtol)
     return _first_argmax(_welfare_curve(R, C, lam, mu, K_max), rtol)
 
 
@@ -257,8 +286,5 @@ def revenue_threshold(R: float, C: float, lam: float, mu: float, *, rtol: float 
     only when no K >= 1 earns more, i.e. when ``R * mu / C <= 1``. Values within
     relative ``rtol`` of the best count as ties, resolved to the smallest K.
     """
-    R, C = _check_real("R", R), _check_real("C", C)
-    lam, mu = _check_real("lam", lam), _check_real("mu", mu)
-    rtol = _check_real("rtol", rtol, allow_zero=True)
-    K_max = naor_threshold(R, C, mu) + 1
+    R, C, lam, mu, rtol, K_max = _search(R, C, lam, mu, rtol)
     return _first_argmax(_revenue_curve(R, C, lam, mu, K_max), rtol)
