@@ -21,12 +21,40 @@ import pandas as pd
 from numba import typed, types
 
 from ._kernel import FEATURES
-from .scenario import Scenario, _is_real
+from .scenario import Scenario, _check_scenario
+from .validation import _as_tuple, _check_choice, _check_int, _check_real, _is_int, _require
 
 DENSE_LIMIT = 1 << 20
 """Tables with more states than this are stored sparsely (only the states visited)."""
 
 STATUS_NAMES = ("A", "W", "F")
+
+
+class UntrainedSeedError(KeyError, ValueError):
+    """A seed looked up in `QLearner.tables` that was not trained (a KeyError, so the
+    tables keep a dict's semantics, and a ValueError like the package's other refusals)."""
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class SeedTables(dict):
+    """A learner's tables by training seed; looking up a seed not trained says which were."""
+
+    def __missing__(self, seed):
+        trained = (f"the trained seeds are {sorted(self)}" if self
+                   else "no seed was trained: call train() first")
+        raise UntrainedSeedError(f"seed {seed!r} was not trained; {trained}")
+
+
+def _features(features) -> tuple[str, ...]:
+    """`features` as a tuple, or ValueError unless it is a non-empty tuple of distinct
+    names from `FEATURES`."""
+    allowed = f"a non-empty tuple of distinct names from {FEATURES}"
+    value = _as_tuple("features", features, allowed)
+    _require(len(value) >= 1 and all(isinstance(f, str) and f in FEATURES for f in value)
+             and len(set(value)) == len(value), "features", allowed, features)
+    return value
 
 
 def _radices(scenario: Scenario) -> dict[str, int]:
@@ -51,7 +79,8 @@ class QTable:
 
     @classmethod
     def empty(cls, features, scenario):
-        radices = _radices(scenario)
+        features = _features(features)
+        radices = _radices(_check_scenario(scenario))
         n_states = math.prod(radices[f] for f in features)
         if n_states >= 2**62:
             raise ValueError(f"the state space of features {features} has {n_states} keys, "
@@ -141,28 +170,33 @@ class QLearner:
     """[paper] Exploration probability during training."""
     gamma: float = 0.9
     """[paper] Discount factor."""
-    tables: dict[int, QTable] = field(default_factory=dict, repr=False, compare=False)
-    """The table learned for each training seed (filled by `train`)."""
+    tables: dict[int, QTable] = field(default_factory=SeedTables, repr=False, compare=False)
+    """The table learned for each training seed (filled by `train`); a seed not trained
+    raises `UntrainedSeedError`."""
 
     features: tuple[str, ...] = ()
     successor: str = "own"
     name = "q-learner"
 
     def __post_init__(self):
-        for p in ("alpha", "gamma", "epsilon"):
-            value = getattr(self, p)
-            if not (_is_real(value) and 0.0 <= value <= 1.0) or (p == "alpha" and value == 0):
-                raise ValueError(f"{p} must be in {'(0, 1]' if p == 'alpha' else '[0, 1]'}, "
-                                 f"got {value!r}")
-        unknown = set(self.features) - set(FEATURES)
-        if unknown or not self.features:
-            raise ValueError(f"features must be a non-empty subset of {FEATURES}, "
-                             f"got {self.features!r}")
-        if self.successor not in ("own", "team"):
-            raise ValueError(f"successor must be 'own' or 'team', got {self.successor!r}")
+        _check_real("alpha", self.alpha, 0.0, 1.0, what="a learning rate", open_low=True)
+        _check_real("epsilon", self.epsilon, 0.0, 1.0, what="a probability")
+        _check_real("gamma", self.gamma, 0.0, 1.0, what="a discount factor")
+        self.features = _features(self.features)
+        _check_choice("successor", self.successor, ("own", "team"))
+        if not (isinstance(self.tables, dict) and all(
+                _is_int(seed) and seed >= 0 and isinstance(table, QTable)
+                for seed, table in self.tables.items())):
+            got = ({seed: type(t).__name__ for seed, t in self.tables.items()}
+                   if isinstance(self.tables, dict) else type(self.tables).__name__)
+            raise TypeError(f"tables must be a dict of QTable by seed (an integer >= 0), "
+                            f"got {got}")
+        if not isinstance(self.tables, SeedTables):
+            self.tables = SeedTables(self.tables)
 
     def table(self, seed: int, scenario: Scenario) -> QTable:
         """The table of `seed`, new and empty if that seed has not been trained."""
+        _check_int("seed", seed, 0)
         if seed not in self.tables:
             self.tables[seed] = QTable.empty(self.features, scenario)
         return self.tables[seed]

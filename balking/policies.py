@@ -7,21 +7,34 @@ balking are `AlwaysJoin` run under the scenario's `discipline`.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
 
 from .analysis import naor_threshold
-from .scenario import Scenario
+from .scenario import Scenario, _check_scenario
+from .validation import _as_tuple, _check_real, _is_int, _require
 
 
-class Policy:
-    """A fixed decision rule: `join_table(scenario)[event, n_q]` is P(Join)."""
+class Policy(ABC):
+    """A fixed decision rule: `join_table(scenario)[event, n_q]` is P(Join).
+
+    A subclass defines `join_table(scenario)`, an array of shape
+    (scenario.n_events, scenario.n_boats + 1) of probabilities in [0, 1], and `name`.
+    """
 
     name = "policy"
 
+    @abstractmethod
     def join_table(self, scenario: Scenario) -> np.ndarray:
-        raise NotImplementedError
+        """P(Join) per event type (rows) and N_q = 0..n_boats (columns)."""
+
+
+def _shape(scenario: Scenario) -> tuple[int, int]:
+    """(n_events, n_boats + 1), the shape of `scenario`'s join table."""
+    _check_scenario(scenario)
+    return scenario.n_events, scenario.n_boats + 1
 
 
 @dataclass(frozen=True)
@@ -31,7 +44,7 @@ class AlwaysJoin(Policy):
     name = "always-join"
 
     def join_table(self, scenario):
-        return np.ones((scenario.n_events, scenario.n_boats + 1))
+        return np.ones(_shape(scenario))
 
 
 @dataclass(frozen=True)
@@ -41,7 +54,7 @@ class AlwaysBalk(Policy):
     name = "always-balk"
 
     def join_table(self, scenario):
-        return np.zeros((scenario.n_events, scenario.n_boats + 1))
+        return np.zeros(_shape(scenario))
 
 
 @dataclass(frozen=True)
@@ -52,11 +65,10 @@ class RandomPolicy(Policy):
     name = "random"
 
     def __post_init__(self):
-        if not 0.0 <= self.p_join <= 1.0:
-            raise ValueError(f"p_join must be a probability in [0, 1], got {self.p_join!r}")
+        _check_real("p_join", self.p_join, 0.0, 1.0, what="a probability")
 
     def join_table(self, scenario):
-        return np.full((scenario.n_events, scenario.n_boats + 1), self.p_join)
+        return np.full(_shape(scenario), self.p_join)
 
 
 @dataclass(frozen=True)
@@ -66,8 +78,15 @@ class ThresholdPolicy(Policy):
     thresholds: tuple[int, ...]
     name = "threshold"
 
+    def __post_init__(self):
+        allowed = "a tuple of integers, one per event type"
+        thresholds = _as_tuple("thresholds", self.thresholds, allowed)
+        _require(len(thresholds) >= 1 and all(_is_int(k) for k in thresholds), "thresholds",
+                 allowed, self.thresholds)
+        object.__setattr__(self, "thresholds", thresholds)
+
     def join_table(self, scenario):
-        if len(self.thresholds) != scenario.n_events:
+        if len(self.thresholds) != _shape(scenario)[0]:
             raise ValueError(f"thresholds must have one entry per event type "
                              f"({scenario.n_events}), got {self.thresholds!r}")
         n_q = np.arange(scenario.n_boats + 1)
@@ -81,13 +100,16 @@ def naor_thresholds(scenario: Scenario) -> tuple[int, ...]:
     expectation, p_j (R_F mu_bar / lam_bar + n) + (1 - p_j) R_T. Joining pays while
     R - n C / mu >= 0 with R = the join's gain over a balk at n = 0 and
     C / mu = mu_bar + p_j, the gain lost per boat already there: Naor's rule for a boat
-    that weighs only its own decision's reward. A type with R < 0 is never joined (-1).
+    that weighs only its own decision's reward. A type with R < 0 is never joined (-1);
+    with R = 0 joining pays (ties with balking) only at N_q = 0.
     """
+    _check_scenario(scenario)
     out = []
     for p in scenario.p_fail:
         R = scenario.reward_join(0) - (p * scenario.reward_fail(0) + (1 - p) * scenario.R_T)
         C = (scenario.reward_terms["mu_bar"] + p) * scenario.mu
-        out.append(-1 if R < 0 else min(naor_threshold(R, C, scenario.mu), scenario.n_boats))
+        out.append(-1 if R < 0 else 0 if R == 0
+                   else min(naor_threshold(R, C, scenario.mu), scenario.n_boats))
     return tuple(out)
 
 
