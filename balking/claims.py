@@ -21,6 +21,7 @@ import pandas as pd
 
 from .experiments import Runs, per_seed
 from .stats import moving_average
+from .validation import _as_floats, _check_int, _check_memory, _require
 
 VERDICTS = ("reproduced", "partly", "not reproduced", "not applicable")
 
@@ -61,6 +62,15 @@ class Claim:
             raise ValueError(f"verdict must be one of {VERDICTS}, got {self.verdict!r}")
 
 
+def _apply(statistic, means: np.ndarray) -> np.ndarray:
+    """`statistic(means)` as floats, or ValueError unless it gives one value per row."""
+    out = np.asarray(statistic(means), dtype=float)
+    if out.shape != means.shape[:1]:
+        raise ValueError(f"statistic must return one value per row of its (B, k) argument, "
+                         f"got shape {out.shape} for B = {means.shape[0]}")
+    return out
+
+
 def bootstrap(values, statistic: Callable[[np.ndarray], np.ndarray],
               n_resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
     """Point estimate and percentile interval of `statistic` of the means over seeds.
@@ -69,20 +79,26 @@ def bootstrap(values, statistic: Callable[[np.ndarray], np.ndarray],
     `statistic` maps an array of column means, shape (B, k), to B values. Returns
     (statistic of the sample means, low, high) at the level `LEVEL`.
     """
-    values = np.asarray(values, dtype=float)
+    values = _as_floats("values", values, "an array of numbers")
+    _require(values.ndim in (1, 2) and np.isfinite(values).all(), "values",
+             "a finite 1-D or 2-D array (a row per seed)", values)
     values = values[:, None] if values.ndim == 1 else values
     n = values.shape[0]
     if n < 2:
         raise ValueError(f"values must hold at least 2 seeds (rows), got {n}")
-    if not isinstance(n_resamples, (int, np.integer)) or n_resamples < 100:
-        raise ValueError(f"n_resamples must be an integer >= 100, got {n_resamples!r}")
+    if not callable(statistic):
+        raise TypeError(f"statistic must be a function, got {type(statistic).__name__}")
+    _check_int("n_resamples", n_resamples, 100)
+    _check_int("seed", seed, 0)
+    _check_memory(8 * n_resamples * (3 * n + values.shape[1]),
+                  f"n_resamples = {n_resamples} resamples of {n} seeds")
     rng = np.random.default_rng(seed)
     counts = np.zeros((n_resamples, n))
     rows = rng.integers(0, n, size=(n_resamples, n))
     np.add.at(counts, (np.arange(n_resamples)[:, None], rows), 1.0)
-    point = float(statistic(values.mean(axis=0, keepdims=True))[0])
+    point = float(_apply(statistic, values.mean(axis=0, keepdims=True))[0])
     with np.errstate(divide="ignore", invalid="ignore"):
-        boot = np.asarray(statistic(counts @ values / n), dtype=float)
+        boot = _apply(statistic, counts @ values / n)
     tail = 50 * (1 - LEVEL)
     low, high = np.nanpercentile(boot, [tail, 100 - tail])
     return point, float(low), float(high)
@@ -310,7 +326,7 @@ def c8(runs: Runs) -> Claim:
     Rule: "reproduced" if all conditions hold (2 per new mu), "partly" if some, else
     "not reproduced".
     """
-    frame = _require(runs.rate_change, "rate_change")
+    frame = _present(runs.rate_change, "rate_change")
     at, met, parts, first = runs.at, 0, [], None
     values = frame.mu_after.unique()
     for mu in values:
@@ -342,7 +358,7 @@ def c9(runs: Runs) -> Claim:
     Rule: "reproduced" if ordered and the difference's interval lies above 0; "partly" if
     one of the two; else "not reproduced".
     """
-    frame = _require(runs.mix_change, "mix_change")
+    frame = _present(runs.mix_change, "mix_change")
     tail = frame[frame.episode >= frame.episode.max() - 499]
     shares = sorted(frame.e1_share.unique())
     plateau = _wide(tail, shares, "team_reward", by="e1_share")
@@ -365,7 +381,7 @@ def c10(runs: Runs) -> Claim:
     I_ILO - I_FIFO lies below 0). Measured: the change in %.
     Rule: "reproduced" if both, "partly" if one, else "not reproduced".
     """
-    frame = _require(runs.noise, "noise")
+    frame = _present(runs.noise, "noise")
     a = frame.noise.max()
     ilo = frame[frame.model == "IL-O"]
     reward = bootstrap(_wide(ilo, [a, 0.0], "team_reward", by="noise"), _gain)
@@ -387,7 +403,7 @@ def c11(runs: Runs) -> Claim:
                  "reports 88-95 h per model; this package's wall time: `make bench`")
 
 
-def _require(frame, name):
+def _present(frame, name):
     if frame is None:
         raise ValueError(f"runs.{name} is missing: make the runs with paper_runs()")
     return frame

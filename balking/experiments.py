@@ -10,7 +10,7 @@ seed, and the claims' intervals resample those per-seed means.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -19,7 +19,9 @@ import pandas as pd
 from .learners import IndependentLearners, QLearner, TeamLearner
 from .policies import AlwaysBalk, AlwaysJoin, NaorPolicy
 from .runners import _seeds, evaluate, train
-from .scenario import Scenario, _is_int
+from .scenario import RATE_RANGE, Scenario, _check_scenario, as_schedule
+from .stats import _check_frame, _columns
+from .validation import _check_choice, _check_int, _check_real, _require
 
 LEARNERS: dict[str, Callable[[], QLearner]] = {
     "TL": TeamLearner,
@@ -27,6 +29,43 @@ LEARNERS: dict[str, Callable[[], QLearner]] = {
     "IL-O": lambda: IndependentLearners(observe_queue=True),
 }
 """The paper's three learners, by name, as factories of untrained learners."""
+
+
+def _items(name: str, values, check: Callable) -> list:
+    """`values` as a list, each item passed through `check(f"{name}[i]", item)`; ValueError
+    unless it is a non-empty iterable (not a string)."""
+    _require(isinstance(values, Iterable) and not isinstance(values, (str, bytes)), name,
+             "a non-empty sequence", values)
+    items = list(values)
+    _require(len(items) >= 1, name, "a non-empty sequence", values)
+    return [check(f"{name}[{i}]", v) for i, v in enumerate(items)]
+
+
+def _count(name: str, value) -> int:
+    return _check_int(name, value, 1)
+
+
+def _rate(name: str, value) -> float:
+    return _check_real(name, value, *RATE_RANGE, what="a finite rate")
+
+
+def _share(name: str, value) -> float:
+    return _check_real(name, value, 0.0, 1.0, what="a share")
+
+
+def _noise(name: str, value) -> float:
+    return _check_real(name, value, 0.0, 1.0, what="a noise level", open_high=True)
+
+
+def _change_at(at, episodes: int) -> int:
+    """The episode of a change, which must fall within the run."""
+    return _check_int("at", at, 1, episodes - 1)
+
+
+def _learner_names(learners) -> list[str]:
+    names = _items("learners", learners, lambda n, v: _check_choice(n, v, tuple(LEARNERS)))
+    _require(len(set(names)) == len(names), "learners", "distinct names", learners)
+    return names
 
 
 def _tagged(frame: pd.DataFrame, model: str, **columns) -> pd.DataFrame:
@@ -66,10 +105,11 @@ def test_phase(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[i
     FIFO and SJF are `AlwaysJoin` under the scenario with the operator's discipline set
     to "fifo" and "sjf"; the learners and the other policies run under `scenario` as is.
     """
+    _check_scenario(scenario)
+    episodes, test_episodes = _count("episodes", episodes), _count("test_episodes", test_episodes)
     seeds = _seeds(seeds)
-    unknown = set(learners) - set(LEARNERS)
-    if unknown:
-        raise ValueError(f"learners must be among {tuple(LEARNERS)}, got {sorted(unknown)}")
+    _require(isinstance(extras, bool), "extras", "True or False", extras)
+    learners = _learner_names(learners)
     trained, training, test = {}, [], []
     for name in learners:
         learner = LEARNERS[name]()
@@ -92,16 +132,19 @@ test_phase.__test__ = False  # not a pytest test, whatever imports it
 def rate_change(scenario: Scenario, values: Iterable[float] = (0.37, 0.17), at: int = 2150,
                 episodes: int = 4000, seeds: int | Iterable[int] = 30) -> pd.DataFrame:
     """IL-O's learning phase with mu changed to each of `values` from episode `at` on."""
-    return pd.concat([_tagged(train(scenario.changed(at, mu=float(mu)),
-                                    LEARNERS["IL-O"](), episodes, _seeds(seeds)),
-                              "IL-O", mu_after=float(mu)) for mu in values],
+    as_schedule(scenario)  # a Scenario or a Schedule, else TypeError
+    episodes, seeds = _count("episodes", episodes), _seeds(seeds)
+    at = _change_at(at, episodes)
+    schedules = [(mu, scenario.changed(at, mu=mu)) for mu in _items("values", values, _rate)]
+    return pd.concat([_tagged(train(schedule, LEARNERS["IL-O"](), episodes, seeds),
+                              "IL-O", mu_after=mu) for mu, schedule in schedules],
                      ignore_index=True)
 
 
 def e1_mix(scenario: Scenario, share: float) -> tuple[float, ...]:
     """An event mix with E1 at `share` and the rest split evenly among the other types."""
-    if not 0.0 <= share <= 1.0:
-        raise ValueError(f"share must be in [0, 1], got {share!r}")
+    _check_scenario(scenario)
+    _share("share", share)
     rest = scenario.n_events - 1
     if rest == 0:
         raise ValueError("share needs a scenario with at least two event types")
@@ -112,9 +155,13 @@ def mix_change(scenario: Scenario, shares: Iterable[float] = (1.0, 0.8, 0.5, 0.1
                at: int = 2150, episodes: int = 4000,
                seeds: int | Iterable[int] = 30) -> pd.DataFrame:
     """IL-O's learning phase with the share of E1 set to each of `shares` from `at` on."""
-    return pd.concat([_tagged(train(scenario.changed(at, event_mix=e1_mix(scenario, p)),
-                                    LEARNERS["IL-O"](), episodes, _seeds(seeds)),
-                              "IL-O", e1_share=float(p)) for p in shares],
+    _check_scenario(scenario)
+    episodes, seeds = _count("episodes", episodes), _seeds(seeds)
+    at = _change_at(at, episodes)
+    schedules = [(p, scenario.changed(at, event_mix=e1_mix(scenario, p)))
+                 for p in _items("shares", shares, _share)]
+    return pd.concat([_tagged(train(schedule, LEARNERS["IL-O"](), episodes, seeds),
+                              "IL-O", e1_share=p) for p, schedule in schedules],
                      ignore_index=True)
 
 
@@ -122,6 +169,13 @@ def noise_test(scenario: Scenario, learner: QLearner,
                levels: Iterable[float] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
                test_episodes: int = 30) -> pd.DataFrame:
     """Test phase of a trained learner and of FIFO without balking at each noise level."""
+    _check_scenario(scenario)
+    if not isinstance(learner, QLearner):
+        raise TypeError(f"learner must be a trained QLearner, got {type(learner).__name__}")
+    _require(bool(learner.tables), "learner", "a trained QLearner (call train() first)",
+             learner)
+    levels = _items("levels", levels, _noise)
+    test_episodes = _count("test_episodes", test_episodes)
     seeds = sorted(learner.tables)
     fifo = replace(scenario, discipline="fifo")
     frames = []
@@ -139,7 +193,15 @@ def paper_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[i
                e1_shares: Iterable[float] = (1.0, 0.8, 0.5, 0.1, 0.0),
                noise_levels: Iterable[float] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)) -> Runs:
     """Every experiment behind the claims: `test_phase`, `rate_change`, `mix_change` and
-    `noise_test` of the trained IL-O, for one scenario."""
+    `noise_test` of the trained IL-O, for one scenario. Every argument is checked before
+    the first run."""
+    _check_scenario(scenario)
+    episodes, test_episodes = _count("episodes", episodes), _count("test_episodes", test_episodes)
+    seeds, at = _seeds(seeds), _change_at(at, episodes)
+    mu_values = _items("mu_values", mu_values, _rate)
+    e1_shares = _items("e1_shares", e1_shares, _share)
+    e1_mix(scenario, e1_shares[0])  # refuses a scenario with a single event type
+    noise_levels = _items("noise_levels", noise_levels, _noise)
     runs = test_phase(scenario, episodes, seeds, test_episodes)
     runs.at = int(at)
     runs.rate_change = rate_change(scenario, mu_values, at, episodes, seeds)
@@ -153,10 +215,10 @@ def per_seed(frame: pd.DataFrame, by: str | Iterable[str] = "model",
     """Mean of the episodes within each seed and group of `by` (the replications); with
     `last`, of the `last` highest-numbered episodes of each seed and group only (e.g. the
     end of a learning phase)."""
-    by = [by] if isinstance(by, str) else list(by)
+    by = _columns("by", by)
+    _check_frame(frame, [*by, "seed"] + (["episode"] if last is not None else []))
     if last is not None:
-        if not _is_int(last) or last < 1:
-            raise ValueError(f"last must be an integer >= 1 or None, got {last!r}")
+        _count("last", last)
         final = frame.groupby([*by, "seed"], sort=False)["episode"].transform("max")
         frame = frame[frame["episode"] > final - last]
     metrics = [c for c in frame.columns
@@ -173,10 +235,32 @@ def one_at_a_time(base: Scenario, factors: dict[str, Iterable], episodes: int = 
     Yields (factor, value, runs) for every value, the default setting's runs (trained once)
     for a value equal to the default. Runs are made lazily, one setting at a time.
     """
+    _check_scenario(base, "base")
+    episodes, test_episodes = _count("episodes", episodes), _count("test_episodes", test_episodes)
+    seeds = _seeds(seeds)
+    if not isinstance(factors, Mapping):
+        raise TypeError(f"factors must be a dict of values by Scenario field or 'episodes', "
+                        f"got {type(factors).__name__}")
     fields = set(Scenario.__dataclass_fields__) | {"episodes"}
     unknown = set(factors) - fields
     if unknown:
         raise ValueError(f"factors must be Scenario fields or 'episodes', got {sorted(unknown)}")
+
+    def setting(factor):
+        def check(name, value):
+            if factor == "episodes":
+                return _count(name, value)
+            replace(base, **{factor: value})
+            return value
+        return check
+
+    factors = {factor: _items(factor, values, setting(factor))
+               for factor, values in factors.items()}
+    return _settings(base, factors, episodes, seeds, test_episodes)
+
+
+def _settings(base, factors, episodes, seeds, test_episodes):
+    """The runs of `one_at_a_time`, made one setting at a time."""
     default = None
     for factor, values in factors.items():
         for value in values:
@@ -204,14 +288,11 @@ def long_training(scenario: Scenario, learner: str = "TL",
     in blocks of `block` episodes (columns model, seed, block_start, team_reward,
     idle_time) and the test phase after each checkpoint (column `trained_episodes`).
     """
-    if learner not in LEARNERS:
-        raise ValueError(f"learner must be one of {tuple(LEARNERS)}, got {learner!r}")
-    if not isinstance(block, (int, np.integer)) or block < 1:
-        raise ValueError(f"block must be an integer >= 1, got {block!r}")
-    checkpoints = sorted({int(c) for c in checkpoints})
-    if not checkpoints or checkpoints[0] < 1:
-        raise ValueError(f"checkpoints must be episode counts >= 1, got {checkpoints!r}")
-    seeds = _seeds(seeds)
+    as_schedule(scenario)  # a Scenario or a Schedule, else TypeError
+    _check_choice("learner", learner, tuple(LEARNERS))
+    checkpoints = sorted(set(_items("checkpoints", checkpoints, _count)))
+    seeds, block = _seeds(seeds), _count("block", block)
+    test_episodes = _count("test_episodes", test_episodes)
     batch = os.cpu_count() or 1
     curves, tests = [], []
     for i in range(0, len(seeds), batch):

@@ -40,7 +40,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
-from .scenario import Scenario
+from .scenario import Scenario, _check_scenario
+from .validation import _as_floats, _check_memory
 
 MAX_BOATS = 12
 """Largest n_boats solved: the contents number 2**(n_boats + 1) - 1."""
@@ -50,12 +51,11 @@ KINDS = "SR"
 
 def queue_only(scenario: Scenario) -> Scenario:
     """`scenario` with tasks that never end and a FIFO operator."""
-    return replace(scenario, task_time=math.inf, discipline="fifo")
+    return replace(_check_scenario(scenario), task_time=math.inf, discipline="fifo")
 
 
 def _check(scenario: Scenario) -> None:
-    if not isinstance(scenario, Scenario):
-        raise TypeError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    _check_scenario(scenario)
     if scenario.task_time != math.inf:
         raise ValueError(f"task_time must be math.inf for the queue-only problem "
                          f"(see queue_only), got {scenario.task_time!r}")
@@ -65,6 +65,12 @@ def _check(scenario: Scenario) -> None:
     if scenario.n_boats > MAX_BOATS:
         raise ValueError(f"n_boats must be <= {MAX_BOATS} for the exact solution, "
                          f"got {scenario.n_boats}")
+    # Q_join, Q_balk (2 floats each) and P(Join) per (decision left, content, event type),
+    # kept in lists and then stacked: twice 5 floats of 8 bytes.
+    cells = scenario.episode_events * (2**scenario.n_boats - 1) * scenario.n_events
+    _check_memory(80 * cells, f"the exact solution with episode_events = "
+                  f"{scenario.episode_events}, n_boats = {scenario.n_boats} and "
+                  f"{scenario.n_events} event types")
 
 
 class _Queue:
@@ -196,8 +202,8 @@ def policy_value(scenario: Scenario, join_prob) -> tuple[float, float]:
     `AlwaysJoin().join_table(scenario)`), of shape (n_events, n_boats + 1).
     """
     _check(scenario)
-    table = np.asarray(join_prob, dtype=float)
     shape = (scenario.n_events, scenario.n_boats + 1)
+    table = _as_floats("join_prob", join_prob, f"an array of probabilities of shape {shape}")
     if table.shape != shape:
         raise ValueError(f"join_prob must have shape {shape} (n_events, n_boats + 1), "
                          f"got {table.shape}")

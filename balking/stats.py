@@ -3,9 +3,42 @@ changes from a baseline, and smoothed learning curves."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 import pandas as pd
 from scipy import stats
+
+from .validation import _check_int, _check_real, _require
+
+
+def _columns(name: str, value, *, empty: bool = True) -> list[str]:
+    """A column name or a sequence of them (an empty one only if `empty`), as a list."""
+    if isinstance(value, str):
+        return [value]
+    ok = isinstance(value, Iterable) and not isinstance(value, bytes)
+    names = list(value) if ok else []
+    _require(ok and all(isinstance(c, str) for c in names) and (empty or names), name,
+             "a column name or a sequence of column names", value)
+    return names
+
+
+def _check_frame(frame, columns, name: str = "frame") -> None:
+    """TypeError unless `frame` is a DataFrame, ValueError unless it has `columns`."""
+    if not isinstance(frame, pd.DataFrame):
+        raise TypeError(f"{name} must be a pandas DataFrame, got {type(frame).__name__}")
+    missing = [c for c in columns if c not in frame.columns]
+    if missing:
+        raise ValueError(f"{name} must have the column(s) {list(columns)}; it has no "
+                         f"column(s) {missing}")
+
+
+def _numeric(frame: pd.DataFrame, metrics: list[str], name: str = "metrics") -> None:
+    """ValueError unless `metrics` is a non-empty list of numeric columns of `frame`."""
+    _check_frame(frame, metrics)
+    _require(len(metrics) >= 1
+             and all(pd.api.types.is_numeric_dtype(frame[m]) for m in metrics),
+             name, "a non-empty sequence of numeric columns of frame", metrics)
 
 
 def summary(frame: pd.DataFrame, by: str | list[str], metrics=("team_reward", "idle_time"),
@@ -14,10 +47,12 @@ def summary(frame: pd.DataFrame, by: str | list[str], metrics=("team_reward", "i
 
     Each row of `frame` counts as one observation (for a test phase, one episode).
     """
-    if not 0 < level < 1:
-        raise ValueError(f"level must be in (0, 1), got {level!r}")
+    _check_real("level", level, 0.0, 1.0, what="a coverage", open_low=True, open_high=True)
+    columns, metrics = _columns("by", by, empty=False), _columns("metrics", metrics)
+    _check_frame(frame, columns)
+    _numeric(frame, metrics)
     rows = []
-    for key, group in frame.groupby(by, sort=False):
+    for key, group in frame.groupby(by if isinstance(by, str) else columns, sort=False):
         key = key if isinstance(key, tuple) else (key,)
         for m in metrics:
             x = group[m].to_numpy(float)
@@ -26,8 +61,7 @@ def summary(frame: pd.DataFrame, by: str | list[str], metrics=("team_reward", "i
             sem = x.std(ddof=1) / np.sqrt(n) if n > 1 else np.nan
             half = stats.t.ppf(0.5 + level / 2, n - 1) * sem if n > 1 else np.nan
             rows.append((*key, m, n, mean, sem, mean - half, mean + half))
-    by = [by] if isinstance(by, str) else list(by)
-    return pd.DataFrame(rows, columns=[*by, "metric", "n", "mean", "sem", "ci_low", "ci_high"])
+    return pd.DataFrame(rows, columns=[*columns, "metric", "n", "mean", "sem", "ci_low", "ci_high"])
 
 
 def paired_change(frame: pd.DataFrame, condition: str, baseline,
@@ -40,10 +74,10 @@ def paired_change(frame: pd.DataFrame, condition: str, baseline,
     phase; a seed without a baseline row is dropped. The changes are paired differences,
     so `summary` of them gives their mean and its standard error over seeds.
     """
-    by = [by] if isinstance(by, str) else list(by)
-    missing = [c for c in (*by, condition, "seed", *metrics) if c not in frame.columns]
-    if missing:
-        raise ValueError(f"frame has no column(s) {missing}")
+    by, metrics = _columns("by", by), _columns("metrics", metrics)
+    _require(isinstance(condition, str), "condition", "a column name", condition)
+    _check_frame(frame, [*by, condition, "seed", *metrics])
+    _numeric(frame, metrics)
     keys = [*by, "seed"]
     base = frame.loc[frame[condition] == baseline, [*keys, *metrics]]
     if base.empty:
@@ -60,6 +94,10 @@ def paired_change(frame: pd.DataFrame, condition: str, baseline,
 def moving_average(curves: np.ndarray, window: int) -> np.ndarray:
     """Centred moving average along the last axis: the mean of episodes
     [i - window // 2, i + window - window // 2), clipped to the curve."""
+    curves = np.asarray(curves)
+    _require(curves.ndim >= 1 and curves.dtype.kind in "iuf", "curves",
+             "an array of numbers with at least one axis", curves)
+    window = _check_int("window", window, 1)
     n = curves.shape[-1]
     cum = np.concatenate([np.zeros(curves.shape[:-1] + (1,)), np.cumsum(curves, axis=-1)],
                          axis=-1)
@@ -68,14 +106,15 @@ def moving_average(curves: np.ndarray, window: int) -> np.ndarray:
     return (cum[..., hi] - cum[..., lo]) / (hi - lo)
 
 
-
 def learning_curve(frame: pd.DataFrame, metric: str = "team_reward", window: int = 50,
                    by: str | list[str] = "policy") -> pd.DataFrame:
     """Mean over seeds of `metric` per episode, smoothed by `moving_average` of `window`
     episodes within each seed, with the standard error over seeds."""
-    if not isinstance(window, (int, np.integer)) or window < 1:
-        raise ValueError(f"window must be an integer >= 1, got {window!r}")
-    by = [by] if isinstance(by, str) else list(by)
+    window = _check_int("window", window, 1)
+    by = _columns("by", by)
+    _require(isinstance(metric, str), "metric", "a column name", metric)
+    _check_frame(frame, [*by, "seed", "episode"])
+    _numeric(frame, [metric], "metric")
     smooth = frame.sort_values([*by, "seed", "episode"]).copy()
     smooth["smoothed"] = (smooth.groupby([*by, "seed"], sort=False)[metric]
                           .transform(lambda s: moving_average(s.to_numpy(float), window)))
