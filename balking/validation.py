@@ -53,7 +53,8 @@ def _check_real(name: str, value, low: float, high: float, *, what: str = "a num
 
 def _check_int(name: str, value, low: int, high: int | None = None) -> int:
     """`value` as an int, or ValueError unless it is an integer (not a bool) in range."""
-    if not (_is_int(value) and low <= value and (high is None or value <= high)):
+    if not ((type(value) is int or _is_int(value)) and low <= value
+            and (high is None or value <= high)):
         allowed = f">= {low}" if high is None else f"in [{low}, {high}]"
         raise ValueError(f"{name} must be an integer {allowed}, got {value!r}")
     return int(value)
