@@ -21,7 +21,7 @@ import pandas as pd
 
 from .experiments import Runs, per_seed
 from .stats import moving_average
-from .validation import _as_floats, _check_int, _check_memory, _require
+from .validation import _as_floats, _check_int, _check_memory, _check_real, _require
 
 VERDICTS = ("reproduced", "partly", "not reproduced", "not applicable")
 
@@ -221,7 +221,11 @@ def convergence_episode(curves: np.ndarray, window: int = 100, head: int = 100,
     """First episode at which the moving average of each curve (last axis) has made
     `share` of its total rise, from the mean of the first `head` episodes to the mean of
     the last `tail` (a fall for a falling curve); the curve's length if it never does."""
-    curves = np.atleast_2d(curves)
+    curves = np.atleast_2d(_as_floats("curves", curves, "an array of learning curves"))
+    _require(curves.ndim == 2 and curves.shape[1] >= 1, "curves",
+             "a 1-D or 2-D array of learning curves (episodes on the last axis)", curves)
+    head, tail = _check_int("head", head, 1), _check_int("tail", tail, 1)
+    _check_real("share", share, 0.0, 1.0, what="a share of the rise", open_low=True)
     return _crossing(moving_average(curves, window), curves[:, :head].mean(axis=1),
                      curves[:, -tail:].mean(axis=1), share)
 
@@ -418,6 +422,10 @@ COLUMNS = ["claim", "statement", "reading", "paper", "measured", "ci_low", "ci_h
 
 def claims_table(runs_by_reading: dict[str, Runs]) -> pd.DataFrame:
     """Every claim for every reading's runs: one row per (claim, reading)."""
+    if not (isinstance(runs_by_reading, dict)
+            and all(isinstance(runs, Runs) for runs in runs_by_reading.values())):
+        raise TypeError(f"runs_by_reading must be a dict of Runs by reading, got "
+                        f"{type(runs_by_reading).__name__}")
     rows = []
     for claim, measure in CLAIMS.items():
         for reading, runs in runs_by_reading.items():
@@ -439,6 +447,8 @@ HEADLINES = {
 
 def headline(runs: Runs) -> pd.DataFrame:
     """The headline ratios of a test phase: columns ratio, mean, ci_low, ci_high (%)."""
+    if not isinstance(runs, Runs):
+        raise TypeError(f"runs must be Runs (see balking.experiments), got {type(runs).__name__}")
     rows = []
     for name, (models, metric, statistic) in HEADLINES.items():
         point, low, high = bootstrap(_wide(runs.test, models, metric), statistic)

@@ -22,7 +22,7 @@ from balking import (AlwaysBalk, AlwaysJoin, IndependentLearners, NaorPolicy, Po
                      ThresholdPolicy, evaluate, mm1k, naor_threshold, naor_thresholds,
                      revenue_threshold, social_threshold, train)
 from balking.analysis import MM1K, REAL_RANGE, revenue, welfare
-from balking.claims import bootstrap
+from balking.claims import bootstrap, claims_table, convergence_episode, headline
 from balking.experiments import (e1_mix, long_training, mix_change, noise_test,
                                  one_at_a_time, paper_runs, per_seed, rate_change,
                                  test_phase)
@@ -379,6 +379,16 @@ CASES = [
          match=r"^n_resamples must be an integer >= 100, got 2000.0$"),
     case(bootstrap, [1.0, 2.0], first_column, seed=-1, match=r"^seed must be an integer >= 0, got -1$"),
     case(bootstrap, [1.0, 2.0], first_column, seed="0", match=r"^seed must be an integer >= 0"),
+    # The claims' other entry points.
+    case(convergence_episode, np.ones((2, 600)), head=0, match=r"^head must be an integer >= 1"),
+    case(convergence_episode, np.ones((2, 600)), tail=1.5, match=r"^tail must be an integer >= 1"),
+    case(convergence_episode, np.ones((2, 600)), share=0,
+         match=r"^share must be a share of the rise in \(0, 1\], got 0$"),
+    case(convergence_episode, np.ones((2, 0)), match=r"^curves must be a 1-D or 2-D array"),
+    case(convergence_episode, "abc", match=r"^curves must be an array of learning curves"),
+    case(claims_table, {"literal": 5}, exc=TypeError,
+         match=r"^runs_by_reading must be a dict of Runs by reading"),
+    case(headline, None, exc=TypeError, match=r"^runs must be Runs \(see balking.experiments\)"),
 ]
 
 
