@@ -24,7 +24,8 @@ import numpy as np
 import pandas as pd
 
 from . import _kernel
-from .scenario import Scenario, _is_real
+from .scenario import Scenario, _check_scenario
+from .validation import _as_tuple, _check_choice, _check_int, _check_real, _is_int, _require
 
 FEATURES = ("boat", "event", "tasks", "queue", "team")
 """What a learner can observe: the deciding boat, its event type, its tasks left, the
@@ -40,6 +41,33 @@ TARGETS = {"q-learning": _kernel.Q_LEARNING, "sarsa": _kernel.SARSA,
 STEPS = {"constant": _kernel.CONSTANT, "visits": _kernel.VISITS}
 TIES = {"random": _kernel.RANDOM, "join": _kernel.TO_JOIN, "balk": _kernel.TO_BALK}
 SUCCESSORS = {"own": _kernel.OWN, "team": _kernel.TEAM, "after-action": _kernel.AFTER_ACTION}
+
+
+class UntrainedSeedError(KeyError, ValueError):
+    """A seed looked up in `QLearner.tables` that was not trained (a KeyError, so the
+    tables keep a dict's semantics, and a ValueError like the package's other refusals)."""
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class SeedTables(dict):
+    """A learner's tables by training seed; looking up a seed not trained says which were."""
+
+    def __missing__(self, seed):
+        trained = (f"the trained seeds are {sorted(self)}" if self
+                   else "no seed was trained: call train() first")
+        raise UntrainedSeedError(f"seed {seed!r} was not trained; {trained}")
+
+
+def _features(features) -> tuple[str, ...]:
+    """`features` as a tuple, or ValueError unless it is a non-empty tuple of distinct
+    names from `FEATURES`."""
+    allowed = f"a non-empty tuple of distinct names from {FEATURES}"
+    value = _as_tuple("features", features, allowed)
+    _require(len(value) >= 1 and all(isinstance(f, str) and f in FEATURES for f in value)
+             and len(set(value)) == len(value), "features", allowed, features)
+    return value
 
 
 def _radices(scenario: Scenario) -> dict[str, int]:
@@ -62,7 +90,8 @@ class QTable:
 
     @classmethod
     def empty(cls, features, scenario, q_init: float = 0.0):
-        radices = _radices(scenario)
+        features = _features(features)
+        radices = _radices(_check_scenario(scenario))
         indexed = [f for f in features if f != "team"]
         n_states = math.prod(radices[f] for f in indexed)
         width = 1 + (scenario.n_boats if "team" in features else 0)
@@ -70,7 +99,7 @@ class QTable:
             arrays = _kernel.sparse_table(width, q_init)
         else:
             arrays = _kernel.dense_table(n_states, width, q_init)
-        return cls(tuple(features), radices, arrays)
+        return cls(features, radices, arrays)
 
     @property
     def sparse(self) -> bool:
@@ -150,11 +179,6 @@ def _column_order(name: str):
     return (order.index(name), "") if name in order else (len(order), name)
 
 
-def _choice(name: str, value, allowed: dict) -> None:
-    if value not in allowed:
-        raise ValueError(f"{name} must be one of {tuple(allowed)}, got {value!r}")
-
-
 @dataclass(kw_only=True)
 class QLearner:
     """Tabular epsilon-greedy learning over the features the learner observes."""
@@ -179,34 +203,35 @@ class QLearner:
     ties: str = "random"
     """[choice] Equal Q-values: act at random ("random", a draw of the agent's stream), or
     always "join" or "balk"."""
-    tables: dict[int, QTable] = field(default_factory=dict, repr=False, compare=False)
-    """The table learned for each training seed (filled by `train`)."""
+    tables: dict[int, QTable] = field(default_factory=SeedTables, repr=False, compare=False)
+    """The table learned for each training seed (filled by `train`); a seed not trained
+    raises `UntrainedSeedError`."""
 
     features: tuple[str, ...] = ()
     successor: str = "own"
     name = "q-learner"
 
     def __post_init__(self):
-        for p in ("alpha", "gamma", "epsilon", "omega"):
-            value = getattr(self, p)
-            open_low = p in ("alpha", "omega")
-            if not (_is_real(value) and 0.0 <= value <= 1.0) or (open_low and value == 0):
-                raise ValueError(f"{p} must be in {'(0, 1]' if open_low else '[0, 1]'}, "
-                                 f"got {value!r}")
-        for p in ("epsilon_decay", "q_init"):
-            value = getattr(self, p)
-            if not (_is_real(value) and math.isfinite(value)) or (
-                    p == "epsilon_decay" and value < 0):
-                raise ValueError(f"{p} must be a finite number"
-                                 f"{' >= 0' if p == 'epsilon_decay' else ''}, got {value!r}")
-        _choice("target", self.target, TARGETS)
-        _choice("step", self.step, STEPS)
-        _choice("ties", self.ties, TIES)
-        _choice("successor", self.successor, SUCCESSORS)
-        unknown = set(self.features) - set(FEATURES)
-        if unknown or not self.features:
-            raise ValueError(f"features must be a non-empty subset of {FEATURES}, "
-                             f"got {self.features!r}")
+        _check_real("alpha", self.alpha, 0.0, 1.0, what="a learning rate", open_low=True)
+        _check_real("omega", self.omega, 0.0, 1.0, what="an exponent", open_low=True)
+        _check_real("epsilon", self.epsilon, 0.0, 1.0, what="a probability")
+        _check_real("epsilon_decay", self.epsilon_decay, 0.0, 1e9, what="a rate")
+        _check_real("gamma", self.gamma, 0.0, 1.0, what="a discount factor")
+        _check_real("q_init", self.q_init, -1e15, 1e15, what="a value")
+        _check_choice("target", self.target, tuple(TARGETS))
+        _check_choice("step", self.step, tuple(STEPS))
+        _check_choice("ties", self.ties, tuple(TIES))
+        _check_choice("successor", self.successor, tuple(SUCCESSORS))
+        self.features = _features(self.features)
+        if not (isinstance(self.tables, dict) and all(
+                _is_int(seed) and seed >= 0 and isinstance(table, QTable)
+                for seed, table in self.tables.items())):
+            got = ({seed: type(t).__name__ for seed, t in self.tables.items()}
+                   if isinstance(self.tables, dict) else type(self.tables).__name__)
+            raise TypeError(f"tables must be a dict of QTable by seed (an integer >= 0), "
+                            f"got {got}")
+        if not isinstance(self.tables, SeedTables):
+            self.tables = SeedTables(self.tables)
 
     @property
     def rule(self) -> _kernel.Rule:
@@ -218,6 +243,7 @@ class QLearner:
 
     def table(self, seed: int, scenario: Scenario) -> QTable:
         """The table of `seed`, new and empty if that seed has not been trained."""
+        _check_int("seed", seed, 0)
         if seed not in self.tables:
             self.tables[seed] = QTable.empty(self.features, scenario, self.q_init)
         return self.tables[seed]
