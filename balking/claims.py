@@ -21,6 +21,7 @@ import pandas as pd
 
 from .experiments import Runs, per_seed
 from .stats import moving_average
+from .validation import _as_floats, _check_int, _check_memory, _check_real, _require
 
 VERDICTS = ("reproduced", "partly", "not reproduced", "not applicable")
 
@@ -61,6 +62,15 @@ class Claim:
             raise ValueError(f"verdict must be one of {VERDICTS}, got {self.verdict!r}")
 
 
+def _apply(statistic, means: np.ndarray) -> np.ndarray:
+    """`statistic(means)` as floats, or ValueError unless it gives one value per row."""
+    out = np.asarray(statistic(means), dtype=float)
+    if out.shape != means.shape[:1]:
+        raise ValueError(f"statistic must return one value per row of its (B, k) argument, "
+                         f"got shape {out.shape} for B = {means.shape[0]}")
+    return out
+
+
 def bootstrap(values, statistic: Callable[[np.ndarray], np.ndarray],
               n_resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
     """Point estimate and percentile interval of `statistic` of the means over seeds.
@@ -69,20 +79,26 @@ def bootstrap(values, statistic: Callable[[np.ndarray], np.ndarray],
     `statistic` maps an array of column means, shape (B, k), to B values. Returns
     (statistic of the sample means, low, high) at the level `LEVEL`.
     """
-    values = np.asarray(values, dtype=float)
+    values = _as_floats("values", values, "an array of numbers")
+    _require(values.ndim in (1, 2) and np.isfinite(values).all(), "values",
+             "a finite 1-D or 2-D array (a row per seed)", values)
     values = values[:, None] if values.ndim == 1 else values
     n = values.shape[0]
     if n < 2:
         raise ValueError(f"values must hold at least 2 seeds (rows), got {n}")
-    if not isinstance(n_resamples, (int, np.integer)) or n_resamples < 100:
-        raise ValueError(f"n_resamples must be an integer >= 100, got {n_resamples!r}")
+    if not callable(statistic):
+        raise TypeError(f"statistic must be a function, got {type(statistic).__name__}")
+    _check_int("n_resamples", n_resamples, 100)
+    _check_int("seed", seed, 0)
+    _check_memory(8 * n_resamples * (3 * n + values.shape[1]),
+                  f"n_resamples = {n_resamples} resamples of {n} seeds")
     rng = np.random.default_rng(seed)
     counts = np.zeros((n_resamples, n))
     rows = rng.integers(0, n, size=(n_resamples, n))
     np.add.at(counts, (np.arange(n_resamples)[:, None], rows), 1.0)
-    point = float(statistic(values.mean(axis=0, keepdims=True))[0])
+    point = float(_apply(statistic, values.mean(axis=0, keepdims=True))[0])
     with np.errstate(divide="ignore", invalid="ignore"):
-        boot = np.asarray(statistic(counts @ values / n), dtype=float)
+        boot = _apply(statistic, counts @ values / n)
     tail = 50 * (1 - LEVEL)
     low, high = np.nanpercentile(boot, [tail, 100 - tail])
     return point, float(low), float(high)
@@ -205,7 +221,11 @@ def convergence_episode(curves: np.ndarray, window: int = 100, head: int = 100,
     """First episode at which the moving average of each curve (last axis) has made
     `share` of its total rise, from the mean of the first `head` episodes to the mean of
     the last `tail` (a fall for a falling curve); the curve's length if it never does."""
-    curves = np.atleast_2d(curves)
+    curves = np.atleast_2d(_as_floats("curves", curves, "an array of learning curves"))
+    _require(curves.ndim == 2 and curves.shape[1] >= 1, "curves",
+             "a 1-D or 2-D array of learning curves (episodes on the last axis)", curves)
+    head, tail = _check_int("head", head, 1), _check_int("tail", tail, 1)
+    _check_real("share", share, 0.0, 1.0, what="a share of the rise", open_low=True)
     return _crossing(moving_average(curves, window), curves[:, :head].mean(axis=1),
                      curves[:, -tail:].mean(axis=1), share)
 
@@ -310,7 +330,7 @@ def c8(runs: Runs) -> Claim:
     Rule: "reproduced" if all conditions hold (2 per new mu), "partly" if some, else
     "not reproduced".
     """
-    frame = _require(runs.rate_change, "rate_change")
+    frame = _present(runs.rate_change, "rate_change")
     at, met, parts, first = runs.at, 0, [], None
     values = frame.mu_after.unique()
     for mu in values:
@@ -342,7 +362,7 @@ def c9(runs: Runs) -> Claim:
     Rule: "reproduced" if ordered and the difference's interval lies above 0; "partly" if
     one of the two; else "not reproduced".
     """
-    frame = _require(runs.mix_change, "mix_change")
+    frame = _present(runs.mix_change, "mix_change")
     tail = frame[frame.episode >= frame.episode.max() - 499]
     shares = sorted(frame.e1_share.unique())
     plateau = _wide(tail, shares, "team_reward", by="e1_share")
@@ -365,7 +385,7 @@ def c10(runs: Runs) -> Claim:
     I_ILO - I_FIFO lies below 0). Measured: the change in %.
     Rule: "reproduced" if both, "partly" if one, else "not reproduced".
     """
-    frame = _require(runs.noise, "noise")
+    frame = _present(runs.noise, "noise")
     a = frame.noise.max()
     ilo = frame[frame.model == "IL-O"]
     reward = bootstrap(_wide(ilo, [a, 0.0], "team_reward", by="noise"), _gain)
@@ -387,7 +407,7 @@ def c11(runs: Runs) -> Claim:
                  "reports 88-95 h per model; this package's wall time: `make bench`")
 
 
-def _require(frame, name):
+def _present(frame, name):
     if frame is None:
         raise ValueError(f"runs.{name} is missing: make the runs with paper_runs()")
     return frame
@@ -402,6 +422,10 @@ COLUMNS = ["claim", "statement", "reading", "paper", "measured", "ci_low", "ci_h
 
 def claims_table(runs_by_reading: dict[str, Runs]) -> pd.DataFrame:
     """Every claim for every reading's runs: one row per (claim, reading)."""
+    if not (isinstance(runs_by_reading, dict)
+            and all(isinstance(runs, Runs) for runs in runs_by_reading.values())):
+        raise TypeError(f"runs_by_reading must be a dict of Runs by reading, got "
+                        f"{type(runs_by_reading).__name__}")
     rows = []
     for claim, measure in CLAIMS.items():
         for reading, runs in runs_by_reading.items():
@@ -423,6 +447,8 @@ HEADLINES = {
 
 def headline(runs: Runs) -> pd.DataFrame:
     """The headline ratios of a test phase: columns ratio, mean, ci_low, ci_high (%)."""
+    if not isinstance(runs, Runs):
+        raise TypeError(f"runs must be Runs (see balking.experiments), got {type(runs).__name__}")
     rows = []
     for name, (models, metric, statistic) in HEADLINES.items():
         point, low, high = bootstrap(_wide(runs.test, models, metric), statistic)

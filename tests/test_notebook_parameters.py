@@ -16,11 +16,12 @@ import nbformat
 import papermill
 import pytest
 
+from balking import Scenario
 from balking.figures import ROOT
 from balking.notebook import (check, check_parameters, each, field, integer, real,
                               record_defaults)
 
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 
 
 def parameters_cell(path) -> tuple[int, str]:
@@ -67,6 +68,13 @@ def namespace(**injected) -> dict:
     return ns
 
 
+def scenario_says(field: str, value) -> str:
+    """The Scenario's own message for `field` set to `value`."""
+    with pytest.raises(ValueError) as error:
+        Scenario(**{field: value})
+    return str(error.value)
+
+
 def problems(error) -> list[str]:
     lines = str(error.value).splitlines()
     return lines[1:] if len(lines) > 1 else lines
@@ -86,7 +94,8 @@ def test_every_problem_is_named_in_one_error():
         "['count', 'names', 'rate', 'word']",
         "rate must be of type float like its default 0.5, got True",
         "count must be an integer >= 1, got 0",
-        "names[0] must be one of ('literal', 'rates'), got 'x' (it sets Scenario.reading)",
+        "names[0]" + scenario_says("reading", "x").removeprefix("reading")
+        + " (it sets Scenario.reading)",
     ]
 
 
@@ -106,13 +115,20 @@ def test_an_int_may_replace_a_float_but_not_a_bool_an_int():
     (each(integer(1)), [2, 2], "x must list distinct values, got [2, 2]"),
     (each(integer(1), including=[4]), [2], "x must include [4], got [2]"),
     (each(integer(1)), [1, 0], "x[1] must be an integer >= 1, got 0"),
-    (field("episode_events"), 0,
-     "x must be an integer >= 1, got 0 (it sets Scenario.episode_events)"),
 ])
 def test_a_rule_names_the_parameter_and_what_it_allows(rule, value, message):
     with pytest.raises(ValueError) as error:
         check({"x": value}, x=rule)
     assert str(error.value) == message
+
+
+def test_a_scenario_field_rule_gives_the_scenario_message_under_the_parameter_name():
+    said = scenario_says("episode_events", 0)
+    assert said.startswith("episode_events must be ")
+    with pytest.raises(ValueError) as error:
+        check({"sim_events": 0}, sim_events=field("episode_events"))
+    assert str(error.value) == ("sim_events" + said.removeprefix("episode_events")
+                                + " (it sets Scenario.episode_events)")
 
 
 def test_a_notebook_without_the_snapshot_or_with_a_rule_for_no_parameter_is_refused():
@@ -153,6 +169,10 @@ BAD = {  # per notebook, runs of bad values: each run's values fail together
          "nq_counts_values": ["x"], "seeds": 1, "episodes": 0, "test_episodes": 0,
          "long_checkpoints": [0], "long_seeds": 0, "block": 0},
         {"training_episodes": [1000]},
+    ],
+    "explore": [
+        {"lam": 0, "mu": -1, "n_boats": 0, "repair_factor": -2.0, "reading": "x",
+         "episodes": 0, "seeds": 0, "test_episodes": 0},
     ],
 }
 CASES = [(name, run) for name, runs in BAD.items() for run in runs]
