@@ -16,8 +16,8 @@ that depend on other, already checked, parameters (`check(params, last=integer(1
 episodes))`).
 
 A rule is a function `rule(name, value)` that raises `ValueError` naming `name`:
-`integer`, `real`, `field` (a `Scenario` field's own check) and `each` (every item of a
-list).
+`integer` and `real` (the range checks of `balking.validation`), `field` (a `Scenario`
+field's own check) and `each` (every item of a list).
 """
 
 from __future__ import annotations
@@ -26,7 +26,8 @@ import copy
 import math
 from collections.abc import Callable, Iterable
 
-from .scenario import Scenario, _is_int, _is_real
+from .scenario import Scenario
+from .validation import _check_int, _check_real, _is_int, _is_real
 
 Rule = Callable[[str, object], None]
 
@@ -110,38 +111,17 @@ def check(params: dict, **rules: Rule) -> None:
     _raise(_failures(params, rules))
 
 
-def _interval(low, high, low_open: bool = False, high_open: bool = False) -> str:
-    if high is None:
-        return f"> {low}" if low_open else f">= {low}"
-    if low is None:
-        return f"< {high}" if high_open else f"<= {high}"
-    return f"in {'(' if low_open else '['}{low}, {high}{')' if high_open else ']'}"
+def integer(low: int, high: int | None = None) -> Rule:
+    """An integer (not a bool) in [low, high] (no upper bound if `high` is None)."""
+    return lambda name, value: _check_int(name, value, low, high)
 
 
-def _within(x, low, high, low_open: bool, high_open: bool) -> bool:
-    return ((low is None or (x > low if low_open else x >= low))
-            and (high is None or (x < high if high_open else x <= high)))
-
-
-def integer(low: int | None = None, high: int | None = None) -> Rule:
-    """An integer (not a bool) in [low, high] (either bound may be None)."""
-    def rule(name, value):
-        if not (_is_int(value) and _within(value, low, high, False, False)):
-            raise ValueError(f"{name} must be an integer {_interval(low, high)}, "
-                             f"got {value!r}")
-    return rule
-
-
-def real(low: float | None = None, high: float | None = None, *, low_open: bool = False,
-         high_open: bool = False) -> Rule:
-    """A finite real number (an int is accepted) between `low` and `high`, each bound
-    included unless `low_open` or `high_open`."""
-    def rule(name, value):
-        if not (_is_real(value) and math.isfinite(value)
-                and _within(value, low, high, low_open, high_open)):
-            raise ValueError(f"{name} must be a finite number "
-                             f"{_interval(low, high, low_open, high_open)}, got {value!r}")
-    return rule
+def real(low: float, high: float = math.inf, *, open_low: bool = False,
+         open_high: bool = False) -> Rule:
+    """A real number (an int is accepted, NaN is not) in [low, high], each bound excluded
+    if `open_low` or `open_high`."""
+    return lambda name, value: _check_real(name, value, low, high, open_low=open_low,
+                                           open_high=open_high)
 
 
 def field(scenario_field: str) -> Rule:
