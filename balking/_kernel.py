@@ -33,16 +33,20 @@ Actions and rewards (Section 4 of the paper)
     rewards are the scenario's own, tabulated by N_q (`Scenario.reward_join`,
     `Scenario.reward_fail` and R_T, in the columns R_JOIN, R_FAIL, R_T of `Env.par`).
 Random numbers (common random numbers)
-    `start` draws the whole episode's randomness at once from the environment's
-    generator, a fixed count per episode whatever the policy: for the k-th decision, its
+    `start` draws the episode's randomness at once from the environment's generator, a
+    fixed count per episode whatever the policy: for each of its first `PAGE` decisions
+    (all of them unless an episode has more), its
     event's gap (a standard exponential, over lam, in the event process's time), the
     uniform that picks the struck boat, the uniform of its type, the uniform of the
     failure draw if it balks, and a standard exponential that is its request's length
     (over mu for a join, times repair_factor over mu for a repair); for each boat, the
-    work of each of its tasks (standard exponentials times task_time). So, on one seed,
-    every policy meets the same k-th event of the same episode, with the same type, the
-    same service or repair length and the same failure draw, and every boat the same
-    task lengths; which boat an event strikes, and when, depends on the policy.
+    work of each of its tasks (standard exponentials times task_time). Decisions beyond
+    the first PAGE draw theirs a page at a time (`turn_page`) from a second generator.
+    So, on one seed, every policy meets the same k-th event of the same episode, with the
+    same type, the same service or repair length and the same failure draw, and every
+    boat the same task lengths; which boat an event strikes, and when, depends on the
+    policy. (Beyond the first page, the same holds within an episode, and across episodes
+    while the policies have made as many decisions.)
 Arrays
     The functions take the arrays themselves: the model `cfg, par` and the state
     `boats, clocks, queue, qtimes, draws, ints, floats` (the fields of `Env` and `Sim`).
@@ -101,16 +105,20 @@ clocks: (n, 2 + max tasks), FINISH (when the current task ends if the boat keeps
 working), REMAINING (its work left while it is stopped), then each task's work (from
 WORK0, standard exponentials); queue: int64 (capacity, 2) Q_BOAT, Q_KIND and qtimes:
 (capacity, 2) Q_ARRIVAL, Q_LENGTH of the queued requests, a ring buffer; draws:
-(episode_events, 5) GAP .. LENGTH of each decision; ints, floats: the scalars I_*, F_*."""
+(min(episode_events, PAGE), 5) GAP .. LENGTH of the decisions of the current page (row
+I_ROW for the next); ints, floats: the scalars I_*, F_*."""
 STATUS, TASKS, TASK_NO, PENDING, REPAIRS, HEAP_POS, ALIVE_POS, HEAP, ALIVE = range(9)
 FINISH, REMAINING, WORK0 = range(3)
 Q_BOAT, Q_KIND = range(2)
 Q_ARRIVAL, Q_LENGTH = range(2)
 GAP, WHO, TYPE, FAIL, LENGTH = range(5)
 (I_PHASE, I_WORKING, I_ALIVE, I_IDLE, I_HEAD, I_QUEUED, I_BUSY, I_S_BOAT, I_S_KIND,
- I_BOAT, I_EVENT, I_NQ, I_DECISIONS, I_JOINS, I_BALKS, I_FAILURES, I_SUM_NQ, I_MAX_SYSTEM,
- I_TASKS_DONE) = range(19)
+ I_BOAT, I_EVENT, I_NQ, I_DECISIONS, I_ROW, I_JOINS, I_BALKS, I_FAILURES, I_SUM_NQ,
+ I_MAX_SYSTEM, I_TASKS_DONE) = range(20)
 (F_T, F_DEP, F_GAP, F_LAM, F_MU, F_REWARD, F_IDLE, F_WAIT, F_SERVICE) = range(9)
+
+PAGE = 256
+"""Decisions whose draws an episode makes at its start; later ones come a page at a time."""
 
 METRICS = ("team_reward", "idle_time", "wait_time", "service_time", "joins", "balks",
            "failures", "decisions", "mean_queue", "mission_time", "max_in_system",
@@ -131,7 +139,8 @@ def new_sim(env: Env) -> Sim:
     n, c = cfg[N_BOATS], cfg[CAPACITY]
     return Sim(np.zeros((n, 9), np.int64), np.zeros((n, WORK0 + cfg[MAX_TASKS])),
                np.zeros((c, 2), np.int64), np.zeros((c, 2)),
-               np.zeros((cfg[EPISODE_EVENTS], 5)), np.zeros(19, np.int64), np.zeros(9))
+               np.zeros((min(cfg[EPISODE_EVENTS], PAGE), 5)), np.zeros(20, np.int64),
+               np.zeros(9))
 
 
 @intrinsic
@@ -222,6 +231,16 @@ def _retire(boats, ints, b):
 # --- an episode ---
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _draw_page(draws, rng):
+    for k in range(draws.shape[0]):
+        draws[k, GAP] = rng.standard_exponential()
+        draws[k, WHO] = rng.random()
+        draws[k, TYPE] = rng.random()
+        draws[k, FAIL] = rng.random()
+        draws[k, LENGTH] = rng.standard_exponential()
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phase,
           lam_factor, mu_factor):
     """Begin an episode of `phase` with all boats in autonomy, drawing its randomness.
@@ -230,12 +249,7 @@ def start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phas
     rewards stay the phase's.
     """
     task_time = par[phase, TASK_TIME]
-    for k in range(draws.shape[0]):
-        draws[k, GAP] = rng.standard_exponential()
-        draws[k, WHO] = rng.random()
-        draws[k, TYPE] = rng.random()
-        draws[k, FAIL] = rng.random()
-        draws[k, LENGTH] = rng.standard_exponential()
+    _draw_page(draws, rng)
     if task_time < np.inf:
         for b in range(boats.shape[0]):
             for j in range(WORK0, clocks.shape[1]):
@@ -347,7 +361,7 @@ def _task_end(par, boats, clocks, ints, floats):
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _strike(cfg, par, boats, draws, ints):
     """The event now due strikes a boat: record who decides, on what, seeing which N_q."""
-    k = ints[I_DECISIONS]
+    k = ints[I_ROW]
     if cfg[PROCESS] == ANY_BOAT:
         pool, size = ALIVE, ints[I_ALIVE]
     else:
@@ -417,7 +431,7 @@ def _request(boats, clocks, queue, qtimes, ints, floats, b, kind, length):
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action):
     """The deciding boat joins (0) or balks (1); returns the decision's reward."""
-    k, p, b, nq = ints[I_DECISIONS], ints[I_PHASE], ints[I_BOAT], ints[I_NQ]
+    k, p, b, nq = ints[I_ROW], ints[I_PHASE], ints[I_BOAT], ints[I_NQ]
     blocks = MIX + 2 * cfg[N_EVENTS]
     length = draws[k, LENGTH] / floats[F_MU]
     if action == JOIN:
@@ -435,10 +449,25 @@ def act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action):
             reward = par[p, R_T]
     floats[F_REWARD] += reward
     ints[I_SUM_NQ] += nq
-    ints[I_DECISIONS] = k + 1
+    ints[I_DECISIONS] += 1
+    ints[I_ROW] = k + 1
     if k + 1 < draws.shape[0]:
         floats[F_GAP] = draws[k + 1, GAP] / floats[F_LAM]
     return reward
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def page_done(cfg, draws, ints):
+    """Whether the episode's next decision needs a new page of draws (`turn_page`)."""
+    return ints[I_ROW] == draws.shape[0] and ints[I_DECISIONS] < cfg[EPISODE_EVENTS]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def turn_page(draws, ints, floats, rng):
+    """The draws of the next PAGE decisions, from `rng` (the environment's second)."""
+    _draw_page(draws, rng)
+    ints[I_ROW] = 0
+    floats[F_GAP] = draws[0, GAP] / floats[F_LAM]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -469,10 +498,12 @@ def reset(env, sim, rng, phase, lam_factor, mu_factor):
 
 
 @njit(cache=True, error_model="numpy")
-def step(env, sim, action):
+def step(env, sim, rng_overflow, action):
     """`act` then `advance`, on the tuples: the reward and whether a decision follows."""
     cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = unpack(env, sim)
     reward = act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action)
+    if page_done(cfg, draws, ints):
+        turn_page(draws, ints, floats, rng_overflow)
     return reward, advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
 
 
@@ -646,7 +677,7 @@ def _borrowed_table(table):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def run_fixed(env, sim, phase, factors, rng_env, rng_agent, join, out):
+def run_fixed(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, join, out):
     """Episodes e = 0 .. len(phase) - 1 of phase[e], the rates scaled by factors[e]
     (lam, mu), under the policy P(Join) = join[event, tasks, N_q]; metrics into out[e]."""
     cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = unpack(env, sim)
@@ -663,12 +694,14 @@ def run_fixed(env, sim, phase, factors, rng_env, rng_agent, join, out):
             else:
                 action = JOIN if rng_agent.random() < p else BALK
             act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action)
+            if page_done(cfg, draws, ints):
+                turn_page(draws, ints, floats, rng_overflow)
         metrics(ints, floats, out[e])
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def run_learner(env, sim, phase, factors, rng_env, rng_agent, table, spec, rule, learn,
-                first, key, out):
+def run_learner(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, table, spec, rule,
+                learn, first, key, out):
     """Episodes as `run_fixed`, a Q-learner acting on `table` (epsilon-greedy and
     learning if `learn`, else greedy); `first` numbers the first episode (for the
     exploration schedule), `key` holds a state's key. Returns the table (a new one if a
@@ -709,6 +742,8 @@ def run_learner(env, sim, phase, factors, rng_env, rng_agent, table, spec, rule,
                     Q, row, action, rule, epsilon)
                 update(Q, N, pend_row[slot], pend_action[slot], target, rule)
             reward = act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action)
+            if page_done(cfg, draws, ints):
+                turn_page(draws, ints, floats, rng_overflow)
             if learn:
                 if rule.successor == AFTER_ACTION:
                     update(Q, N, row, action, reward, rule)

@@ -83,8 +83,9 @@ class QTable:
     radices: dict[str, int]
     arrays: _kernel.Table
     """The compiled table (`balking._kernel.Table`)."""
-    streams: tuple[np.random.Generator, np.random.Generator] | None = None
-    """The environment's and the agent's training streams, continued by further training."""
+    streams: tuple[np.random.Generator, ...] | None = None
+    """The environment's (first page, overflow) and the agent's training streams
+    (`balking.streams`), continued by further training."""
     episodes: int = 0
     """Training episodes done: a further `train` call numbers its episodes from here."""
 

@@ -150,8 +150,8 @@ def _run_learner(env, learner: QLearner, table, phase, factors, rngs, learn: boo
     key = np.zeros(table.arrays.keys.shape[1], np.int64)
     for start, stop in _chunks(len(phase), tick):
         table.arrays = _kernel.run_learner(
-            env, sim, phase[start:stop], factors[start:stop], rngs[0], rngs[1], table.arrays,
-            spec, rule, learn, table.episodes + start, key, out[start:stop])
+            env, sim, phase[start:stop], factors[start:stop], *rngs[:3], table.arrays, spec,
+            rule, learn, table.episodes + start, key, out[start:stop])
     return out
 
 
@@ -159,8 +159,8 @@ def _run_fixed(env, join, phase, factors, rngs, tick):
     sim = _kernel.new_sim(env)
     out = np.empty((len(phase), len(_kernel.METRICS)))
     for start, stop in _chunks(len(phase), tick):
-        _kernel.run_fixed(env, sim, phase[start:stop], factors[start:stop], rngs[0],
-                          rngs[1], join, out[start:stop])
+        _kernel.run_fixed(env, sim, phase[start:stop], factors[start:stop], *rngs[:3], join,
+                          out[start:stop])
     return out
 
 
@@ -187,7 +187,7 @@ def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,
     def one(seed, tick):
         table = tables[seed]
         if table.streams is None:
-            table.streams = streams(seed, "train")[:2]
+            table.streams = streams(seed, "train")[:3]
         first = table.episodes
         phase = _phase_of(schedule, first, episodes)
         out = _run_learner(env, learner, table, phase, factors, table.streams, True, tick)

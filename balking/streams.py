@@ -1,7 +1,7 @@
 """Random streams: what a seed drives, and what two runs on the same seed share.
 
 Seed s drives `SeedSequence(s)`, spawned into a training and a test sequence, so that a
-test never replays a training episode; each of the two is spawned into three generators:
+test never replays a training episode; each of the two is spawned into four generators:
 
 - environment: every draw of the model (event gaps, struck boat, event type, failure,
   service and repair lengths, task lengths), a fixed count per episode
@@ -27,6 +27,7 @@ PHASES = ("train", "test")
 
 class Streams(NamedTuple):
     environment: np.random.Generator
+    overflow: np.random.Generator
     agent: np.random.Generator
     noise: np.random.Generator
 
@@ -36,4 +37,4 @@ def streams(seed: int, phase: str) -> Streams:
     if phase not in PHASES:
         raise ValueError(f"phase must be one of {PHASES}, got {phase!r}")
     sequence = np.random.SeedSequence(seed).spawn(2)[PHASES.index(phase)]
-    return Streams(*(np.random.default_rng(s) for s in sequence.spawn(3)))
+    return Streams(*(np.random.default_rng(s) for s in sequence.spawn(4)))

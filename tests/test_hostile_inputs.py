@@ -223,7 +223,7 @@ CASES = [
     case(QLearner, features=None, match=r"^features must be a non-empty tuple"),
     case(QLearner, features=("boat", 3), match=r"^features must be a non-empty tuple"),
     case(QLearner, features=("event",), successor=["own"],
-         match=r"^successor must be one of \('own', 'team'\)"),
+         match=r"^successor must be one of \('own', 'team', 'after-action'\)"),
     case(QLearner, features=("event",), successor=None, match=r"^successor must be one of"),
     case(TeamLearner, alpha="0.1", match=r"^alpha must be a learning rate in \(0, 1\], got '0.1'$"),
     case(TeamLearner, alpha=None, match=r"^alpha must be a learning rate in \(0, 1\]"),

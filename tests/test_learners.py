@@ -10,7 +10,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from balking import IndependentLearners, QLearner, Scenario, TeamLearner, evaluate, train
+from balking import (IndependentLearners, QLearner, QTable, Scenario, TeamLearner, evaluate,
+                     train)
+from balking.learners import _radices
 
 assert_same = functools.partial(pd.testing.assert_frame_equal, check_exact=True)
 """Frames equal to the last bit (pandas compares floats to 1e-5 by default)."""
@@ -125,14 +127,12 @@ def test_tl_table_of_a_long_training_is_small():
 def test_evaluation_does_not_change_the_table(learner):
     s = Scenario()
     train(s, learner, 100, seeds=[0, 1])
-    before = {seed: (t.Q.copy(), t.n_rows, dict(t.keys or {}))
-              for seed, t in learner.tables.items()}
+    before = {seed: [a.copy() for a in t.arrays] for seed, t in learner.tables.items()}
     f = evaluate(s, learner, 100)
     assert sorted(f.seed.unique()) == [0, 1]
     for seed, t in learner.tables.items():
-        Q, n_rows, keys = before[seed]
-        np.testing.assert_array_equal(t.Q, Q)
-        assert t.n_rows == n_rows and dict(t.keys or {}) == keys
+        for a, b in zip(t.arrays, before[seed]):
+            np.testing.assert_array_equal(a, b)
 
 
 def test_training_again_continues_from_the_table(learner):
@@ -183,25 +183,89 @@ def test_learns_the_obvious_policy(learner, case):
     assert (f.balks == 0).all() if case == "join" else (f.joins == 0).all()
 
 
-@pytest.mark.parametrize("successor", ["own", "team"])
-def test_successor_of_a_decision(successor):
-    """Eq. 2 with alpha = 1 and random actions, where every episode runs the same way:
-    the first boat to decide waits ~1e6 for service or repair, so the second decision is
-    the other boat's, seeing N_q = 1, and it is the last. The first decision has no
-    successor of its own (target r), but the team's next decision is one
-    (target r + gamma max_a Q(N_q = 1, a))."""
-    s = Scenario(n_boats=2, n_locations=2, lam=1.0, mu=1e-6, episode_events=2,
-                 task_time=math.inf, event_names=("E",), p_fail=(1.0,), event_mix=(1.0,),
-                 reading="rates")
-    learner = SharedQueueLearner(alpha=1.0, epsilon=1.0, gamma=0.5, successor=successor)
+TWO_DECISIONS = Scenario(n_boats=2, n_locations=2, lam=1.0, mu=1e-6, episode_events=2,
+                         task_time=math.inf, event_names=("E",), p_fail=(1.0,),
+                         event_mix=(1.0,), reading="rates")
+"""Every episode runs the same way: the first boat to decide waits ~1e6 for service or
+repair, so the second decision is the other boat's, seeing N_q = 1, and it is the last."""
+
+
+@pytest.mark.parametrize("successor, target", [
+    ("own", "q-learning"), ("team", "q-learning"), ("team", "expected-sarsa"),
+    ("team", "sarsa"), ("after-action", "q-learning")])
+def test_successor_and_target_of_a_decision(successor, target):
+    """Eq. 2 with alpha = 1 and random actions (epsilon = 1) on `TWO_DECISIONS`. The second
+    decision is terminal: Q = its reward. The first has no successor of its own, nor when
+    the successor is the state right after the action (target r); the team's next
+    decision is one: target r + gamma V, V the max of its Q-values (Q-learning), their
+    mean (expected SARSA with epsilon = 1), or the Q-value of the action taken (SARSA)."""
+    s = TWO_DECISIONS
+    learner = SharedQueueLearner(alpha=1.0, epsilon=1.0, gamma=0.5, successor=successor,
+                                 target=target)
     train(s, learner, 200, seeds=[0])
     Q = learner.tables[0].to_frame().set_index("queue")[["q_join", "q_balk"]]
     second = np.array([s.reward_join(1), s.reward_fail(1)])
     np.testing.assert_allclose(Q.loc[1], second, rtol=1e-12)
     first = np.array([s.reward_join(0), s.reward_fail(0)])
-    if successor == "team":
-        first = first + 0.5 * second.max()
-    np.testing.assert_allclose(Q.loc[0], first, rtol=1e-12)
+    if successor != "team":
+        np.testing.assert_allclose(Q.loc[0], first, rtol=1e-12)
+    elif target == "sarsa":
+        # Each first action's target used the Q-value of one of the second's actions.
+        bootstrap = (Q.loc[0].to_numpy() - first) / 0.5
+        assert all(np.isclose(b, second, rtol=1e-12).any() for b in bootstrap)
+    else:
+        value = second.max() if target == "q-learning" else second.mean()
+        np.testing.assert_allclose(Q.loc[0], first + 0.5 * value, rtol=1e-12)
+
+
+@pytest.mark.parametrize("ties, action", [("join", "joins"), ("balk", "balks")])
+def test_ties_go_as_the_rule_says(ties, action):
+    """A greedy learner (epsilon = 0) meets its first state with both Q-values at q_init."""
+    s = Scenario(episode_events=1, task_time=math.inf)
+    learner = IndependentLearners(observe_queue=True, epsilon=0.0, ties=ties)
+    f = train(s, learner, 1, seeds=range(20))
+    assert (f[action] == 1).all()
+
+
+def test_a_visit_count_step_averages_the_rewards():
+    """step = "visits", omega = 1: Q(s, a) is the mean of the targets of (s, a); with one
+    decision an episode and one event type, the mean of the rewards each action earned."""
+    s = Scenario(episode_events=1, task_time=math.inf, event_names=("E",), p_fail=(0.5,),
+                 event_mix=(1.0,))
+    learner = SharedQueueLearner(step="visits", omega=1.0, epsilon=1.0)
+    f = train(s, learner, 2000, seeds=[0])
+    table = learner.tables[0].to_frame().set_index("queue")
+    joined = f.joins == 1
+    assert 500 < joined.sum() < 1500
+    np.testing.assert_allclose(table.loc[0, "q_join"], s.reward_join(0), rtol=1e-12)
+    np.testing.assert_allclose(table.loc[0, "q_balk"], f.team_reward[~joined].mean(),
+                               rtol=1e-9)
+    n = learner.tables[0].visits[0]
+    assert n.tolist() == [joined.sum(), (~joined).sum()]
+
+
+def test_exploration_decays_as_scheduled(assert_proportion):
+    """With joining always best (rates reading, every balk fails with a large penalty)
+    and ties to join, a balk is an exploration: probability epsilon_e / 2 at episode e,
+    epsilon_e = epsilon / (1 + epsilon_decay e)."""
+    s = Scenario(episode_events=1, task_time=math.inf, reading="rates",
+                 p_fail=(1.0, 1.0, 1.0), R_F=-100.0)
+    learner = IndependentLearners(observe_queue=True, epsilon=0.8, epsilon_decay=0.01,
+                                  ties="join")
+    f = train(s, learner, 3000, seeds=range(4))
+    p = 0.5 * 0.8 / (1 + 0.01 * f.episode.to_numpy())
+    for early in (True, False):
+        part = (f.episode < 300) == early
+        assert_proportion(f.balks[part].sum(), part.sum(), p[part].mean())
+
+
+def test_states_never_updated_keep_the_initial_value():
+    learner = IndependentLearners(observe_queue=True, q_init=5.0)
+    train(Scenario(), learner, 20, seeds=[0])
+    table = learner.tables[0]
+    untouched = table.visits == 0
+    assert untouched.any() and (~untouched).any()
+    assert (table.Q[untouched] == 5.0).all() and (table.Q[~untouched] != 5.0).all()
 
 
 def test_policy_frame_stacks_seeds():
@@ -239,10 +303,46 @@ def test_untrained_learner_has_no_policy():
         TeamLearner().policy_frame()
 
 
-def test_a_team_too_large_for_a_64_bit_key_is_refused():
-    s = Scenario(n_boats=14, n_locations=84)
-    with pytest.raises(ValueError, match="n_boats must be smaller"):
-        train(s, TeamLearner(), 1, seeds=[0])
+def test_tl_keys_every_fleet_exactly():
+    """20 boats: a joint state of 21**20 x 20 x 3 keys, beyond any 64-bit code. Each row
+    holds one key, no two rows the same, and decoding gives back the key."""
+    s = Scenario(n_boats=20, n_locations=120)
+    tl = TeamLearner()
+    f = train(s, tl, 200, seeds=[0])
+    table = tl.tables[0]
+    assert 0 < table.n_rows <= f.decisions.sum()
+    keys = table.keys
+    assert len(np.unique(keys, axis=0)) == len(keys)
+    frame = table.to_frame()
+    t1 = table.radices["tasks"]
+    status = frame[[f"status_{b}" for b in range(20)]].replace({"A": 0, "W": 1, "F": 2})
+    cells = status.to_numpy(int) * t1 + frame[[f"tasks_{b}" for b in range(20)]].to_numpy()
+    np.testing.assert_array_equal(cells, keys[:, 1:])
+    np.testing.assert_array_equal(frame.boat * table.strides[0]
+                                  + frame.event * table.strides[1], keys[:, 0])
+
+
+@pytest.mark.parametrize("which", ["TL", "shared-queue"])
+def test_a_sparse_table_learns_the_same_whatever_its_first_size(which, monkeypatch):
+    """The hash table grows as it fills: starting it with 1 row or with room for every
+    state gives the same learning, row for row."""
+    from balking import _kernel
+
+    def run(first_rows):
+        monkeypatch.setattr(_kernel, "FIRST_ROWS", first_rows)
+        learner = LEARNERS[which]()
+        if which == "shared-queue":
+            learner.tables[0] = QTable(learner.features, _radices(Scenario()),
+                                       _kernel.sparse_table(1, 0.0))
+        frame = train(Scenario(), learner, 300, seeds=[0])
+        return frame, learner.tables[0]
+
+    (f1, t1), (f2, t2) = run(1), run(1 << 16)
+    assert t1.arrays.Q.shape[0] < t2.arrays.Q.shape[0]
+    assert_same(f1, f2)
+    np.testing.assert_array_equal(t1.keys, t2.keys)
+    np.testing.assert_array_equal(t1.Q, t2.Q)
+    np.testing.assert_array_equal(t1.visits, t2.visits)
 
 
 def test_observe_queue_is_the_only_positional_argument():

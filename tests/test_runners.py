@@ -1,5 +1,6 @@
 """train and evaluate: the frame, determinism, seed independence, schedules, noise, bad input."""
 
+import dataclasses
 import functools
 import math
 import pickle
@@ -11,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from balking import (METRICS, AlwaysBalk, AlwaysJoin, IndependentLearners, NaorPolicy,
+from balking import (METRICS, AlwaysBalk, AlwaysJoin, IndependentLearners, NaorPolicy, Policy,
                      RandomPolicy, Scenario, TeamLearner, evaluate, train)
 
 assert_same = functools.partial(pd.testing.assert_frame_equal, check_exact=True)
@@ -260,3 +261,107 @@ def test_evaluating_seeds_not_trained():
 def test_bad_random_policy(p_join):
     with pytest.raises(ValueError, match="^p_join must"):
         RandomPolicy(p_join)
+
+
+def test_policies_on_one_seed_meet_the_same_environment():
+    """Common random numbers: a join and a failure enqueue a request of the same length
+    (repair_factor = 1), so always-join and always-balk-and-fail run the same trajectory
+    on the same seed, decision for decision; only the rewards differ."""
+    s = Scenario(repair_factor=1.0, p_fail=(1.0, 1.0, 1.0))
+    join, balk = evaluate(s, AlwaysJoin(), 40, seeds=[3, 8]), evaluate(s, AlwaysBalk(), 40,
+                                                                     seeds=[3, 8])
+    same = ["idle_time", "wait_time", "service_time", "mission_time", "max_in_system",
+            "tasks_done", "decisions", "mean_queue"]
+    assert_same(join[same], balk[same])
+    assert (join.joins == balk.failures).all()
+    assert not np.allclose(join.team_reward, balk.team_reward)
+
+
+def test_noise_levels_share_their_uniforms():
+    """The noise factor of an episode is 1 + a (2u - 1) with the same u at every level."""
+    s = Scenario()
+    small, large = (evaluate(s, AlwaysJoin(), 50, seeds=[1], noise=a) for a in (0.1, 0.3))
+    for rate, nominal in (("lam", 0.25), ("mu", 0.27)):
+        np.testing.assert_allclose(large[rate] - nominal, 3 * (small[rate] - nominal),
+                                   rtol=1e-9, atol=1e-15)
+
+
+def test_a_noise_level_as_a_standard_deviation(assert_mean):
+    """noise_scale="stdev": the factor's standard deviation is the level."""
+    f = evaluate(Scenario(), AlwaysJoin(), 2000, seeds=[0, 1], noise=0.2, noise_scale="stdev")
+    factors = f.lam / 0.25
+    assert factors.between(1 - 0.2 * 3**0.5, 1 + 0.2 * 3**0.5).all()
+    assert factors.std() == pytest.approx(0.2, rel=0.05)
+
+
+def test_exploration_draws_do_not_move_the_environment():
+    """The agent's draws come from their own stream: a greedy learner that breaks ties
+    at random and one that always joins meet the same first event of every episode."""
+    s = Scenario(episode_events=1, task_time=math.inf, p_fail=(1.0, 1.0, 1.0),
+                 repair_factor=1.0)
+    coin, join = (IndependentLearners(epsilon=0.0, ties=t) for t in ("random", "join"))
+    a, b = train(s, coin, 300, seeds=[2]), train(s, join, 300, seeds=[2])
+    assert (a.joins != b.joins).any()
+    np.testing.assert_array_equal(a.idle_time, b.idle_time)
+
+
+@dataclasses.dataclass(frozen=True)
+class FlatRewards(Scenario):
+    """A scenario whose reward ignores the queue: one edit, in the Scenario only."""
+
+    def reward_join(self, n_q):
+        return self.R_S - 0.0 * np.asarray(n_q)
+
+    def reward_fail(self, n_q):
+        return self.R_F + 0.0 * np.asarray(n_q)
+
+
+def test_the_simulator_takes_the_scenarios_own_reward():
+    s = FlatRewards(p_fail=(1.0, 1.0, 1.0))
+    join, fail = evaluate(s, AlwaysJoin(), 20, seeds=[0]), evaluate(s, AlwaysBalk(), 20,
+                                                                    seeds=[0])
+    assert (join.mean_queue > 0).any()
+    np.testing.assert_array_equal(join.team_reward, s.R_S * join.decisions)
+    np.testing.assert_array_equal(fail.team_reward, s.R_F * fail.decisions)
+
+
+class BadTable(Policy):
+    def __init__(self, table):
+        self.table = table
+
+    def join_table(self, scenario):
+        return self.table
+
+
+@pytest.mark.parametrize("table, match", [
+    (np.ones((1, 1)), "must have shape"),
+    (np.ones((3, 6, 2)), "must have shape"),
+    (np.full((3, 6), np.nan), r"probabilities in \[0, 1\]"),
+    (np.full((3, 6), 7.0), r"probabilities in \[0, 1\]"),
+    (-np.ones((3, 7, 6)), r"probabilities in \[0, 1\]"),
+])
+def test_a_fixed_policys_table_is_checked_against_the_scenario(table, match):
+    with pytest.raises(ValueError, match=f"join_table {match}|join_table must hold {match}"):
+        evaluate(Scenario(), BadTable(table), 5, seeds=[0])
+
+
+def test_a_table_by_event_tasks_and_queue_is_read_as_such():
+    """A (event, tasks, N_q) table: join only with 6 tasks left (the first task)."""
+    table = np.zeros((3, 7, 6))
+    table[:, 6, :] = 1.0
+    f = evaluate(Scenario(), BadTable(table), 200, seeds=[0])
+    joined_early = evaluate(Scenario(), AlwaysJoin(), 200, seeds=[0])
+    assert 0 < f.joins.sum() < joined_early.joins.sum()
+
+
+def test_a_change_beyond_the_run_is_refused():
+    late = Scenario().changed(10**6, mu=0.37)
+    with pytest.raises(ValueError, match="would never apply"):
+        train(late, IndependentLearners(), 100, seeds=[0])
+    with pytest.raises(ValueError, match="would never apply"):
+        evaluate(late, AlwaysJoin(), 100, seeds=[0])
+
+
+def test_a_run_too_large_for_memory_is_refused_before_it_starts():
+    with pytest.raises(ValueError, match="GiB for the result table"):
+        train(Scenario(), IndependentLearners(), 10**9, seeds=[0])

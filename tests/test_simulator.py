@@ -146,6 +146,43 @@ def test_task_clocks(assert_mean):
     assert_mean(join.mission_time, 3 * T + 3 * lam * T / mu, max_rel_se=0.03)
 
 
+def machine_repairman(lam, mu, n):
+    """The finite-source queue M/M/1//n, each of the n - k boats outside the system
+    sending requests at rate lam / n: (L, W, distribution seen at arrivals)."""
+    k = np.arange(n + 1)
+    weights = np.array([math.perm(n, j) for j in k]) * (lam / (n * mu)) ** k
+    pi = weights / weights.sum()
+    L = k @ pi
+    arriving = pi[:-1] * (n - k[:-1])  # arrivals see k with weight pi_k (n - k)
+    return L, L / (mu * (1 - pi[0])), arriving / arriving.sum()
+
+
+@pytest.mark.parametrize("lam, mu, n_boats", QUEUES)
+def test_per_boat_clocks_are_the_machine_repairman_queue(lam, mu, n_boats, assert_mean):
+    """Each working boat with its own clock of rate lam / n_boats: always joining gives
+    the finite-source queue (births (n - k) lam / n, deaths mu)."""
+    L, W, seen = machine_repairman(lam, mu, n_boats)
+    f = long_run(AlwaysJoin(), lam=lam, mu=mu, n_boats=n_boats, n_locations=n_boats,
+                 event_process="per-boat")
+    assert_mean(f.idle_time / f.mission_time, L)
+    assert_mean(f.idle_time / f.joins, W)
+    assert_mean(f.mean_queue, np.arange(n_boats) @ seen)
+
+
+@pytest.mark.parametrize("lam, mu", [(0.1, 0.5), (0.15, 0.27)])
+def test_events_that_strike_any_boat_make_an_mm1_queue(lam, mu, assert_mean):
+    """Events strike waiting boats too, so always joining leaves the queue uncapped:
+    M/M/1, L = rho / (1 - rho), W = 1 / (mu - lam); a boat waits while it has a request
+    in the system, so the team idles less than L boats at a time."""
+    f = long_run(AlwaysJoin(), lam=lam, mu=mu, event_process="any-boat")
+    rho = lam / mu
+    assert_mean(f.wait_time / f.joins + f.service_time / f.joins, 1 / (mu - lam),
+                max_rel_se=0.02)
+    assert_mean(f.mean_queue, rho / (1 - rho), max_rel_se=0.02)
+    assert (f.max_in_system > 5).all()
+    assert ((f.idle_time / f.mission_time) < rho / (1 - rho)).all()
+
+
 SCENARIOS = [
     {},
     {"reading": "rates"},
@@ -226,6 +263,7 @@ def scenarios(draw):
         reading=draw(st.sampled_from(["literal", "rates"])),
         nq_counts=draw(st.sampled_from(["system", "queue"])),
         discipline=draw(st.sampled_from(["fifo", "sjf"])),
+        event_process=draw(st.sampled_from(["autonomy", "per-boat", "any-boat"])),
     )
 
 
@@ -247,12 +285,15 @@ def test_invariants(which, s, p_join, seed):
     policy = POLICIES[which](p_join)
     frames = [train(s, policy, episodes=5, seeds=[seed])] if isinstance(policy, QLearner) else []
     frames.append(evaluate(s, policy, episodes=5, seeds=[seed]))
-    n_q = np.arange(s.n_boats)
+    n_q = np.arange(s.capacity)
     rewards = np.concatenate([[s.reward_join(n) for n in n_q],
                               [s.reward_fail(n) for n in n_q], [s.R_T]])
     for f in frames:
         scale = 1e-9 * (1 + f.idle_time)
-        assert (f.max_in_system <= s.n_boats).all()
+        assert (f.max_in_system <= s.capacity).all()
+        if s.event_process != "any-boat":  # one request a boat: idle = wait + service
+            np.testing.assert_allclose(f.idle_time, f.wait_time + f.service_time,
+                                       rtol=1e-9, atol=1e-9)
         assert (f.max_in_system <= f.joins + f.failures).all()
         assert (f.idle_time >= f.service_time - scale).all()
         assert (f.idle_time <= s.n_boats * f.mission_time + scale).all()
@@ -267,7 +308,7 @@ def test_invariants(which, s, p_join, seed):
             assert (f.decisions == s.episode_events).all() and (f.tasks_done == 0).all()
         seen = f.decisions > 0
         assert f.mean_queue[~seen].isna().all()
-        assert f.mean_queue[seen].between(0, s.n_boats - 1).all()
+        assert f.mean_queue[seen].between(0, s.capacity - 1).all()
         slack = 1e-9 * (1 + np.abs(rewards).max()) * f.decisions
         assert (f.team_reward >= f.decisions * rewards.min() - slack).all()
         assert (f.team_reward <= f.decisions * rewards.max() + slack).all()
@@ -276,7 +317,7 @@ def test_invariants(which, s, p_join, seed):
             expected = f.decisions * s.reward_join(0) - s.reward_terms["mu_bar"] * (
                 f.mean_queue.fillna(0) * f.decisions)
             np.testing.assert_allclose(f.team_reward, expected, rtol=1e-9, atol=1e-9)
-            assert (f.team_reward >= f.decisions * s.reward_join(s.n_boats - 1) - slack).all()
+            assert (f.team_reward >= f.decisions * s.reward_join(s.capacity - 1) - slack).all()
             assert (f.team_reward <= f.decisions * s.reward_join(0) + slack).all()
         if which == "always-balk":
             assert (f.joins == 0).all()
