@@ -16,7 +16,7 @@ PYTEST_ARGS ?=
 
 # Direct dependencies of the research environment; `make lock` resolves them
 # (latest compatible versions) and freezes the full closure into environment.txt.
-DIRECT_DEPS := numba numpy scipy pandas matplotlib seaborn jupyter papermill \
+DIRECT_DEPS := numba numpy scipy pandas matplotlib seaborn jupyter papermill gymnasium pettingzoo \
                nbval pytest hypothesis nbstripout ipykernel tqdm psutil
 
 # Reproducibility for every recipe (and the processes they start).

@@ -158,12 +158,17 @@ def borrowed(typingctx, array):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _borrowed_all(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
+    return (borrowed(cfg), borrowed(par), borrowed(boats), borrowed(clocks), borrowed(queue),
+            borrowed(qtimes), borrowed(draws), borrowed(ints), borrowed(floats))
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def unpack(env, sim):
     """Borrowed views of the model's and the state's arrays, in the functions' order."""
     cfg, par = env
     boats, clocks, queue, qtimes, draws, ints, floats = sim
-    return (borrowed(cfg), borrowed(par), borrowed(boats), borrowed(clocks), borrowed(queue),
-            borrowed(qtimes), borrowed(draws), borrowed(ints), borrowed(floats))
+    return _borrowed_all(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
 
 
 # --- the heap of working boats, on the time their current task ends ---
@@ -489,22 +494,42 @@ def metrics(ints, floats, out):
 
 
 @njit(cache=True, error_model="numpy")
-def reset(env, sim, rng, phase, lam_factor, mu_factor):
-    """`start` then `advance`, on the tuples: False if the episode has no decision."""
-    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = unpack(env, sim)
+def reset(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phase, lam_factor,
+          mu_factor):
+    """`start` then `advance`, for a step-by-step driver (`balking.env`): False if the
+    episode has no decision."""
+    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = _borrowed_all(
+        cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
     start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phase,
           lam_factor, mu_factor)
     return advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
 
 
+NEW_PAGE = -1
+"""What `step` returns instead of advancing when the next decision needs a new page."""
+
+
 @njit(cache=True, error_model="numpy")
-def step(env, sim, rng_overflow, action):
-    """`act` then `advance`, on the tuples: the reward and whether a decision follows."""
-    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = unpack(env, sim)
+def step(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action):
+    """`act` then `advance`, for a step-by-step driver: the reward and 1 if another
+    decision follows, 0 if the episode is over, or NEW_PAGE: call `resume` with the
+    overflow stream. (The arrays come one by one and the generator only when needed:
+    numba's dispatcher checks arrays fast, tuples and generators slowly.)"""
+    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = _borrowed_all(
+        cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
     reward = act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action)
     if page_done(cfg, draws, ints):
-        turn_page(draws, ints, floats, rng_overflow)
-    return reward, advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
+        return reward, NEW_PAGE
+    return reward, int(advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats))
+
+
+@njit(cache=True, error_model="numpy")
+def resume(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng_overflow):
+    """After `step` said NEW_PAGE: `turn_page`, then `advance`."""
+    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = _borrowed_all(
+        cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
+    turn_page(draws, ints, floats, rng_overflow)
+    return advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
 
 
 # --- Q-tables ---
