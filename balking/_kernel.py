@@ -37,7 +37,7 @@ Random numbers (common random numbers)
     fixed count per episode whatever the policy: for each of its first `PAGE` decisions
     (all of them unless an episode has more), its
     event's gap (a standard exponential, over lam, in the event process's time), the
-    uniform that picks the struck boat, the uniform of its type, the uniform of the
+    uniform that picks the struck boat (its place in the list of those it can strike), the uniform of its type, the uniform of the
     failure draw if it balks, and a standard exponential that is its request's length
     (over mu for a join, times repair_factor over mu for a repair); for each boat, the
     work of each of its tasks (standard exponentials times task_time). Decisions beyond
@@ -99,23 +99,29 @@ LAM, MU, TASK_TIME, REPAIR, R_T = range(5)
 MIX = 5
 
 Sim = namedtuple("Sim", "boats clocks queue qtimes draws ints floats")
-"""An episode's state. boats: int64 (n, 9), by boat STATUS .. ALIVE_POS, by position
-HEAP (the working boats, a binary heap on FINISH) and ALIVE (the boats with tasks left);
-clocks: (n, 2 + max tasks), FINISH (when the current task ends if the boat keeps
-working), REMAINING (its work left while it is stopped), then each task's work (from
-WORK0, standard exponentials); queue: int64 (capacity, 2) Q_BOAT, Q_KIND and qtimes:
-(capacity, 2) Q_ARRIVAL, Q_LENGTH of the queued requests, a ring buffer; draws:
-(min(episode_events, PAGE), 5) GAP .. LENGTH of the decisions of the current page (row
-I_ROW for the next); ints, floats: the scalars I_*, F_*."""
-STATUS, TASKS, TASK_NO, PENDING, REPAIRS, HEAP_POS, ALIVE_POS, HEAP, ALIVE = range(9)
-FINISH, REMAINING, WORK0 = range(3)
+"""An episode's state. boats: int64 (n, 8), by boat STATUS, TASK_NO (tasks done as of
+its last update), PENDING and REPAIRS (its requests in the system), HEAP_POS and
+ALIVE_POS (its places in HEAP and ALIVE, -1 if not there), and by position HEAP (the
+working boats, a heap on RETIRE) and ALIVE (the boats with tasks left); clocks: (n, 4 + max tasks), RETIRE (when it
+would finish its last task if it keeps working), DONE (its work done until SINCE, when it
+last started working), TOTAL (the work of all its tasks), then from CUM0 the work of its
+first k tasks, k = 0, 1, ... (task works are standard exponentials times task_time);
+queue: int64 (capacity, 2) Q_BOAT, Q_KIND and qtimes: (capacity, 2) Q_ARRIVAL, Q_LENGTH
+of the queued requests, a ring buffer; draws: (min(episode_events, PAGE), 5) GAP ..
+LENGTH of the decisions of the current page (row I_ROW for the next); ints, floats: the
+scalars I_*, F_*."""
+STATUS, TASK_NO, PENDING, REPAIRS, HEAP_POS, ALIVE_POS, HEAP, ALIVE = range(8)
+RETIRE, DONE, SINCE, TOTAL, CUM0 = range(5)
 Q_BOAT, Q_KIND = range(2)
 Q_ARRIVAL, Q_LENGTH = range(2)
 GAP, WHO, TYPE, FAIL, LENGTH = range(5)
 (I_PHASE, I_WORKING, I_ALIVE, I_IDLE, I_HEAD, I_QUEUED, I_BUSY, I_S_BOAT, I_S_KIND,
  I_BOAT, I_EVENT, I_NQ, I_DECISIONS, I_ROW, I_JOINS, I_BALKS, I_FAILURES, I_SUM_NQ,
- I_MAX_SYSTEM, I_TASKS_DONE) = range(20)
-(F_T, F_DEP, F_GAP, F_LAM, F_MU, F_REWARD, F_IDLE, F_WAIT, F_SERVICE) = range(9)
+ I_MAX_SYSTEM) = range(19)
+(F_T, F_DEP, F_GAP, F_LAM, F_MU, F_REWARD, F_IDLE, F_WAIT, F_SERVICE, F_STOP) = range(10)
+
+ARITY = 8
+"""Children of a node of the heap of working boats."""
 
 PAGE = 256
 """Decisions whose draws an episode makes at its start; later ones come a page at a time."""
@@ -137,10 +143,10 @@ def new_sim(env: Env) -> Sim:
     """Arrays for the episodes of `env` (filled by `start`)."""
     cfg = env.cfg
     n, c = cfg[N_BOATS], cfg[CAPACITY]
-    return Sim(np.zeros((n, 9), np.int64), np.zeros((n, WORK0 + cfg[MAX_TASKS])),
+    return Sim(np.zeros((n, 8), np.int64), np.zeros((n, CUM0 + 1 + cfg[MAX_TASKS])),
                np.zeros((c, 2), np.int64), np.zeros((c, 2)),
-               np.zeros((min(cfg[EPISODE_EVENTS], PAGE), 5)), np.zeros(20, np.int64),
-               np.zeros(9))
+               np.zeros((min(cfg[EPISODE_EVENTS], PAGE), 5)), np.zeros(19, np.int64),
+               np.zeros(10))
 
 
 @intrinsic
@@ -171,60 +177,92 @@ def unpack(env, sim):
     return _borrowed_all(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
 
 
-# --- the heap of working boats, on the time their current task ends ---
-
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _swap(boats, i, j):
-    a, b = boats[i, HEAP], boats[j, HEAP]
-    boats[i, HEAP], boats[j, HEAP] = b, a
-    boats[b, HEAP_POS], boats[a, HEAP_POS] = i, j
-
+# --- the working boats: a heap on the time each would finish its last task ---
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _sift(boats, clocks, n, i):
-    """Restore the order of the heap of n boats around position i."""
-    while i > 0 and clocks[boats[i, HEAP], FINISH] < clocks[boats[(i - 1) // 2, HEAP], FINISH]:
-        _swap(boats, i, (i - 1) // 2)
-        i = (i - 1) // 2
+    """Restore the order of the heap of n boats (each node has ARITY children) around
+    position i, moving the boat there up or down to its place."""
+    b = boats[i, HEAP]
+    key = clocks[b, RETIRE]
+    while i > 0:
+        parent = (i - 1) // ARITY
+        above = boats[parent, HEAP]
+        if clocks[above, RETIRE] <= key:
+            break
+        boats[i, HEAP] = above
+        boats[above, HEAP_POS] = i
+        i = parent
     while True:
-        child = 2 * i + 1
-        if child >= n:
-            return
-        if (child + 1 < n
-                and clocks[boats[child + 1, HEAP], FINISH] < clocks[boats[child, HEAP], FINISH]):
-            child += 1
-        if clocks[boats[child, HEAP], FINISH] >= clocks[boats[i, HEAP], FINISH]:
-            return
-        _swap(boats, i, child)
-        i = child
+        first = ARITY * i + 1
+        if first >= n:
+            break
+        best, best_key = first, clocks[boats[first, HEAP], RETIRE]
+        for child in range(first + 1, min(first + ARITY, n)):
+            child_key = clocks[boats[child, HEAP], RETIRE]
+            if child_key < best_key:
+                best, best_key = child, child_key
+        if best_key >= key:
+            break
+        below = boats[best, HEAP]
+        boats[i, HEAP] = below
+        boats[below, HEAP_POS] = i
+        i = best
+    boats[i, HEAP] = b
+    boats[b, HEAP_POS] = i
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _start_work(boats, clocks, ints, b, t):
-    """Boat b works from time t: its task ends after the work it has left."""
-    clocks[b, FINISH] = t + clocks[b, REMAINING]
+    """Boat b works from time t on the work it has left."""
+    clocks[b, SINCE] = t
+    clocks[b, RETIRE] = t + (clocks[b, TOTAL] - clocks[b, DONE])
     i = ints[I_WORKING]
     boats[i, HEAP] = b
-    boats[b, HEAP_POS] = i
     ints[I_WORKING] = i + 1
     _sift(boats, clocks, i + 1, i)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _stop_work(boats, clocks, ints, b, t):
-    """Boat b stops working at time t, keeping the work it has left."""
-    clocks[b, REMAINING] = clocks[b, FINISH] - t
-    i, last = boats[b, HEAP_POS], ints[I_WORKING] - 1
-    ints[I_WORKING] = last
-    if i != last:
-        _swap(boats, i, last)
-        _sift(boats, clocks, last, i)
-    boats[b, HEAP_POS] = -1
+def _worked(clocks, floats, b, t):
+    """Work boat b, working since SINCE, has done by time t (the task clocks stop at
+    F_STOP, after the episode's last decision)."""
+    return max(min(t, floats[F_STOP]) - clocks[b, SINCE], 0.0)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _retire(boats, ints, b):
-    """Boat b has no task left: it leaves the boats events can strike."""
+def _stop_work(boats, clocks, ints, floats, b, t):
+    """Boat b stops working at time t, keeping the work it has done."""
+    clocks[b, DONE] += _worked(clocks, floats, b, t)
+    i, last = boats[b, HEAP_POS], ints[I_WORKING] - 1
+    ints[I_WORKING] = last
+    boats[b, HEAP_POS] = -1
+    if i != last:
+        boats[i, HEAP] = boats[last, HEAP]
+        _sift(boats, clocks, last, i)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def tasks_left(cfg, boats, clocks, floats, b):
+    """Boat b's tasks left now, its tasks done brought up to date from its work."""
+    work = clocks[b, DONE]
+    if boats[b, HEAP_POS] >= 0:
+        work += _worked(clocks, floats, b, floats[F_T])
+    total = cfg[TASKS0 + b]
+    done = boats[b, TASK_NO]
+    while done < total and clocks[b, CUM0 + done + 1] <= work:
+        done += 1
+    boats[b, TASK_NO] = done
+    return total - done
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _retire(cfg, boats, clocks, ints, floats):
+    """The working boat that finishes its last task first does so now: it is done."""
+    b = boats[0, HEAP]
+    _stop_work(boats, clocks, ints, floats, b, floats[F_T])
+    clocks[b, DONE] = clocks[b, TOTAL]
+    boats[b, TASK_NO] = cfg[TASKS0 + b]
     i, last = boats[b, ALIVE_POS], ints[I_ALIVE] - 1
     other = boats[last, ALIVE]
     boats[i, ALIVE] = other
@@ -255,32 +293,33 @@ def start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phas
     """
     task_time = par[phase, TASK_TIME]
     _draw_page(draws, rng)
-    if task_time < np.inf:
-        for b in range(boats.shape[0]):
-            for j in range(WORK0, clocks.shape[1]):
-                clocks[b, j] = rng.standard_exponential()
+    for b in range(boats.shape[0]):
+        clocks[b, CUM0] = 0.0
+        for k in range(CUM0 + 1, clocks.shape[1]):
+            clocks[b, k] = (clocks[b, k - 1] + rng.standard_exponential() * task_time
+                            if task_time < np.inf else np.inf)
     for j in range(ints.shape[0]):
         ints[j] = 0
     for j in range(floats.shape[0]):
         floats[j] = 0.0
     ints[I_PHASE] = phase
+    floats[F_STOP] = np.inf
     floats[F_LAM] = par[phase, LAM] * lam_factor
     floats[F_MU] = par[phase, MU] * mu_factor
     floats[F_GAP] = draws[0, GAP] / floats[F_LAM]
     for b in range(boats.shape[0]):
         tasks = cfg[TASKS0 + b]
-        for j in range(HEAP):
+        for j in range(HEAP_POS):
             boats[b, j] = 0
-        boats[b, TASKS] = tasks
         boats[b, HEAP_POS] = -1
         boats[b, ALIVE_POS] = -1
+        clocks[b, DONE] = 0.0
+        clocks[b, TOTAL] = clocks[b, CUM0 + tasks]
         if tasks > 0:
-            clocks[b, REMAINING] = (clocks[b, WORK0] * task_time if task_time < np.inf
-                                    else np.inf)
-            _start_work(boats, clocks, ints, b, 0.0)
             boats[ints[I_ALIVE], ALIVE] = b
             boats[b, ALIVE_POS] = ints[I_ALIVE]
             ints[I_ALIVE] += 1
+            _start_work(boats, clocks, ints, b, 0.0)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -303,6 +342,13 @@ def _elapse(ints, floats, t, rate):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _wrap(i, capacity):
+    """A place of the ring buffer: i modulo capacity, for 0 <= i < 2 capacity (without an
+    integer division, which costs more than the rest of a service)."""
+    return i - capacity if i >= capacity else i
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _serve(ints, floats, b, kind, arrival, length):
     """The operator starts on boat b's request of `kind`, which arrived at `arrival`."""
     ints[I_BUSY] = 1
@@ -322,7 +368,7 @@ def _service_end(cfg, boats, clocks, queue, qtimes, ints, floats):
     if boats[b, PENDING] == 0:
         boats[b, STATUS] = AUTONOMY
         ints[I_IDLE] -= 1
-        if boats[b, TASKS] > 0:
+        if boats[b, ALIVE_POS] >= 0:
             _start_work(boats, clocks, ints, b, floats[F_T])
     elif boats[b, REPAIRS] == 0:
         boats[b, STATUS] = WAITING
@@ -334,7 +380,7 @@ def _service_end(cfg, boats, clocks, queue, qtimes, ints, floats):
     k = head
     if cfg[SJF]:
         for j in range(1, queued):
-            m = (head + j) % capacity
+            m = _wrap(head + j, capacity)
             if qtimes[m, Q_LENGTH] < qtimes[k, Q_LENGTH]:
                 k = m
     nb, kind = queue[k, Q_BOAT], queue[k, Q_KIND]
@@ -342,35 +388,18 @@ def _service_end(cfg, boats, clocks, queue, qtimes, ints, floats):
     if k != head:  # SJF: the head takes the chosen one's place
         queue[k, Q_BOAT], queue[k, Q_KIND] = queue[head, Q_BOAT], queue[head, Q_KIND]
         qtimes[k, Q_ARRIVAL], qtimes[k, Q_LENGTH] = qtimes[head, Q_ARRIVAL], qtimes[head, Q_LENGTH]
-    ints[I_HEAD] = (head + 1) % capacity
+    ints[I_HEAD] = _wrap(head + 1, capacity)
     ints[I_QUEUED] = queued - 1
     _serve(ints, floats, nb, kind, arrival, length)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _task_end(par, boats, clocks, ints, floats):
-    """The working boat whose task ends first finishes it and starts its next."""
-    b = boats[0, HEAP]
-    boats[b, TASKS] -= 1
-    ints[I_TASKS_DONE] += 1
-    if boats[b, TASKS] > 0:
-        boats[b, TASK_NO] += 1
-        clocks[b, FINISH] = (floats[F_T] + clocks[b, WORK0 + boats[b, TASK_NO]]
-                             * par[ints[I_PHASE], TASK_TIME])
-        _sift(boats, clocks, ints[I_WORKING], 0)
-    else:
-        _stop_work(boats, clocks, ints, b, floats[F_T])
-        _retire(boats, ints, b)
-
-
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _strike(cfg, par, boats, draws, ints):
-    """The event now due strikes a boat: record who decides, on what, seeing which N_q."""
+    """The event now due strikes a boat: record who decides, on what, seeing which N_q.
+    It strikes the boat at place j, drawn uniformly, of the list of those it can strike."""
     k = ints[I_ROW]
-    if cfg[PROCESS] == ANY_BOAT:
-        pool, size = ALIVE, ints[I_ALIVE]
-    else:
-        pool, size = HEAP, ints[I_WORKING]
+    pool, size = ((ALIVE, ints[I_ALIVE]) if cfg[PROCESS] == ANY_BOAT
+                  else (HEAP, ints[I_WORKING]))
     ints[I_BOAT] = boats[min(int(draws[k, WHO] * size), size - 1), pool]
     p, last = ints[I_PHASE], MIX + cfg[N_EVENTS] - 1
     u, event = draws[k, TYPE], last - MIX
@@ -386,21 +415,26 @@ def _strike(cfg, par, boats, draws, ints):
 def advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
     """Run the episode to its next decision (True) or to its end, drained (False)."""
     while True:
-        # Events come, and tasks progress, until the last decision or the last task.
+        # Events come, and tasks progress, until the last decision or the last task
+        # done; a boat's task ends are counted when its tasks left are needed, only the
+        # end of its last task is an event of the loop.
         taking = ints[I_DECISIONS] < cfg[EPISODE_EVENTS] and ints[I_ALIVE] > 0
         rate = event_rate(cfg, ints) if taking else 0.0
-        t_event = floats[F_T] + floats[F_GAP] / rate if rate > 0.0 else np.inf
-        t_task = (clocks[boats[0, HEAP], FINISH] if taking and ints[I_WORKING] > 0
-                  else np.inf)
+        if rate == 1.0:
+            t_event = floats[F_T] + floats[F_GAP]
+        else:
+            t_event = floats[F_T] + floats[F_GAP] / rate if rate > 0.0 else np.inf
+        t_retire = (clocks[boats[0, HEAP], RETIRE] if taking and ints[I_WORKING] > 0
+                    else np.inf)
         t_dep = floats[F_DEP] if ints[I_BUSY] else np.inf
-        if t_dep <= t_task and t_dep <= t_event:
+        if t_dep <= t_retire and t_dep <= t_event:
             if t_dep == np.inf:
                 return False
             _elapse(ints, floats, t_dep, rate)
             _service_end(cfg, boats, clocks, queue, qtimes, ints, floats)
-        elif t_task <= t_event:
-            _elapse(ints, floats, t_task, rate)
-            _task_end(par, boats, clocks, ints, floats)
+        elif t_retire <= t_event:
+            _elapse(ints, floats, t_retire, rate)
+            _retire(cfg, boats, clocks, ints, floats)
         else:
             _elapse(ints, floats, t_event, rate)
             _strike(cfg, par, boats, draws, ints)
@@ -413,7 +447,7 @@ def _request(boats, clocks, queue, qtimes, ints, floats, b, kind, length):
     if boats[b, PENDING] == 0:
         ints[I_IDLE] += 1
         if boats[b, HEAP_POS] >= 0:
-            _stop_work(boats, clocks, ints, b, floats[F_T])
+            _stop_work(boats, clocks, ints, floats, b, floats[F_T])
     boats[b, PENDING] += 1
     if kind == FAILED:
         boats[b, REPAIRS] += 1
@@ -425,7 +459,7 @@ def _request(boats, clocks, queue, qtimes, ints, floats, b, kind, length):
     if not ints[I_BUSY]:
         _serve(ints, floats, b, kind, floats[F_T], length)
         return
-    k = (ints[I_HEAD] + ints[I_QUEUED]) % queue.shape[0]
+    k = _wrap(ints[I_HEAD] + ints[I_QUEUED], queue.shape[0])
     queue[k, Q_BOAT] = b
     queue[k, Q_KIND] = kind
     qtimes[k, Q_ARRIVAL] = floats[F_T]
@@ -456,7 +490,9 @@ def act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action):
     ints[I_SUM_NQ] += nq
     ints[I_DECISIONS] += 1
     ints[I_ROW] = k + 1
-    if k + 1 < draws.shape[0]:
+    if ints[I_DECISIONS] == cfg[EPISODE_EVENTS]:
+        floats[F_STOP] = floats[F_T]
+    elif k + 1 < draws.shape[0]:
         floats[F_GAP] = draws[k + 1, GAP] / floats[F_LAM]
     return reward
 
@@ -476,9 +512,12 @@ def turn_page(draws, ints, floats, rng):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def metrics(ints, floats, out):
+def metrics(cfg, boats, clocks, ints, floats, out):
     """Write the ended episode's metrics, in the order of `METRICS`, into `out`."""
     decisions = ints[I_DECISIONS]
+    tasks_done = 0
+    for b in range(boats.shape[0]):
+        tasks_done += cfg[TASKS0 + b] - tasks_left(cfg, boats, clocks, floats, b)
     out[0] = floats[F_REWARD]
     out[1] = floats[F_IDLE]
     out[2] = floats[F_WAIT]
@@ -490,7 +529,7 @@ def metrics(ints, floats, out):
     out[8] = ints[I_SUM_NQ] / decisions if decisions > 0 else np.nan
     out[9] = floats[F_T]
     out[10] = ints[I_MAX_SYSTEM]
-    out[11] = ints[I_TASKS_DONE]
+    out[11] = tasks_done
 
 
 @njit(cache=True, error_model="numpy")
@@ -503,6 +542,13 @@ def reset(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phas
     start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phase,
           lam_factor, mu_factor)
     return advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
+
+
+@njit(cache=True, error_model="numpy")
+def every_tasks_left(cfg, boats, clocks, floats, out):
+    """Each boat's tasks left now, into `out`, for a step-by-step driver."""
+    for b in range(boats.shape[0]):
+        out[b] = tasks_left(cfg, boats, clocks, floats, b)
 
 
 NEW_PAGE = -1
@@ -572,14 +618,15 @@ def sparse_table(width: int, q_init: float) -> Table:
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def observe(strides, team, tasks_radix, boats, ints, key):
+def observe(strides, team, tasks_radix, cfg, boats, clocks, ints, floats, key):
     """The deciding boat's state key, into `key` (the index, then the team's cells)."""
     b = ints[I_BOAT]
-    key[0] = (b * strides[0] + ints[I_EVENT] * strides[1] + boats[b, TASKS] * strides[2]
-              + ints[I_NQ] * strides[3])
+    key[0] = (b * strides[0] + ints[I_EVENT] * strides[1]
+              + tasks_left(cfg, boats, clocks, floats, b) * strides[2] + ints[I_NQ] * strides[3])
     if team:
         for j in range(boats.shape[0]):
-            key[1 + j] = boats[j, STATUS] * tasks_radix + boats[j, TASKS]
+            key[1 + j] = (boats[j, STATUS] * tasks_radix
+                          + tasks_left(cfg, boats, clocks, floats, j))
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -711,7 +758,8 @@ def run_fixed(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, join, 
         start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng_env, phase[e],
               factors[e, 0], factors[e, 1])
         while advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
-            p = join[ints[I_EVENT], boats[ints[I_BOAT], TASKS], ints[I_NQ]]
+            tasks = tasks_left(cfg, boats, clocks, floats, ints[I_BOAT])
+            p = join[ints[I_EVENT], tasks, ints[I_NQ]]
             if p >= 1.0:
                 action = JOIN
             elif p <= 0.0:
@@ -721,7 +769,7 @@ def run_fixed(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, join, 
             act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action)
             if page_done(cfg, draws, ints):
                 turn_page(draws, ints, floats, rng_overflow)
-        metrics(ints, floats, out[e])
+        metrics(cfg, boats, clocks, ints, floats, out[e])
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -751,7 +799,7 @@ def run_learner(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, tabl
               factors[e, 0], factors[e, 1])
         pend_row[:] = -1
         while advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
-            observe(strides, team, tasks_radix, boats, ints, key)
+            observe(strides, team, tasks_radix, cfg, boats, clocks, ints, floats, key)
             row = key[0]
             if sparse:
                 row = find(keys, slots, key)
@@ -780,5 +828,5 @@ def run_learner(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, tabl
             for slot in range(n_slots):
                 if pend_row[slot] >= 0:
                     update(Q, N, pend_row[slot], pend_action[slot], pend_reward[slot], rule)
-        metrics(ints, floats, out[e])
+        metrics(cfg, boats, clocks, ints, floats, out[e])
     return table

@@ -45,6 +45,7 @@ class _Episode:
         self.model = environment(scenario)
         self.sim = _kernel.new_sim(self.model)
         self.rngs = None
+        self._tasks = np.zeros(scenario.n_boats, np.int64)
 
     def start(self, seed: int | None) -> bool:
         """Begin the next episode (the first of `seed`'s streams if given)."""
@@ -73,6 +74,12 @@ class _Episode:
     def event(self) -> int:
         return int(self.sim.ints[_kernel.I_EVENT])
 
+    def tasks(self) -> np.ndarray:
+        """Each boat's tasks left now."""
+        model, sim = self.model, self.sim
+        _kernel.every_tasks_left(model.cfg, sim.boats, sim.clocks, sim.floats, self._tasks)
+        return self._tasks
+
     def n_q(self) -> int:
         """The queue size a boat sees now (as `Scenario.nq_counts` says)."""
         i = self.sim.ints
@@ -81,14 +88,15 @@ class _Episode:
 
     def metrics(self) -> dict[str, float]:
         out = np.empty(len(_kernel.METRICS))
-        _kernel.metrics(self.sim.ints, self.sim.floats, out)
+        sim = self.sim
+        _kernel.metrics(self.model.cfg, sim.boats, sim.clocks, sim.ints, sim.floats, out)
         return dict(zip(_kernel.METRICS, out.tolist()))
 
     def text(self) -> str:
         """The state as text: time, decisions, each boat, the operator's queue."""
         boats, i, f = self.sim.boats, self.sim.ints, self.sim.floats
-        cells = " ".join(f"{b}:{STATUS_NAMES[boats[b, _kernel.STATUS]]}{boats[b, _kernel.TASKS]}"
-                         for b in range(len(boats)))
+        cells = " ".join(f"{b}:{STATUS_NAMES[boats[b, _kernel.STATUS]]}{tasks}"
+                         for b, tasks in enumerate(self.tasks()))
         served = f"boat {i[_kernel.I_S_BOAT]}" if i[_kernel.I_BUSY] else "nobody"
         return (f"t = {f[_kernel.F_T]:.2f}, decision {i[_kernel.I_DECISIONS]} of "
                 f"{self.scenario.episode_events}; boats (status, tasks left) {cells}; "
@@ -149,8 +157,7 @@ class raw_env(AECEnv):
         episode = self._episode
         deciding = (b == episode.boat and not self.terminations.get(agent, True))
         event = episode.event if deciding else episode.scenario.n_events
-        tasks = episode.sim.boats[b, _kernel.TASKS]
-        return np.array([event, tasks, episode.n_q()], dtype=np.int64)
+        return np.array([event, episode.tasks()[b], episode.n_q()], dtype=np.int64)
 
     def reset(self, seed=None, options=None):
         more = self._episode.start(seed)
@@ -235,8 +242,8 @@ class TeamEnv(gymnasium.Env):
         boats = episode.sim.boats
         head = ([episode.scenario.n_boats, episode.scenario.n_events] if self._over
                 else [episode.boat, episode.event])
-        cells = boats[:, [_kernel.STATUS, _kernel.TASKS]].ravel()
-        return np.concatenate((np.array(head, dtype=np.int64), cells.astype(np.int64)))
+        cells = np.column_stack((boats[:, _kernel.STATUS], episode.tasks())).ravel()
+        return np.concatenate((np.array(head, dtype=np.int64), cells))
 
     def reset(self, *, seed=None, options=None):
         check_seed(seed)

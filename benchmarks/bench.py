@@ -1,69 +1,189 @@
-"""Speed of the simulator and learners: decisions per second, and the paper's workload.
+"""Speed of the simulator and learners against the machine's limit.
 
-Run with `make bench`. One core: a single seed trained (or evaluated) for many episodes,
-after a warm-up that compiles or loads the cached kernel. Both cores: the paper's whole
-learning workload, TL, IL-U and IL-O, 30 seeds each, 4000 episodes each. Also the memory
-held by TL's sparse table after 4000 episodes.
+Run with `make bench` (or `.venv/bin/python benchmarks/bench.py`). Everything runs in
+one process, side by side, each measurement repeated in turns and its best kept, after a
+warm-up that compiles or loads the cached kernel:
+
+- one core: the minimal loop (below), IL-O, IL-U and TL training, FIFO and IL-O test
+  phase, in nanoseconds per decision and as a fraction of the minimal loop's speed;
+- scaling: IL-O training and FIFO with 5, 50 and 500 boats (6 tasks each);
+- the step-by-step environments (PettingZoo with its usual wrappers, Gymnasium);
+- the fixed cost of a call, and the paper's whole workload on every core.
+
+The minimal loop does only what no simulation of this model can skip: for each decision
+the draws the model needs (two exponentials and three uniforms of the environment, one
+uniform of the agent; and, per episode, one exponential per task) and one Q-value read
+and written. It simulates nothing; it bounds how fast a decision can be.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
+
+import numpy as np
+from numba import njit
 
 import balking as b
+from balking.env import TeamEnv, env
 
 
-def _rate(run, decisions_of, repeat: int) -> float:
-    """Best decisions per second over `repeat` runs of `run()`."""
-    best = 0.0
+@njit(cache=True, nogil=True)
+def minimal_loop(rng_env, rng_agent, episodes, decisions, tasks, Q):
+    """The irreducible work of `episodes` episodes of `decisions` decisions."""
+    total = 0.0
+    for _ in range(episodes):
+        for _ in range(tasks):
+            total += rng_env.standard_exponential()
+        for _ in range(decisions):
+            gap = rng_env.standard_exponential()
+            length = rng_env.standard_exponential()
+            row = int(rng_env.random() * Q.shape[0])
+            fail = rng_env.random() < 0.5
+            action = int(rng_env.random() < 0.5) if rng_agent.random() < 0.1 else 0
+            r = gap - length if fail else gap
+            Q[row, action] += 0.1 * (r - Q[row, action])
+    return total + Q.sum()
+
+
+def best(run, repeat: int) -> float:
+    """Best wall time over `repeat` calls of run()."""
+    times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        frame = run()
-        best = max(best, decisions_of(frame) / (time.perf_counter() - t0))
-    return best
+        run()
+        times.append(time.perf_counter() - t0)
+    return min(times)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--episodes", type=int, default=50_000,
-                        help="episodes of the one-core measurements (default 50000)")
-    parser.add_argument("--repeat", type=int, default=3, help="runs per measurement, best kept")
-    args = parser.parse_args()
+def decisions_of(run) -> int:
+    return int(run()["decisions"].sum())
+
+
+def one_core(episodes: int, repeat: int) -> None:
     s = b.Scenario()
     learners = {"IL-O": lambda: b.IndependentLearners(observe_queue=True),
-                "IL-U": lambda: b.IndependentLearners(observe_queue=False),
-                "TL": b.TeamLearner}
-    for make in learners.values():
-        b.train(s, make(), 10, seeds=[0])
-    decisions = lambda f: f["decisions"].sum()  # noqa: E731
-    print(f"one core, {args.episodes} episodes of {s.episode_events} decisions, best of "
-          f"{args.repeat}:")
-    for name, make in learners.items():
-        rate = _rate(lambda: b.train(s, make(), args.episodes, seeds=[0]), decisions, args.repeat)
-        print(f"  train {name:5s} {rate / 1e6:6.2f} million decisions/s")
+                "IL-U": b.IndependentLearners, "TL": b.TeamLearner}
     trained = b.IndependentLearners(observe_queue=True)
     b.train(s, trained, 4000, seeds=[0])
-    rate = _rate(lambda: b.evaluate(s, trained, args.episodes, seeds=[0]), decisions, args.repeat)
-    print(f"  evaluate IL-O {rate / 1e6:5.2f} million decisions/s")
-    rate = _rate(lambda: b.evaluate(s, b.AlwaysJoin(), args.episodes, seeds=[0]), decisions,
-                 args.repeat)
-    print(f"  evaluate FIFO {rate / 1e6:5.2f} million decisions/s")
+    fifo = replace(s, discipline="fifo")
+    runs = {f"train {name}": (lambda make=make: b.train(s, make(), episodes, seeds=[0]))
+            for name, make in learners.items()}
+    runs["test FIFO"] = lambda: b.evaluate(fifo, b.AlwaysJoin(), episodes, seeds=[0])
+    runs["test IL-O"] = lambda: b.evaluate(s, trained, episodes, seeds=[0])
+    counts = {name: decisions_of(run) for name, run in runs.items()}
+    Q = np.zeros((525, 2))
+    rngs = [np.random.default_rng(k) for k in (1, 2)]
+    n_minimal = episodes * s.episode_events
+    minimal_loop(*rngs, 10, s.episode_events, s.n_locations, Q)
+    times = {name: [] for name in ["minimal loop", *runs]}
+    for _ in range(repeat):  # in turns, so that a slow moment hits every measurement
+        times["minimal loop"].append(best(
+            lambda: minimal_loop(*rngs, episodes, s.episode_events, s.n_locations, Q), 1))
+        for name, run in runs.items():
+            times[name].append(best(run, 1))
+    limit = min(times["minimal loop"]) / n_minimal
+    print(f"one core, {episodes} episodes of the paper's scenario, best of {repeat}:")
+    print(f"  {'run':14s} {'ns/decision':>12s} {'million/s':>10s} {'of the limit':>13s}")
+    for name, ts in times.items():
+        per = min(ts) / (n_minimal if name == "minimal loop" else counts[name])
+        print(f"  {name:14s} {per * 1e9:12.1f} {1e-6 / per:10.2f} {limit / per:13.2f}")
 
+
+def scaling(repeat: int) -> None:
+    print("scaling: ns per decision, n boats with 6 tasks each and 4 n decisions an "
+          "episode (the paper's 5 boats, 30 tasks, 20 decisions, scaled)")
+    print(f"  {'boats':>6s} {'train IL-O':>12s} {'test FIFO':>12s} {'TL':>12s}")
+    first = None
+    for n in (5, 20, 50, 500):
+        s = b.Scenario(n_boats=n, n_locations=6 * n, episode_events=4 * n)
+        episodes = max(4, 20_000 // n)
+        rows = []
+        for run in (lambda: b.train(s, b.IndependentLearners(observe_queue=True), episodes,
+                                    seeds=[0]),
+                    lambda: b.evaluate(s, b.AlwaysJoin(), episodes, seeds=[0]),
+                    lambda: b.train(s, b.TeamLearner(), episodes, seeds=[0]) if n <= 50
+                    else None):  # TL's table of 500 boats: a key of 501 numbers a state
+            if run() is None:
+                rows.append(float("nan"))
+                continue
+            d = decisions_of(run)
+            rows.append(best(run, repeat) / d * 1e9)
+        first = first or rows
+        growth = " ".join(f"x{r / f:.1f}" for r, f in zip(rows, first) if r == r)
+        print(f"  {n:6d} " + " ".join(f"{r:12.1f}" for r in rows) + f"   ({growth} of 5 boats)")
+
+
+def environments(seconds: float) -> None:
+    s = b.Scenario()
+    for warm in (env(s), TeamEnv(s)):  # compile or load the stepping functions
+        warm.reset(seed=0)
+    for name, make in (("PettingZoo AEC (wrapped)", lambda: env(s)),):
+        e, steps = make(), 0
+        e.reset(seed=0)
+        t0 = time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            for agent in e.agent_iter():
+                observation, reward, done, truncated, info = e.last()
+                e.step(None if done else 0)
+                steps += 1
+            e.reset()
+        print(f"  {name}: {steps / (time.perf_counter() - t0):,.0f} steps/s")
+    team, steps = TeamEnv(s), 0
+    team.reset(seed=0)
     t0 = time.perf_counter()
-    n = 0
-    tl = None
-    for name, make in learners.items():
+    while time.perf_counter() - t0 < seconds:
+        observation, reward, done, truncated, info = team.step(0)
+        steps += 1
+        if done:
+            team.reset()
+    print(f"  Gymnasium TeamEnv: {steps / (time.perf_counter() - t0):,.0f} steps/s")
+
+
+def fixed_costs(repeat: int) -> None:
+    s = b.Scenario()
+    trained = b.IndependentLearners(observe_queue=True)
+    b.train(s, trained, 10, seeds=[0])
+    for name, run in (("evaluate, 1 seed x 1 episode", lambda: b.evaluate(
+            s, b.AlwaysJoin(), 1, seeds=[0])),
+                      ("train, 1 seed x 1 episode", lambda: b.train(
+                          s, b.IndependentLearners(observe_queue=True), 1, seeds=[0]))):
+        run()
+        print(f"  {name}: {best(run, repeat) * 1e3:.2f} ms")
+
+
+def workload() -> None:
+    s = b.Scenario()
+    t0 = time.perf_counter()
+    n, tl = 0, None
+    for make in (lambda: b.IndependentLearners(observe_queue=True), b.IndependentLearners,
+                 b.TeamLearner):
         learner = make()
         n += b.train(s, learner, 4000, seeds=30)["decisions"].sum()
-        tl = learner if name == "TL" else tl
+        tl = learner
     wall = time.perf_counter() - t0
     print(f"paper workload (3 learners x 30 seeds x 4000 episodes, {n / 1e6:.1f} million "
-          f"decisions, both cores): {wall:.2f} s")
+          f"decisions, every core): {wall:.2f} s")
     sizes = [t.nbytes for t in tl.tables.values()]
     rows = [t.n_rows for t in tl.tables.values()]
     print(f"TL table after 4000 episodes: {max(rows)} states visited at most, "
           f"{max(sizes) / 2**20:.2f} MiB per seed at most")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--episodes", type=int, default=20_000,
+                        help="episodes of the one-core measurements (default 20000)")
+    parser.add_argument("--repeat", type=int, default=5, help="turns per measurement")
+    args = parser.parse_args()
+    one_core(args.episodes, args.repeat)
+    scaling(max(1, args.repeat // 2))
+    print("step-by-step environments, one core:")
+    environments(2.0)
+    print("fixed cost of a call:")
+    fixed_costs(args.repeat)
+    workload()
 
 
 if __name__ == "__main__":
