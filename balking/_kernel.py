@@ -120,7 +120,7 @@ GAP, WHO, TYPE, FAIL, LENGTH = range(5)
  I_MAX_SYSTEM) = range(19)
 (F_T, F_DEP, F_GAP, F_LAM, F_MU, F_REWARD, F_IDLE, F_WAIT, F_SERVICE, F_STOP) = range(10)
 
-ARITY = 8
+ARITY = 4
 """Children of a node of the heap of working boats."""
 
 PAGE = 256
