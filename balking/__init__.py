@@ -12,7 +12,7 @@ from ._kernel import METRICS
 from .analysis import mm1k, naor_threshold, revenue_threshold, social_threshold
 from .learners import IndependentLearners, QLearner, QTable, TeamLearner
 from .policies import (AlwaysBalk, AlwaysJoin, NaorPolicy, Policy, RandomPolicy,
-                       ThresholdPolicy, naor_thresholds)
+                       TaskThresholdPolicy, ThresholdPolicy, naor_thresholds)
 from .runners import evaluate, train
 from .scenario import Scenario, Schedule
 
@@ -20,6 +20,7 @@ __all__ = [
     "METRICS", "Scenario", "Schedule", "train", "evaluate",
     "naor_threshold", "social_threshold", "revenue_threshold", "mm1k",
     "QLearner", "QTable", "TeamLearner", "IndependentLearners",
-    "Policy", "AlwaysJoin", "AlwaysBalk", "RandomPolicy", "ThresholdPolicy", "NaorPolicy",
+    "Policy", "AlwaysJoin", "AlwaysBalk", "RandomPolicy", "ThresholdPolicy",
+    "TaskThresholdPolicy", "NaorPolicy",
     "naor_thresholds",
 ]

@@ -1,8 +1,9 @@
 """Fixed policies: the paper's baselines without balking, Naor's threshold rule, sanity checks.
 
 A fixed policy is a table of join probabilities indexed by event type and the queue size
-N_q the deciding boat sees (counted as `Scenario.nq_counts` says). FIFO and SJF without
-balking are `AlwaysJoin` run under the scenario's `discipline`.
+N_q the deciding boat sees (counted as `Scenario.nq_counts` says), or by event type, the
+deciding boat's tasks left and N_q. FIFO and SJF without balking are `AlwaysJoin` run
+under the scenario's `discipline`.
 """
 
 from __future__ import annotations
@@ -20,15 +21,17 @@ from .validation import _as_tuple, _check_real, _is_int, _require
 class Policy(ABC):
     """A fixed decision rule: `join_table(scenario)[event, n_q]` is P(Join).
 
-    A subclass defines `join_table(scenario)`, an array of shape
-    (scenario.n_events, scenario.n_boats + 1) of probabilities in [0, 1], and `name`.
+    A subclass defines `name` and `join_table(scenario)`: an array of probabilities in
+    [0, 1] of shape (scenario.n_events, scenario.capacity + 1), by event type and N_q, or
+    (scenario.n_events, max(scenario.tasks) + 1, scenario.capacity + 1), by event type,
+    the deciding boat's tasks left and N_q.
     """
 
     name = "policy"
 
     @abstractmethod
     def join_table(self, scenario: Scenario) -> np.ndarray:
-        """P(Join) per event type (rows) and N_q = 0..n_boats (columns)."""
+        """P(Join) per event type, (tasks left,) and N_q = 0..capacity."""
 
 
 def _shape(scenario: Scenario) -> tuple[int, int]:
@@ -93,6 +96,33 @@ class ThresholdPolicy(Policy):
         return (n_q[None, :] <= np.asarray(self.thresholds)[:, None]).astype(float)
 
 
+@dataclass(frozen=True)
+class TaskThresholdPolicy(Policy):
+    """Join an event of type j with t tasks left iff N_q <= thresholds[j][t] (a negative
+    threshold: never); thresholds[j] has one entry per t = 0 .. max(scenario.tasks)."""
+
+    thresholds: tuple[tuple[int, ...], ...]
+    name = "task-threshold"
+
+    def __post_init__(self):
+        allowed = "a tuple of rows of integers, one row per event type"
+        rows = _as_tuple("thresholds", self.thresholds, allowed)
+        rows = tuple(_as_tuple("thresholds", row, allowed) for row in rows)
+        _require(len(rows) >= 1 and len({len(r) for r in rows}) == 1
+                 and all(_is_int(k) for r in rows for k in r), "thresholds",
+                 f"{allowed}, all of one length", self.thresholds)
+        object.__setattr__(self, "thresholds", rows)
+
+    def join_table(self, scenario):
+        n_events, n_q = _shape(scenario)
+        tasks = max(scenario.tasks) + 1
+        table = np.asarray(self.thresholds)
+        if table.shape != (n_events, tasks):
+            raise ValueError(f"thresholds must have {n_events} rows (event types) of "
+                             f"{tasks} (tasks left 0 .. {tasks - 1}), got shape {table.shape}")
+        return (np.arange(n_q)[None, None, :] <= table[:, :, None]).astype(float)
+
+
 def naor_thresholds(scenario: Scenario) -> tuple[int, ...]:
     """Per event type, Naor's individual threshold floor(R mu / C) read off the reward.
 
@@ -124,4 +154,4 @@ class NaorPolicy(Policy):
 
 
 __all__ = ["Policy", "AlwaysJoin", "AlwaysBalk", "RandomPolicy", "ThresholdPolicy",
-           "NaorPolicy", "naor_thresholds"]
+           "TaskThresholdPolicy", "NaorPolicy", "naor_thresholds"]

@@ -1,0 +1,187 @@
+"""The best fixed policy of a class, found by search on common random numbers.
+
+Two classes of deterministic threshold rules (`balking.policies`):
+
+- `ThresholdPolicy`: join an event of type j iff N_q <= n_j, n_j in -1 .. capacity - 1
+  (-1: never join); (capacity + 1)^n_events rules (216 in the paper's scenario), all of
+  them evaluated (`exhaustive`);
+- `TaskThresholdPolicy`: a threshold per event type and tasks left, n_{j,t}: far too
+  many to enumerate (6^18), searched by coordinate ascent (`coordinate_ascent`) from the
+  best rule of the first class: each threshold in turn is set to its best value with the
+  others fixed, sweep after sweep, until a sweep changes nothing. The result is a local
+  optimum of the class, not its optimum.
+
+Every rule is evaluated on the same episodes (the test streams of the same seeds: common
+random numbers), so rules are compared with far less noise than their values have. The
+best of many rules by its sample mean is biased (the winner's curse): `validate`
+evaluates it again on other seeds, for an unbiased mean and a 95 % interval.
+
+The objective is one column of the runners' tables: "team_reward" is maximised,
+"idle_time" and "wait_time" are minimised.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+from collections.abc import Iterable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from . import _kernel
+from .policies import Policy, TaskThresholdPolicy, ThresholdPolicy
+from .runners import _run_fixed, _seeds, environment, policy_array
+from .scenario import Scenario, _check_scenario
+from .streams import streams
+from .validation import _check_choice, _check_int
+
+OBJECTIVES = {"team_reward": 1.0, "idle_time": -1.0, "wait_time": -1.0}
+"""The objectives and their sense: +1 maximised, -1 minimised."""
+
+
+@dataclass(frozen=True)
+class Found:
+    """The best rule found and the rules evaluated on the way."""
+
+    policy: Policy
+    value: float
+    """The best rule's mean objective per episode on the search's episodes."""
+    evaluated: pd.DataFrame
+    """One row per rule evaluated: `rule` (its thresholds), `value`, `sem` (over seeds)."""
+
+
+class Scorer:
+    """Policies' mean objective per seed on the same test episodes: what `evaluate`
+    gives, without its table, for the many rules of a search. Use it in a `with` block
+    (its threads end there)."""
+
+    def __init__(self, scenario: Scenario, objective: str, seeds: list[int], episodes: int):
+        self.scenario, self.episodes = scenario, episodes
+        self.column = _kernel.METRICS.index(objective)
+        self.env = environment(scenario)
+        self.phase = np.zeros(episodes, np.int64)
+        self.factors = np.ones((episodes, 2))
+        self.streams = [streams(seed, "test") for seed in seeds]
+        self.starts = [[g.bit_generator.state for g in rngs] for rngs in self.streams]
+        self.pool = ThreadPoolExecutor(max_workers=os.cpu_count() or 1)
+
+    def _one(self, join, k):
+        """Seed k's episodes from its streams' start (a thread runs one seed at a time)."""
+        for g, state in zip(self.streams[k], self.starts[k]):
+            g.bit_generator.state = state
+        out = _run_fixed(self.env, join, self.phase, self.factors, self.streams[k],
+                         lambda n: None)
+        return out[:, self.column].mean()
+
+    def __call__(self, policy: Policy) -> np.ndarray:
+        join = policy_array(policy, self.scenario)
+        return np.array(list(self.pool.map(lambda k: self._one(join, k),
+                                           range(len(self.streams)))))
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.pool.shutdown()
+
+
+def score(scenario: Scenario, policy: Policy, objective: str, seeds: list[int],
+          episodes: int) -> np.ndarray:
+    """Per seed, the policy's mean objective per episode over `episodes` test episodes
+    (as `evaluate(scenario, policy, episodes, seeds)` has them)."""
+    with Scorer(scenario, objective, seeds, episodes) as scorer:
+        return scorer(policy)
+
+
+def _check(scenario, objective, episodes):
+    _check_scenario(scenario)
+    _check_choice("objective", objective, tuple(OBJECTIVES))
+    return _check_int("episodes", episodes, 1)
+
+
+def _record(rows, rule, per_seed):
+    rows.append({"rule": str(rule), "value": per_seed.mean(),
+                 "sem": per_seed.std(ddof=1) / np.sqrt(len(per_seed))
+                 if len(per_seed) > 1 else np.nan})
+
+
+def exhaustive(scenario: Scenario, objective: str = "team_reward",
+               seeds: int | Iterable[int] = 20, episodes: int = 50) -> Found:
+    """Every `ThresholdPolicy` of `scenario`, the best by `objective`."""
+    episodes, seeds = _check(scenario, objective, episodes), _seeds(seeds)
+    sense, rows, best = OBJECTIVES[objective], [], None
+    with Scorer(scenario, objective, seeds, episodes) as scorer:
+        for rule in itertools.product(range(-1, scenario.capacity), repeat=scenario.n_events):
+            per_seed = scorer(ThresholdPolicy(rule))
+            _record(rows, rule, per_seed)
+            if best is None or sense * per_seed.mean() > sense * best[1]:
+                best = (rule, per_seed.mean())
+    return Found(ThresholdPolicy(best[0]), best[1], pd.DataFrame(rows))
+
+
+def coordinate_ascent(scenario: Scenario, start: ThresholdPolicy,
+                      objective: str = "team_reward", seeds: int | Iterable[int] = 20,
+                      episodes: int = 50, max_sweeps: int = 10) -> Found:
+    """A `TaskThresholdPolicy` from `start` (the same threshold at every tasks left),
+    improved one threshold n_{j,t} at a time (t = 1 .. max tasks: a boat with no task
+    left never decides) until a sweep improves nothing or `max_sweeps` sweeps."""
+    episodes, seeds = _check(scenario, objective, episodes), _seeds(seeds)
+    max_sweeps = _check_int("max_sweeps", max_sweeps, 1)
+    if not isinstance(start, ThresholdPolicy):
+        raise TypeError(f"start must be a ThresholdPolicy, got {type(start).__name__}")
+    sense, rows = OBJECTIVES[objective], []
+    tasks = max(scenario.tasks) + 1
+    rule = np.repeat(np.asarray(start.thresholds)[:, None], tasks, axis=1)
+    seen = {}
+
+    def value(scorer, candidate):
+        key = tuple(tuple(int(k) for k in row) for row in candidate)
+        if key not in seen:
+            per_seed = scorer(TaskThresholdPolicy(key))
+            _record(rows, key, per_seed)
+            seen[key] = per_seed.mean()
+        return seen[key]
+
+    with Scorer(scenario, objective, seeds, episodes) as scorer:
+        rule, best = _ascend(scenario, rule, value_of=lambda c: value(scorer, c),
+                             sense=sense, max_sweeps=max_sweeps)
+    return Found(TaskThresholdPolicy(tuple(tuple(int(k) for k in row) for row in rule)), best,
+                 pd.DataFrame(rows))
+
+
+def _ascend(scenario, rule, value_of, sense, max_sweeps):
+    """Coordinate ascent of `rule` (event types x tasks left) on `value_of`."""
+    best = value_of(rule)
+    for _ in range(max_sweeps):
+        improved = False
+        for j, t in itertools.product(range(scenario.n_events), range(1, rule.shape[1])):
+            for level in range(-1, scenario.capacity):
+                if level == rule[j, t]:
+                    continue
+                candidate = rule.copy()
+                candidate[j, t] = level
+                if sense * value_of(candidate) > sense * best:
+                    rule, best, improved = candidate, value_of(candidate), True
+        if not improved:
+            break
+    return rule, best
+
+
+def validate(scenario: Scenario, policy: Policy, objective: str = "team_reward",
+             seeds: int | Iterable[int] = range(1000, 1030), episodes: int = 100
+             ) -> tuple[float, float, float]:
+    """The policy's mean objective per episode on other seeds than the search's, with a
+    95 % t interval over seeds: (mean, low, high)."""
+    episodes, seeds = _check(scenario, objective, episodes), _seeds(seeds)
+    per_seed = score(scenario, policy, objective, seeds, episodes)
+    half = (stats.t.ppf(0.975, len(per_seed) - 1) * per_seed.std(ddof=1)
+            / np.sqrt(len(per_seed)))
+    return float(per_seed.mean()), float(per_seed.mean() - half), float(per_seed.mean() + half)
+
+
+__all__ = ["OBJECTIVES", "Found", "Scorer", "score", "exhaustive", "coordinate_ascent",
+           "validate"]
