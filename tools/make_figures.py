@@ -3,8 +3,9 @@
 `make_figures.py run NOTEBOOK STAMP` executes NOTEBOOK with papermill at its default
 parameters, with `BALKING_OUTPUT` pointing to a fresh folder `STAMP.run/`. Only when every
 cell succeeded does it strip the notebook's volatile metadata, move the figures and tables
-into the repository's figures/ and data/ and the executed notebook over NOTEBOOK, and
-write STAMP: the files the run wrote, with their sha256. A failed run, or one stopped by
+(data/cache/ included) into the repository's figures/ and data/ and the executed notebook
+over NOTEBOOK, remove the files its previous run wrote and this one did not, and write
+STAMP: the files the run wrote, with their sha256. A failed run, or one stopped by
 SIGTERM or SIGINT (which stop papermill; the kernel is then killed and waited for),
 changes nothing there and removes its folder.
 
@@ -108,15 +109,26 @@ def stop_children() -> None:
     psutil.wait_procs(children, timeout=10)
 
 
+def recorded(stamp: Path) -> set[str]:
+    """The outputs `stamp` lists (none if there is no readable stamp)."""
+    try:
+        return set(json.loads(stamp.read_text())["outputs"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return set()
+
+
 def install(notebook: Path, executed: Path, output: Path, stamp: Path, start: float) -> None:
-    """Move the run's figures, tables and notebook into place and write `stamp`."""
-    outputs = {}
-    for path in sorted(p for folder in OUTPUT_FOLDERS for p in (output / folder).glob("*")):
+    """Move the run's figures, tables and notebook into place, remove what the notebook's
+    previous run wrote and this one did not, and write `stamp`."""
+    previous, outputs = recorded(stamp), {}
+    for path in sorted(p for folder in OUTPUT_FOLDERS for p in (output / folder).rglob("*")):
         if path.is_file() and not path.name.startswith("."):
             name = str(path.relative_to(output))
             outputs[name] = sha256(path)
             (ROOT / name).parent.mkdir(parents=True, exist_ok=True)
             os.replace(path, ROOT / name)
+    for name in previous - set(outputs):
+        (ROOT / name).unlink(missing_ok=True)
     shutil.copymode(notebook, executed)
     os.replace(executed, notebook)
     record = stamp.with_name(f".{stamp.name}.tmp")

@@ -1,0 +1,110 @@
+"""Results kept on disk and found again by what produced them.
+
+A study whose runs take minutes keeps its tables in `data/cache/`, committed with the
+repository, under its name and a digest of everything that produced them: its inputs,
+the package's source and the versions of the libraries that compute. `stored(name,
+inputs, compute)` reads those tables when a file of that digest exists and otherwise
+computes them and writes the file; any change to an input or to the code gives another
+digest, so that a table computed by other code is never read. Floats are written with
+all their digits, so a table read back equals the table computed; the files are gzip'd
+CSV with a fixed timestamp, so the same tables give the same bytes.
+
+Tables are read from the output folder (`balking.figures.output_root()`) or, in a
+checkout, from the repository's `data/cache/`, and always written to the output folder:
+`make figures` moves them into the repository with the notebook's other outputs and drops
+those no run used any more.
+"""
+
+from __future__ import annotations
+
+import gzip
+import hashlib
+import json
+import os
+import platform
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+import pandas as pd
+
+PACKAGE = Path(__file__).resolve().parent
+FOLDER = Path("data") / "cache"
+LIBRARIES = ("numpy", "numba", "scipy", "pandas")
+
+
+def source_digest() -> str:
+    """sha256 of the package's Python sources, file by file in name order."""
+    h = hashlib.sha256()
+    for path in sorted(PACKAGE.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def versions() -> dict[str, str]:
+    """Python's and the computing libraries' versions."""
+    from importlib.metadata import version
+    return {"python": platform.python_version(), **{lib: version(lib) for lib in LIBRARIES}}
+
+
+def digest(name: str, inputs: dict) -> str:
+    """The digest of a study's tables: its name, inputs, the source and the versions."""
+    if not (isinstance(name, str) and name and name.replace("-", "").isalnum()):
+        raise ValueError(f"name must be a non-empty string of letters, digits and '-', "
+                         f"got {name!r}")
+    if not isinstance(inputs, dict):
+        raise TypeError(f"inputs must be a dict, got {type(inputs).__name__}")
+    text = json.dumps([name, inputs, source_digest(), versions()], sort_keys=True,
+                      default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _folders() -> list[Path]:
+    from .figures import ROOT, output_root
+    return [output_root() / FOLDER, ROOT / FOLDER]
+
+
+def _table(frame: pd.DataFrame) -> bytes:
+    """`frame` as gzip'd CSV, floats in full (no name or time in the gzip header)."""
+    return gzip.compress(frame.to_csv(index=False, float_format="%.17g").encode(), mtime=0)
+
+
+def _write(path: Path, data: bytes) -> None:
+    """`data` at `path`, written beside it and renamed into place."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+
+
+def stored(name: str, inputs: dict,
+           compute: Callable[[], dict[str, pd.DataFrame]]) -> dict[str, pd.DataFrame]:
+    """`compute()`'s tables (a dict of DataFrames by table name), or the copies kept
+    under the digest of `name` and `inputs` (see the module's docstring)."""
+    key = digest(name, inputs)
+    for folder in _folders():
+        index = folder / f"{name}-{key}.json"
+        if index.is_file():
+            tables = {t: pd.read_csv(folder / f"{name}-{key}-{t}.csv.gz")
+                      for t in json.loads(index.read_text())}
+            break
+    else:
+        tables = compute()
+        if not (isinstance(tables, dict) and tables
+                and all(isinstance(t, str) and t.isidentifier() for t in tables)
+                and all(isinstance(f, pd.DataFrame) for f in tables.values())):
+            raise TypeError("compute must return a non-empty dict of DataFrames by "
+                            "identifier-like names")
+    out = _folders()[0]
+    for t, frame in tables.items():
+        _write(out / f"{name}-{key}-{t}.csv.gz", _table(frame))
+    _write(out / f"{name}-{key}.json", json.dumps(sorted(tables), indent=1).encode())
+    return {t: pd.read_csv(out / f"{name}-{key}-{t}.csv.gz") for t in tables}
+
+
+__all__ = ["stored", "digest", "source_digest", "versions"]

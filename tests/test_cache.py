@@ -1,0 +1,74 @@
+"""balking.cache: tables kept under the digest of what produced them."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from balking import cache
+
+
+@pytest.fixture
+def output(tmp_path, monkeypatch):
+    monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path))
+    return tmp_path
+
+
+def tables():
+    rng = np.random.default_rng(0)
+    return {"runs": pd.DataFrame({"x": rng.random(5) * 1e-3 + np.pi, "n": np.arange(5),
+                                  "name": list("abcde"), "flag": [True, False] * 2 + [True],
+                                  "gap": [0.1, np.nan, 2.0, -np.inf, 1 / 3]}),
+            "summary": pd.DataFrame({"mean": [1 / 7]})}
+
+
+def test_computed_once_then_read_back_exactly(output):
+    calls = []
+
+    def compute():
+        calls.append(1)
+        return tables()
+
+    first = cache.stored("study", {"seeds": 3}, compute)
+    second = cache.stored("study", {"seeds": 3}, compute)
+    assert len(calls) == 1
+    for name, frame in tables().items():
+        pd.testing.assert_frame_equal(first[name], frame, check_exact=True)
+        pd.testing.assert_frame_equal(second[name], frame, check_exact=True)
+    files = sorted(p.name for p in (output / "data" / "cache").iterdir())
+    key = cache.digest("study", {"seeds": 3})
+    assert files == [f"study-{key}-runs.csv.gz", f"study-{key}-summary.csv.gz",
+                     f"study-{key}.json"]
+
+
+def test_other_inputs_or_code_are_another_digest(output, monkeypatch, tmp_path_factory):
+    base = cache.digest("study", {"seeds": 3})
+    assert cache.digest("study", {"seeds": 4}) != base
+    assert cache.digest("other", {"seeds": 3}) != base
+    copy = tmp_path_factory.mktemp("package")
+    for path in cache.PACKAGE.glob("*.py"):
+        (copy / path.name).write_bytes(path.read_bytes())
+    monkeypatch.setattr(cache, "PACKAGE", copy)
+    assert cache.digest("study", {"seeds": 3}) == base
+    (copy / "scenario.py").write_text((copy / "scenario.py").read_text() + "\n# edited\n")
+    assert cache.digest("study", {"seeds": 3}) != base
+
+
+def test_the_same_tables_give_the_same_bytes(tmp_path, monkeypatch):
+    contents = []
+    for run in ("a", "b"):
+        monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path / run))
+        cache.stored("study", {}, tables)
+        folder = tmp_path / run / "data" / "cache"
+        contents.append({p.name: p.read_bytes() for p in folder.iterdir()})
+    assert contents[0] == contents[1]
+
+
+@pytest.mark.parametrize("name, inputs, compute, error, match", [
+    ("bad name", {}, tables, ValueError, "name must be"),
+    ("study", [1], tables, TypeError, "inputs must be a dict"),
+    ("study", {}, lambda: pd.DataFrame(), TypeError, "compute must return"),
+    ("study", {}, lambda: {"no good": pd.DataFrame()}, TypeError, "compute must return"),
+])
+def test_bad_use(output, name, inputs, compute, error, match):
+    with pytest.raises(error, match=match):
+        cache.stored(name, inputs, compute)
