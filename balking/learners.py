@@ -83,6 +83,8 @@ class QTable:
     radices: dict[str, int]
     arrays: _kernel.Table
     """The compiled table (`balking._kernel.Table`)."""
+    scenario: Scenario | None = None
+    """The scenario it was trained on (the first phase's, for a schedule)."""
     streams: tuple[np.random.Generator, ...] | None = None
     """The environment's (first page, overflow) and the agent's training streams
     (`balking.streams`), continued by further training."""
@@ -100,7 +102,7 @@ class QTable:
             arrays = _kernel.sparse_table(width, q_init)
         else:
             arrays = _kernel.dense_table(n_states, width, q_init)
-        return cls(features, radices, arrays)
+        return cls(features, radices, arrays, scenario)
 
     @property
     def sparse(self) -> bool:
@@ -145,6 +147,11 @@ class QTable:
     def nbytes(self) -> int:
         """Memory held by the table's arrays."""
         return sum(a.nbytes for a in self.arrays)
+
+    @property
+    def row_bytes(self) -> int:
+        """Memory of one more row of a sparse table (with its two hash slots)."""
+        return 8 * (2 + 2 + self.arrays.keys.shape[1] + 2)
 
     def to_frame(self) -> pd.DataFrame:
         """One row per state: the decoded features, Q-values and the greedy action.
@@ -213,16 +220,7 @@ class QLearner:
     name = "q-learner"
 
     def __post_init__(self):
-        _check_real("alpha", self.alpha, 0.0, 1.0, what="a learning rate", open_low=True)
-        _check_real("omega", self.omega, 0.0, 1.0, what="an exponent", open_low=True)
-        _check_real("epsilon", self.epsilon, 0.0, 1.0, what="a probability")
-        _check_real("epsilon_decay", self.epsilon_decay, 0.0, 1e9, what="a rate")
-        _check_real("gamma", self.gamma, 0.0, 1.0, what="a discount factor")
-        _check_real("q_init", self.q_init, -1e15, 1e15, what="a value")
-        _check_choice("target", self.target, tuple(TARGETS))
-        _check_choice("step", self.step, tuple(STEPS))
-        _check_choice("ties", self.ties, tuple(TIES))
-        _check_choice("successor", self.successor, tuple(SUCCESSORS))
+        self._check()
         self.features = _features(self.features)
         if not (isinstance(self.tables, dict) and all(
                 _is_int(seed) and seed >= 0 and isinstance(table, QTable)
@@ -234,9 +232,24 @@ class QLearner:
         if not isinstance(self.tables, SeedTables):
             self.tables = SeedTables(self.tables)
 
+    def _check(self) -> None:
+        """The learning rule's settings, checked (at construction and at every use, so
+        that a setting assigned later is checked too)."""
+        _check_real("alpha", self.alpha, 0.0, 1.0, what="a learning rate", open_low=True)
+        _check_real("omega", self.omega, 0.0, 1.0, what="an exponent", open_low=True)
+        _check_real("epsilon", self.epsilon, 0.0, 1.0, what="a probability")
+        _check_real("epsilon_decay", self.epsilon_decay, 0.0, 1e9, what="a rate")
+        _check_real("gamma", self.gamma, 0.0, 1.0, what="a discount factor")
+        _check_real("q_init", self.q_init, -1e15, 1e15, what="a value")
+        _check_choice("target", self.target, tuple(TARGETS))
+        _check_choice("step", self.step, tuple(STEPS))
+        _check_choice("ties", self.ties, tuple(TIES))
+        _check_choice("successor", self.successor, tuple(SUCCESSORS))
+
     @property
     def rule(self) -> _kernel.Rule:
-        """The learning rule as the compiled loop takes it."""
+        """The learning rule as the compiled loop takes it (its settings checked)."""
+        self._check()
         return _kernel.Rule(TARGETS[self.target], STEPS[self.step], float(self.alpha),
                             float(self.omega), float(self.epsilon), float(self.epsilon_decay),
                             float(self.gamma), TIES[self.ties], SUCCESSORS[self.successor],

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable
+from dataclasses import fields
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -19,7 +20,8 @@ import pandas as pd
 from . import _kernel
 from .learners import QLearner, _radices
 from .policies import Policy
-from .scenario import Scenario, Schedule, _is_int, _is_real, as_schedule
+from .scenario import SCHEDULABLE, Scenario, Schedule, _is_int, _is_real, as_schedule
+from .validation import _check_memory
 from .streams import streams
 
 CHUNK = 500
@@ -178,8 +180,13 @@ def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,
     schedule = as_schedule(scenario)
     episodes, seeds = _episodes(episodes), _seeds(seeds)
     _check_size(episodes, seeds)
-    _check_tables(learner, schedule.base)
+    _check_tables(learner, schedule.base, training=True)
     tables = {seed: learner.table(seed, schedule.base) for seed in seeds}
+    for table in tables.values():
+        if table.sparse:
+            _check_memory((table.n_rows + schedule.base.episode_events) * table.row_bytes,
+                          f"{learner.name}'s table, with room for an episode of "
+                          f"{schedule.base.episode_events} decisions,")
     _check_horizon(schedule, max(t.episodes for t in tables.values()) + episodes - 1)
     env = environment(schedule)
     factors = np.ones((episodes, 2))
@@ -274,9 +281,19 @@ def policy_array(policy: Policy, scenario: Scenario | Schedule) -> np.ndarray:
     return np.ascontiguousarray(table)
 
 
-def _check_tables(learner: QLearner, scenario: Scenario) -> None:
+def _check_tables(learner: QLearner, scenario: Scenario, training: bool = False) -> None:
+    """The learner's tables fit `scenario`; to train them further, it must also be the
+    scenario they were trained on, but for the fields a schedule may change."""
     radices = _radices(scenario)
     for table in learner.tables.values():
         if table.radices != radices:
             raise ValueError(f"{learner.name} was trained on a scenario of another shape "
                              f"({table.radices}); this one has {radices}")
+        if training and table.scenario is not None:
+            changed = [f.name for f in fields(Scenario) if f.name not in SCHEDULABLE
+                       and getattr(table.scenario, f.name) != getattr(scenario, f.name)]
+            if changed:
+                raise ValueError(f"scenario: {learner.name} was trained with other "
+                                 f"{', '.join(changed)}; only {sorted(SCHEDULABLE)} may "
+                                 f"change between training calls (a new learner learns "
+                                 f"another scenario)")

@@ -365,3 +365,25 @@ def test_a_change_beyond_the_run_is_refused():
 def test_a_run_too_large_for_memory_is_refused_before_it_starts():
     with pytest.raises(ValueError, match="GiB for the result table"):
         train(Scenario(), IndependentLearners(), 10**9, seeds=[0])
+
+
+def test_training_further_on_another_scenario_is_refused():
+    learner = IndependentLearners(observe_queue=True)
+    train(Scenario(), learner, 20, seeds=[0])
+    train(Scenario(mu=0.3), learner, 20, seeds=[0])  # mu may change, as in a schedule
+    with pytest.raises(ValueError, match="trained with other reading"):
+        train(Scenario(reading="rates"), learner, 20, seeds=[0])
+    evaluate(Scenario(reading="rates"), learner, 5)  # testing elsewhere is allowed
+
+
+def test_a_setting_assigned_after_construction_is_checked():
+    learner = IndependentLearners()
+    learner.alpha = 50.0
+    with pytest.raises(ValueError, match=r"alpha must be a learning rate in \(0, 1\]"):
+        train(Scenario(), learner, 5, seeds=[0])
+
+
+def test_a_sparse_table_too_large_for_memory_is_refused():
+    s = Scenario(n_boats=1000, n_locations=1000, episode_events=10**7)
+    with pytest.raises(ValueError, match="would need .* of memory"):
+        train(s, TeamLearner(), 1, seeds=[0])
