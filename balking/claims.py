@@ -1,4 +1,5 @@
-"""The paper's claims C1-C11 (see MODEL.md), each measured on `Runs` by a rule fixed in advance.
+"""The paper's claims C1-C11 (listed in docs/model.md), each measured on `Runs` by a rule
+fixed in advance.
 
 Each claim function takes the `Runs` of one scenario and returns a `Claim`: the paper's
 figure, the measured figure, its 95 % interval and a verdict in `VERDICTS`. The rules are

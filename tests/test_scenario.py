@@ -30,7 +30,8 @@ def test_scenario_is_frozen():
 
 
 def test_literal_reading_matches_the_model():
-    """MODEL.md: mu_bar = t_serv = 1/mu; a join costs at least 2.7, a failure ~29.6 - N_q."""
+    """docs/model.md, literal reading: mu_bar = t_serv = 1/mu; a join costs at least 2.7,
+    a failure ~29.6 - N_q."""
     s = Scenario(reading="literal")
     assert s.reward_terms == pytest.approx({"mu_bar": 1 / 0.27, "lam_bar": 0.25,
                                             "t_serv": 1 / 0.27})
@@ -42,8 +43,8 @@ def test_literal_reading_matches_the_model():
 
 
 def test_rates_reading_matches_the_model():
-    """MODEL.md: mu_bar = t_serv = mu; a join is worth 1 - 0.27 (N_q + 1), a failure
-    -2.16 + N_q."""
+    """docs/model.md, rates reading: mu_bar = t_serv = mu; a join is worth
+    1 - 0.27 (N_q + 1), a failure -2.16 + N_q."""
     s = Scenario(reading="rates")
     assert s.reward_terms == pytest.approx({"mu_bar": 0.27, "lam_bar": 0.25, "t_serv": 0.27})
     for n in range(5):

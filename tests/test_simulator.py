@@ -220,7 +220,7 @@ def test_first_safe_balk_earns_R_T(fields):
     ("rates", 1 - 0.27, -2 * 0.27 / 0.25),
 ])
 def test_simulated_first_rewards_are_the_models(reading, join_0, fail_0):
-    """MODEL.md's numbers, from the simulator."""
+    """The first rewards that docs/model.md gives for each reading, from the simulator."""
     s = Scenario(episode_events=1, task_time=math.inf, reading=reading)
     join = evaluate(s, AlwaysJoin(), 5, seeds=[0])
     fail = evaluate(dataclasses.replace(s, p_fail=(1.0, 1.0, 1.0)), AlwaysBalk(), 5, seeds=[0])
