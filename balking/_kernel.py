@@ -26,7 +26,7 @@ Event order
     once. After `episode_events` decisions, or when no boat has tasks left, no more
     events come and the task clocks stop; the requests still in the system are served,
     so each idle time counts whole.
-Actions and rewards (Section 4 of the paper)
+Actions and rewards (the paper's Problem Formulation)
     Join: a request of length Exp(mu) enters the queue and the boat waits until it is
     served; balk: with probability p_fail of the event type the boat fails and a repair
     of length Exp(mu / repair_factor) enters the queue, otherwise it carries on. The
@@ -40,7 +40,8 @@ Random numbers (common random numbers)
     uniform that picks the struck boat (its place in the list of those it can strike), the uniform of its type, the uniform of the
     failure draw if it balks, and a standard exponential that is its request's length
     (over mu for a join, times repair_factor over mu for a repair); for each boat, the
-    work of each of its tasks (standard exponentials times task_time). Decisions beyond
+    work of as many tasks as the boat with most has (standard exponentials times
+    task_time; none when tasks never end). Decisions beyond
     the first PAGE draw theirs a page at a time (`turn_page`) from a second generator.
     So, on one seed, every policy meets the same k-th event of the same episode, with the
     same type, the same service or repair length and the same failure draw, and every

@@ -139,7 +139,7 @@ def naor_thresholds(scenario: Scenario) -> tuple[int, ...]:
         R = scenario.reward_join(0) - (p * scenario.reward_fail(0) + (1 - p) * scenario.R_T)
         C = (scenario.reward_terms["mu_bar"] + p) * scenario.mu
         out.append(-1 if R < 0 else 0 if R == 0
-                   else min(naor_threshold(R, C, scenario.mu), scenario.n_boats))
+                   else min(naor_threshold(R, C, scenario.mu), scenario.capacity))
     return tuple(out)
 
 

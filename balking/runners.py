@@ -173,7 +173,7 @@ def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,
     `learner` keeps one table per seed (`learner.tables`) and training a seed again
     continues from its table and its streams. Returns one row per (seed, episode) with
     the episode's metrics (see `balking.METRICS`) and its generating `lam` and `mu`.
-    `progress` shows a bar (default: in a Jupyter kernel unless BALKING_PROGRESS=0).
+    `progress=True` shows a bar (so does BALKING_PROGRESS=1; see `_show_progress`).
     """
     if not isinstance(learner, QLearner):
         raise TypeError(f"learner must be a QLearner, got {type(learner).__name__}")

@@ -1,10 +1,10 @@
 """The scenario: the paper's water-monitoring set-up and every choice it leaves open.
 
 `Scenario` holds the values the paper states (five boats, thirty locations, lam = 0.25,
-mu = 0.27, twenty events an episode, the rewards of Section 4, the events of Table 1) and,
-as named fields with defaults, every choice the paper leaves open (see the README's
-ambiguity ledger). `Schedule` changes some of its values from a given episode on, as in
-the paper's service-rate and event-mix experiments.
+mu = 0.27, twenty events an episode, the rewards of its Problem Formulation, the events of
+Table 1) and, as named fields with defaults, every choice the paper leaves open (see
+docs/ambiguity-ledger.md). `Schedule` changes some of its values from a given episode on,
+as in the paper's service-rate and event-mix experiments.
 
 Bounds. The rates, the reward constants and the sizes are bounded (`RATE_RANGE`,
 `REWARD_LIMIT`, `SIZE_LIMITS`) so that every reward, team reward and Q-value stays
@@ -45,7 +45,7 @@ class Scenario:
     """One configuration of the boats, the operator's queue and the reward.
 
     Fields marked [paper] are the paper's values; fields marked [choice] are where the
-    paper is silent, each with the default argued in the README's ambiguity ledger.
+    paper is silent, each with the default argued in docs/ambiguity-ledger.md.
     """
 
     n_boats: int = 5

@@ -6,14 +6,16 @@ test never replays a training episode; each of the two is spawned into four gene
 - environment: every draw of the model (event gaps, struck boat, event type, failure,
   service and repair lengths, task lengths), a fixed count per episode
   (`balking._kernel.start`), so episode e of a seed is the same whatever policy acts;
+- overflow: the same draws for an episode's decisions beyond its first
+  `balking._kernel.PAGE` (256), a page at a time;
 - agent: the learner's exploration and ties, a random policy's draws;
 - noise: the test phase's noise on lam and mu, one pair of uniforms per episode, scaled
   by the noise level.
 
 So on the same seed every learner is trained on the same environment and every policy is
 tested on the same one (common random numbers), at every noise level with the same
-uniforms; only which boat an event strikes, and when, depends on the policy (the
-k-th event strikes the boat of the same rank among those it can strike).
+uniforms; only which boat an event strikes, and when, depends on the policy (the k-th
+event strikes the boat at the same place of the list of those it can strike).
 """
 
 from __future__ import annotations
