@@ -26,6 +26,10 @@ export PYTHONHASHSEED := 0
 VENV_PY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/.installed
 
+# Runs kept by balking.cache.remembered: `make figures` fills it, `make test` reads it, so
+# that nbval re-executes the notebooks without simulating again (git ignores .cache/).
+RUNS_CACHE := $(CURDIR)/.cache/runs
+
 .PHONY: help venv test bench lock clean distclean
 
 help: ## Show this help (targets and one-line descriptions)
@@ -65,7 +69,7 @@ FORCE:
 
 test: venv ## Run the test suite, then nbval on notebooks/ (extra pytest args: make test PYTEST_ARGS='-m "not slow"')
 	@out=$$(mktemp -d); trap 'rm -rf "$$out"' EXIT; \
-	export BALKING_OUTPUT="$$out"; \
+	export BALKING_OUTPUT="$$out" BALKING_CACHE="$(RUNS_CACHE)"; \
 	$(VENV_PY) -m pytest $(PYTEST_ARGS) tests notebooks --nbval --nbval-current-env \
 	  --nbval-sanitize-with tests/nbval_sanitize.cfg
 
@@ -90,10 +94,11 @@ lock: ## Regenerate environment.txt: fresh scratch venv, pip install DIRECT_DEPS
 	mv "$$tmp/environment.txt" environment.txt; \
 	echo "lock: wrote environment.txt ($$(grep -vc '^#' environment.txt) pins)"
 
-clean: ## Remove caches (__pycache__, .pytest_cache, numba *.nbi/*.nbc); keeps .venv, data/, figures/
+clean: ## Remove caches (__pycache__, .pytest_cache, numba *.nbi/*.nbc, .cache/runs); keeps .venv, data/, figures/
 	find . \( -path './$(VENV)' -o -path ./.git -o -path ./data -o -path ./figures \) -prune \
 	  -o -type d \( -name __pycache__ -o -name .pytest_cache \) -prune -exec rm -rf {} + \
 	  -o -type f \( -name '*.nbi' -o -name '*.nbc' -o -name '*.pyc' \) -exec rm -f {} +
+	rm -rf $(RUNS_CACHE)
 
 distclean: clean ## clean, and also remove the virtualenv (.venv/)
 	rm -rf $(VENV)
@@ -131,4 +136,4 @@ readme: venv ## Rewrite the README's claims table from data/claims.csv (only if 
 executed-notebooks: $(NOTEBOOK_STAMPS)
 
 notebooks/.stamps/%: notebooks/%.ipynb $(PACKAGE_SOURCES) | $(VENV_STAMP)
-	@exec $(VENV_PY) tools/make_figures.py run $< $@
+	@BALKING_CACHE="$(RUNS_CACHE)" exec $(VENV_PY) tools/make_figures.py run $< $@

@@ -1,5 +1,13 @@
 """Results kept on disk and found again by what produced them.
 
+Two stores. `remembered` keeps the results of single runs (`train` and `evaluate`, per
+seed) in the folder `$BALKING_CACHE`, if that is set (`make figures` and `make test` set
+it to `.cache/runs` in the repository, which git ignores; only the runs of the current
+source are kept), so that a run made again with the same arguments on the same code is
+read back instead: `make test` re-executes the
+notebooks that `make figures` just ran without simulating again. `stored` keeps a study's
+tables in the repository, committed:
+
 A study whose runs take minutes keeps its tables in `data/cache/`, committed with the
 repository, under its name and a digest of everything that produced them: its inputs,
 the package's source and the versions of the libraries that compute. `stored(name,
@@ -17,11 +25,14 @@ those no run used any more.
 
 from __future__ import annotations
 
+import functools
 import gzip
 import hashlib
 import json
 import os
+import pickle
 import platform
+import shutil
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -35,13 +46,20 @@ LIBRARIES = ("numpy", "numba", "scipy", "pandas")
 
 def source_digest() -> str:
     """sha256 of the package's Python sources, file by file in name order."""
+    paths = sorted(PACKAGE.glob("*.py"))
+    return _digest_of(tuple((str(p), p.stat().st_mtime_ns, p.stat().st_size) for p in paths))
+
+
+@functools.lru_cache(maxsize=8)
+def _digest_of(files: tuple) -> str:
     h = hashlib.sha256()
-    for path in sorted(PACKAGE.glob("*.py")):
-        h.update(path.name.encode())
-        h.update(path.read_bytes())
+    for path, _, _ in files:
+        h.update(Path(path).name.encode())
+        h.update(Path(path).read_bytes())
     return h.hexdigest()
 
 
+@functools.cache
 def versions() -> dict[str, str]:
     """Python's and the computing libraries' versions."""
     from importlib.metadata import version
@@ -107,4 +125,56 @@ def stored(name: str, inputs: dict,
     return {t: pd.read_csv(out / f"{name}-{key}-{t}.csv.gz") for t in tables}
 
 
-__all__ = ["stored", "digest", "source_digest", "versions"]
+def memo_folder() -> Path | None:
+    """Where `remembered` keeps runs: a folder of `$BALKING_CACHE` for this source (none
+    if it is not set)."""
+    folder = os.environ.get("BALKING_CACHE")
+    return Path(folder) / source_digest()[:16] if folder else None
+
+
+def _prune(folder: Path) -> None:
+    """Remove the runs kept for other sources than this one (they are never read again)."""
+    for other in folder.parent.iterdir():
+        if other.is_dir() and other != folder and len(other.name) == len(folder.name):
+            shutil.rmtree(other, ignore_errors=True)
+
+
+def remembered(call: Callable[[], tuple], compute: Callable[[], object],
+               keep: Callable[[object], bool], spec: dict | None = None):
+    """`compute()`, or the value kept for `call()` (a tuple of texts and numbers naming a
+    run wholly: what it does and every input; a function, so that nothing is spent on it
+    when no cache is set) on this source and these versions. A new value is kept if
+    `keep(value)`; `spec`, if given, is how to run it again (`run_again(spec)`), kept
+    beside it so that a cached value can be checked."""
+    folder = memo_folder()
+    if folder is None:
+        return compute()
+    text = json.dumps([list(call()), versions()], default=repr)
+    path = folder / f"{hashlib.sha256(text.encode()).hexdigest()}.pkl"
+    if path.is_file():
+        with path.open("rb") as f:
+            return pickle.load(f)["value"]
+    value = compute()
+    if keep(value):
+        if not folder.is_dir():
+            folder.mkdir(parents=True, exist_ok=True)
+            _prune(folder)
+        _write(path, pickle.dumps({"spec": spec, "value": value}))
+    return value
+
+
+def run_again(spec: dict):
+    """Run again what a kept value's `spec` describes (see `remembered`)."""
+    from . import runners
+    kind = spec["kind"]
+    if kind == "train":
+        learner = spec["learner"]
+        return runners.train(spec["scenario"], learner, spec["episodes"], [spec["seed"]])
+    if kind == "evaluate":
+        return runners.evaluate(spec["scenario"], spec["policy"], spec["episodes"],
+                                [spec["seed"]], spec["noise"], spec["noise_scale"])
+    raise ValueError(f"spec kind must be 'train' or 'evaluate', got {kind!r}")
+
+
+__all__ = ["stored", "remembered", "run_again", "memo_folder", "digest", "source_digest",
+           "versions"]

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pandas as pd
 
+from . import cache
 from .learners import IndependentLearners, QLearner, TeamLearner
 from .policies import AlwaysBalk, AlwaysJoin, NaorPolicy
 from .runners import _seeds, evaluate, train
@@ -293,6 +294,12 @@ def long_training(scenario: Scenario, learner: str = "TL",
     checkpoints = sorted(set(_items("checkpoints", checkpoints, _count)))
     seeds, block = _seeds(seeds), _count("block", block)
     test_episodes = _count("test_episodes", test_episodes)
+    args = (scenario, learner, checkpoints, seeds, test_episodes, block)
+    return cache.remembered(lambda: ("long_training", repr(scenario), *args[1:]),
+                            lambda: _long_training(*args), keep=lambda value: True)
+
+
+def _long_training(scenario, learner, checkpoints, seeds, test_episodes, block):
     batch = os.cpu_count() or 1
     curves, tests = [], []
     for i in range(0, len(seeds), batch):

@@ -17,6 +17,7 @@ subclass `QLearner` and set `features` and `successor`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -254,6 +255,10 @@ class QLearner:
                             float(self.omega), float(self.epsilon), float(self.epsilon_decay),
                             float(self.gamma), TIES[self.ties], SUCCESSORS[self.successor],
                             float(self.q_init))
+
+    def untrained(self) -> QLearner:
+        """A copy of this learner (its settings) with no table."""
+        return dataclasses.replace(self, tables=SeedTables())
 
     def table(self, seed: int, scenario: Scenario) -> QTable:
         """The table of `seed`, new and empty if that seed has not been trained."""

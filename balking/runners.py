@@ -9,6 +9,7 @@ Seeds run in threads (the compiled loops release the GIL), on every core.
 
 from __future__ import annotations
 
+import hashlib
 import os
 from collections.abc import Iterable
 from dataclasses import fields
@@ -17,7 +18,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pandas as pd
 
-from . import _kernel
+from . import _kernel, cache
 from .learners import QLearner, _radices
 from .policies import Policy
 from .scenario import SCHEDULABLE, Scenario, Schedule, _is_int, _is_real, as_schedule
@@ -28,6 +29,11 @@ CHUNK = 500
 """Episodes a thread simulates between two progress updates (results do not depend on it)."""
 
 COUNTS = ("joins", "balks", "failures", "decisions", "max_in_system", "tasks_done")
+
+MEMO_TABLE_BYTES = 2**20
+"""A training run is kept by `balking.cache.remembered` only if its table is no larger
+(the independent learners' are; the team learner's, of hundreds of thousands of joint
+states, are computed again)."""
 
 NOISE_SCALES = ("half-width", "stdev")
 """What a noise level a means: the half-width of the uniform factor 1 + U(-a, a), or its
@@ -193,13 +199,27 @@ def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,
 
     def one(seed, tick):
         table = tables[seed]
-        if table.streams is None:
-            table.streams = streams(seed, "train")[:3]
-        first = table.episodes
-        phase = _phase_of(schedule, first, episodes)
-        out = _run_learner(env, learner, table, phase, factors, table.streams, True, tick)
-        table.episodes += episodes
-        return _frame(out, env, phase, factors, first, seed, learner.name)
+        fresh = table.episodes == 0 and table.streams is None
+
+        def compute():
+            if table.streams is None:
+                table.streams = streams(seed, "train")[:3]
+            first = table.episodes
+            phase = _phase_of(schedule, first, episodes)
+            out = _run_learner(env, learner, table, phase, factors, table.streams, True, tick)
+            table.episodes += episodes
+            return (_frame(out, env, phase, factors, first, seed, learner.name),
+                    (table.arrays, table.streams, table.episodes))
+
+        def call():  # before compute: the table as training finds it
+            return ("train", repr(schedule), _learner_key(learner), episodes, seed,
+                    _table_digest(table))
+
+        spec = (dict(kind="train", scenario=schedule, learner=learner.untrained(),
+                     episodes=episodes, seed=seed) if fresh else None)
+        frame, (table.arrays, table.streams, table.episodes) = cache.remembered(
+            call, compute, keep=lambda value: table.nbytes <= MEMO_TABLE_BYTES, spec=spec)
+        return frame
 
     return _parallel(one, seeds, episodes * len(seeds), progress, f"train {learner.name}")
 
@@ -245,18 +265,45 @@ def evaluate(scenario: Scenario | Schedule, policy: Policy | QLearner, episodes:
     name = getattr(policy, "name", type(policy).__name__)
 
     def one(seed, tick):
-        rngs = streams(seed, "test")
-        factors = np.ones((episodes, 2))
-        if noise > 0:
-            factors += half_width * (2.0 * rngs.noise.random((episodes, 2)) - 1.0)
-        if isinstance(policy, QLearner):
-            out = _run_learner(env, policy, policy.tables[seed], phase, factors, rngs, False,
-                               tick)
-        else:
-            out = _run_fixed(env, join, phase, factors, rngs, tick)
-        return _frame(out, env, phase, factors, 0, seed, name)
+        def compute():
+            rngs = streams(seed, "test")
+            factors = np.ones((episodes, 2))
+            if noise > 0:
+                factors += half_width * (2.0 * rngs.noise.random((episodes, 2)) - 1.0)
+            if isinstance(policy, QLearner):
+                out = _run_learner(env, policy, policy.tables[seed], phase, factors, rngs,
+                                   False, tick)
+            else:
+                out = _run_fixed(env, join, phase, factors, rngs, tick)
+            return _frame(out, env, phase, factors, 0, seed, name)
+
+        def call():
+            acting = ((_learner_key(policy), _table_digest(policy.tables[seed]))
+                      if isinstance(policy, QLearner)
+                      else (name, hashlib.sha256(join.tobytes()).hexdigest()))
+            return ("evaluate", repr(schedule), acting, episodes, seed, noise, noise_scale)
+
+        spec = (None if isinstance(policy, QLearner) else dict(
+            kind="evaluate", scenario=schedule, policy=policy, episodes=episodes, seed=seed,
+            noise=noise, noise_scale=noise_scale))
+        return cache.remembered(call, compute, keep=lambda frame: True, spec=spec)
 
     return _parallel(one, seeds, episodes * len(seeds), progress, f"evaluate {name}")
+
+
+def _learner_key(learner: QLearner) -> tuple:
+    """What a learner's runs depend on besides its tables: its class and rule."""
+    return (type(learner).__qualname__, learner.name, learner.features, learner.rule)
+
+
+def _table_digest(table) -> str:
+    """A digest of a table's state: its arrays, episodes and training streams."""
+    h = hashlib.sha256(repr((table.episodes, table.features)).encode())
+    for array in table.arrays:
+        h.update(array.tobytes())
+    for g in table.streams or ():
+        h.update(repr(g.bit_generator.state).encode())
+    return h.hexdigest()
 
 
 def policy_array(policy: Policy, scenario: Scenario | Schedule) -> np.ndarray:

@@ -1,7 +1,14 @@
-"""Shared fixtures: the statistical checks against theory."""
+"""Shared fixtures: the statistical checks against theory; unit tests run uncached."""
 
 import numpy as np
 import pytest
+
+
+@pytest.fixture(autouse=True)
+def no_remembered_runs(monkeypatch):
+    """Every test computes its runs (the notebooks that nbval runs may read
+    $BALKING_CACHE; a test that wants a cache sets its own)."""
+    monkeypatch.delenv("BALKING_CACHE", raising=False)
 
 
 def _assert_mean(values, expected, n_se=5.0, max_rel_se=0.01):

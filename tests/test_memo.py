@@ -1,0 +1,110 @@
+"""balking.cache.remembered: runs read back from $BALKING_CACHE are the runs computed."""
+
+import functools
+import pickle
+import random
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from balking import (AlwaysJoin, IndependentLearners, NaorPolicy, Scenario, TeamLearner,
+                     evaluate, train)
+from balking.figures import ROOT
+
+assert_same = functools.partial(pd.testing.assert_frame_equal, check_exact=True)
+
+
+@pytest.fixture
+def memo(tmp_path, monkeypatch):
+    monkeypatch.setenv("BALKING_CACHE", str(tmp_path))
+    return tmp_path
+
+
+def runs(learner_factory):
+    s = Scenario()
+    learner = learner_factory()
+    trained = train(s, learner, 60, seeds=[0, 1])
+    more = train(s, learner, 40, seeds=[0, 1])
+    tested = evaluate(s, learner, 10)
+    fixed = evaluate(s, NaorPolicy(), 10, seeds=[2], noise=0.2)
+    return learner, [trained, more, tested, fixed]
+
+
+@pytest.mark.parametrize("factory", [lambda: IndependentLearners(observe_queue=True),
+                                     TeamLearner], ids=["IL-O", "TL"])
+def test_a_remembered_run_is_the_run(memo, monkeypatch, factory):
+    monkeypatch.delenv("BALKING_CACHE")
+    plain_learner, plain = runs(factory)
+    monkeypatch.setenv("BALKING_CACHE", str(memo))
+    first_learner, first = runs(factory)
+    kept = sorted(memo.glob("*/*.pkl"))
+    assert len(kept) == 4 + 2 + 1  # per seed: two trainings, a test; Naor's test
+    again_learner, again = runs(factory)
+    assert sorted(memo.glob("*/*.pkl")) == kept
+    for a, b, c in zip(plain, first, again):
+        assert_same(a, b)
+        assert_same(a, c)
+    for seed in (0, 1):
+        for learner in (first_learner, again_learner):
+            for x, y in zip(plain_learner.tables[seed].arrays, learner.tables[seed].arrays):
+                np.testing.assert_array_equal(x, y)
+            assert learner.tables[seed].episodes == 100
+
+
+def test_a_training_with_a_large_table_is_not_kept(memo, monkeypatch):
+    monkeypatch.setattr("balking.runners.MEMO_TABLE_BYTES", 0)
+    train(Scenario(), TeamLearner(), 20, seeds=[0])
+    evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
+    assert len(list(memo.glob("*/*.pkl"))) == 1
+
+
+def test_runs_of_another_source_are_dropped(memo, monkeypatch):
+    evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
+    old = sorted(memo.iterdir())
+    monkeypatch.setattr("balking.cache.source_digest", lambda: "f" * 64)
+    evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
+    assert [p.name for p in memo.iterdir()] == ["f" * 16] and old[0].name != "f" * 16
+
+
+def test_another_argument_is_another_run(memo):
+    s = Scenario()
+    evaluate(s, AlwaysJoin(), 10, seeds=[0])
+    evaluate(s, AlwaysJoin(), 11, seeds=[0])
+    evaluate(s, AlwaysJoin(), 10, seeds=[1])
+    evaluate(Scenario(mu=0.3), AlwaysJoin(), 10, seeds=[0])
+    train(s, IndependentLearners(alpha=0.2), 10, seeds=[0])
+    train(s, IndependentLearners(alpha=0.3), 10, seeds=[0])
+    assert len(list(memo.glob("*/*.pkl"))) == 6
+
+
+RECOMPUTE = """
+import pickle, sys
+import pandas as pd
+from balking.cache import run_again
+with open(sys.argv[1], "rb") as f:
+    kept = pickle.load(f)
+fresh = run_again(kept["spec"])
+value = kept["value"][0] if kept["spec"]["kind"] == "train" else kept["value"]
+pd.testing.assert_frame_equal(fresh, value, check_exact=True)
+print("same")
+"""
+
+
+def test_a_sampled_kept_run_is_computed_again_the_same_in_a_fresh_process(memo):
+    """Runs kept by this test session's own calls, and (when `make test` runs after
+    `make figures`) by the notebooks' runs in .cache/runs: one of each sampled."""
+    s = Scenario()
+    train(s, IndependentLearners(observe_queue=True), 30, seeds=[4])
+    evaluate(s, NaorPolicy(), 12, seeds=[5])
+    folders = [memo, ROOT / ".cache" / "runs"]
+    entries = [p for folder in folders for p in sorted(folder.glob("*/*.pkl"))]
+    with_spec = [p for p in entries if pickle.loads(p.read_bytes())["spec"] is not None]
+    sample = random.Random(0).sample(with_spec, min(3, len(with_spec)))
+    assert sample
+    for path in sample:
+        out = subprocess.run([sys.executable, "-c", RECOMPUTE, str(path)], capture_output=True,
+                             text=True, env={"PATH": "", "PYTHONHASHSEED": "0"}, cwd=ROOT)
+        assert out.returncode == 0 and out.stdout.strip() == "same", out.stderr
