@@ -172,6 +172,10 @@ BAD = {  # per notebook, runs of bad values: each run's values fail together
          "long_checkpoints": [0], "long_seeds": 0, "block": 0},
         {"training_episodes": [1000]},
     ],
+    "07_environments": [
+        {"reading": "x", "seeds": 1, "episodes": 0, "test_episodes": 0, "crn_seeds": 501,
+         "crn_episodes": -1},
+    ],
     "explore": [
         {"lam": 0, "mu": -1, "n_boats": 0, "repair_factor": -2.0, "reading": "x",
          "episodes": 0, "seeds": 0, "test_episodes": 0},
