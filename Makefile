@@ -13,11 +13,12 @@ MAKEFLAGS += --no-builtin-rules
 PYTHON ?= python3
 VENV ?= .venv
 PYTEST_ARGS ?=
+TEST_JOBS ?= 2
 
 # Direct dependencies of the research environment; `make lock` resolves them
 # (latest compatible versions) and freezes the full closure into environment.txt.
 DIRECT_DEPS := numba numpy scipy pandas matplotlib seaborn jupyter papermill gymnasium pettingzoo \
-               nbval pytest hypothesis nbstripout ipykernel tqdm psutil
+               nbval pytest pytest-xdist hypothesis nbstripout ipykernel tqdm psutil
 
 # Reproducibility for every recipe (and the processes they start).
 export SOURCE_DATE_EPOCH := 0
@@ -70,7 +71,8 @@ FORCE:
 test: venv ## Run the test suite, then nbval on notebooks/ (extra pytest args: make test PYTEST_ARGS='-m "not slow"')
 	@out=$$(mktemp -d); trap 'rm -rf "$$out"' EXIT; \
 	export BALKING_OUTPUT="$$out" BALKING_CACHE="$(RUNS_CACHE)"; \
-	$(VENV_PY) -m pytest $(PYTEST_ARGS) tests notebooks --nbval --nbval-current-env \
+	$(VENV_PY) -m pytest -n $(TEST_JOBS) --dist loadscope $(PYTEST_ARGS) tests notebooks \
+	  --nbval --nbval-current-env \
 	  --nbval-sanitize-with tests/nbval_sanitize.cfg
 
 bench: venv ## Run the benchmarks (benchmarks/bench.py)

@@ -12,42 +12,44 @@ other.
 State (`Sim`, arrays changed in place)
     Each boat is in autonomy (A), waiting (W: a request of its own is queued or in
     service) or failed (F: a repair of its own is queued or in service), with N_tasks
-    tasks left; a boat with none left is done. The boats in autonomy with tasks left
-    ("working") form a binary heap ordered by the time their current task would end.
-    The operator serves one request at a time, FIFO or SJF (shortest first,
-    non-preemptive), from a ring buffer. N_q, what a deciding boat sees, counts the
-    requests in the system, or only those queued behind the one in service.
+    tasks left; a boat with none left is done. A boat works through its tasks while in
+    autonomy; its tasks left are counted from the work it has done when they are needed
+    (`tasks_left`), and the working boats form a heap ordered by the time each would
+    finish its last task. The operator serves one request at a time, FIFO or SJF
+    (shortest first, non-preemptive), from a ring buffer. N_q, what a deciding boat
+    sees, counts the requests in the system, or only those queued behind the one in
+    service.
 Event order
-    The next happening is the earliest of: the end of the operator's current service,
-    the end of a working boat's task, the next event. Events come as a Poisson process
-    of rate lam in the time during which the event process is on (`event_rate`: while
-    some boat works, in the paper's reading); each strikes a boat drawn uniformly among
-    those it can strike, with a type drawn from the event mix, and that boat decides at
-    once. After `episode_events` decisions, or when no boat has tasks left, no more
-    events come and the task clocks stop; the requests still in the system are served,
-    so each idle time counts whole.
+    The next happening is the earliest of: the end of the operator's current service, a
+    working boat's finishing its last task, the next event. Events come as a Poisson
+    process of rate lam in the time during which the event process is on (`event_rate`:
+    while some boat works, in the paper's reading); each strikes a boat drawn uniformly
+    among those it can strike, with a type drawn from the event mix, and that boat
+    decides at once. After `episode_events` decisions, or when no boat has tasks left, no
+    more events come and the task clocks stop; the requests still in the system are
+    served, so each idle time counts whole.
 Actions and rewards (the paper's Problem Formulation)
     Join: a request of length Exp(mu) enters the queue and the boat waits until it is
     served; balk: with probability p_fail of the event type the boat fails and a repair
     of length Exp(mu / repair_factor) enters the queue, otherwise it carries on. The
     rewards are the scenario's own, tabulated by N_q (`Scenario.reward_join`,
-    `Scenario.reward_fail` and R_T, in the columns R_JOIN, R_FAIL, R_T of `Env.par`).
+    `Scenario.reward_fail` and R_T, in the blocks of `Env.par` that `columns` names).
 Random numbers (common random numbers)
     `start` draws the episode's randomness at once from the environment's generator, a
     fixed count per episode whatever the policy: for each of its first `PAGE` decisions
-    (all of them unless an episode has more), its
-    event's gap (a standard exponential, over lam, in the event process's time), the
-    uniform that picks the struck boat (its place in the list of those it can strike), the uniform of its type, the uniform of the
-    failure draw if it balks, and a standard exponential that is its request's length
-    (over mu for a join, times repair_factor over mu for a repair); for each boat, the
-    work of as many tasks as the boat with most has (standard exponentials times
-    task_time; none when tasks never end). Decisions beyond
-    the first PAGE draw theirs a page at a time (`turn_page`) from a second generator.
-    So, on one seed, every policy meets the same k-th event of the same episode, with the
-    same type, the same service or repair length and the same failure draw, and every
-    boat the same task lengths; which boat an event strikes, and when, depends on the
-    policy. (Beyond the first page, the same holds within an episode, and across episodes
-    while the policies have made as many decisions.)
+    (all of them unless an episode has more), its event's gap (a standard exponential,
+    over lam, in the event process's time), the uniform that picks the struck boat (its
+    place in the list of those it can strike), the uniform of its type, the uniform of
+    the failure draw if it balks, and a standard exponential that is its request's
+    length (over mu for a join, times repair_factor over mu for a repair); and for each
+    boat the work of as many tasks as the boat with most has (standard exponentials
+    times task_time; none when tasks never end). Decisions beyond the first page draw
+    theirs a page at a time (`turn_page`) from a second generator. So, on one seed, every
+    policy meets the same k-th event of the same episode, with the same type, the same
+    service or repair length and the same failure draw, and every boat the same task
+    lengths; which boat an event strikes, and when, depends on the policy. (Beyond the
+    first page, the same holds within an episode, and across episodes while the
+    policies have made as many decisions.)
 Arrays
     The functions take the arrays themselves: the model `cfg, par` and the state
     `boats, clocks, queue, qtimes, draws, ints, floats` (the fields of `Env` and `Sim`).
@@ -100,17 +102,19 @@ LAM, MU, TASK_TIME, REPAIR, R_T = range(5)
 MIX = 5
 
 Sim = namedtuple("Sim", "boats clocks queue qtimes draws ints floats")
-"""An episode's state. boats: int64 (n, 8), by boat STATUS, TASK_NO (tasks done as of
-its last update), PENDING and REPAIRS (its requests in the system), HEAP_POS and
-ALIVE_POS (its places in HEAP and ALIVE, -1 if not there), and by position HEAP (the
-working boats, a heap on RETIRE) and ALIVE (the boats with tasks left); clocks: (n, 4 + max tasks), RETIRE (when it
-would finish its last task if it keeps working), DONE (its work done until SINCE, when it
-last started working), TOTAL (the work of all its tasks), then from CUM0 the work of its
+"""An episode's state.
+
+boats: int64 (n, 8), by boat STATUS, TASK_NO (tasks done as of its last update), PENDING
+and REPAIRS (its requests in the system), HEAP_POS and ALIVE_POS (its places in HEAP and
+ALIVE, -1 if not there), and by position HEAP (the working boats, a heap on RETIRE) and
+ALIVE (the boats with tasks left); clocks: (n, 5 + max tasks), RETIRE (when it would
+finish its last task if it keeps working), DONE (its work done until SINCE, when it last
+started working), TOTAL (the work of all its tasks), then from CUM0 the work of its
 first k tasks, k = 0, 1, ... (task works are standard exponentials times task_time);
 queue: int64 (capacity, 2) Q_BOAT, Q_KIND and qtimes: (capacity, 2) Q_ARRIVAL, Q_LENGTH
 of the queued requests, a ring buffer; draws: (min(episode_events, PAGE), 5) GAP ..
 LENGTH of the decisions of the current page (row I_ROW for the next); ints, floats: the
-scalars I_*, F_*."""
+scalars I_*, F_* (F_STOP: when the task clocks stopped, inf until then)."""
 STATUS, TASK_NO, PENDING, REPAIRS, HEAP_POS, ALIVE_POS, HEAP, ALIVE = range(8)
 RETIRE, DONE, SINCE, TOTAL, CUM0 = range(5)
 Q_BOAT, Q_KIND = range(2)

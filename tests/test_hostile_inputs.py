@@ -54,11 +54,17 @@ def trained_il_o():
     return learner
 
 
+def shown(value) -> str:
+    """A value as a test id shows it, the same in every process (no memory address)."""
+    return re.sub(r" at 0x[0-9a-f]+", "", repr(value))
+
+
 def case(func, *args, match, exc=ValueError, **kwargs):
     """One hostile call: func(*args, **kwargs) must raise `exc` matching `match`."""
-    shown = ", ".join([repr(a)[:30] for a in args] + [f"{k}={v!r}"[:40] for k, v in kwargs.items()])
+    shown_args = ", ".join([shown(a)[:30] for a in args]
+                           + [f"{k}={shown(v)}"[:40] for k, v in kwargs.items()])
     name = getattr(func, "__name__", "call")
-    return pytest.param(func, args, kwargs, exc, match, id=f"{name}({shown})")
+    return pytest.param(func, args, kwargs, exc, match, id=f"{name}({shown_args})")
 
 
 RATE = r"a finite rate in \[1e-9, 1e9\]"
