@@ -1,4 +1,9 @@
-"""Saving the notebooks' figures and tables: fixed style, fixed bytes, no half-written files.
+"""The notebooks' figures: their style, seaborn plots of per-seed frames, and saving them
+and their tables with fixed bytes and no half-written files.
+
+`bars` and `mean_line` draw a mean over the rows of a tidy frame (one row per seed) with
+error bars or a band of +-1 standard error of the mean (seaborn's `errorbar="se"`: no
+bootstrap, so no randomness in the bytes).
 
 Figures go to `<out>/figures/<label>.png` and `.pdf`, their tables to `<out>/data/<label>.csv`,
 where `<out>` is `$BALKING_OUTPUT` when set, else `balking-output/` in the current folder.
@@ -18,7 +23,9 @@ from pathlib import Path
 
 import matplotlib as mpl
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
+import seaborn as sns
 
 ROOT = Path(__file__).resolve().parent.parent
 """The folder holding `balking/` (the repository root of a checkout)."""
@@ -47,6 +54,41 @@ def style() -> None:
         "axes.spines.right": False, "svg.hashsalt": "balking",
         "axes.prop_cycle": mpl.cycler(color=list(PALETTE.values())),
     })
+
+
+def bars(ax, data: pd.DataFrame, y: str, order, *, x: str = "model", apart=(),
+         apart_label: str = "beyond the paper") -> None:
+    """Bars of the mean of `y` per value of `x` over the rows of `data`, +-1 SEM, in
+    `order` and the colours of `PALETTE`; the values in `apart` hatched, each after a gap,
+    under `apart_label`."""
+    order = list(order)
+    positions = np.arange(len(order)) + 0.6 * np.cumsum([v in apart for v in order])
+    shown = data[data[x].isin(order)]
+    drawn = len(ax.containers)
+    sns.barplot(data=shown.assign(position=shown[x].map(dict(zip(order, positions)))),
+                x="position", y=y, hue=x, hue_order=order, native_scale=True, dodge=False,
+                palette=PALETTE, saturation=1, errorbar="se", capsize=0.25, edgecolor="black",
+                linewidth=0.6, err_kws={"color": "black", "linewidth": 1.2}, legend=False,
+                ax=ax)
+    for name, container in zip(order, ax.containers[drawn:]):
+        for patch in container:
+            patch.set_hatch("//" if name in apart else None)
+    ax.set_xticks(positions, order)
+    ax.set_xlabel("")
+    extra = [at for v, at in zip(order, positions) if v in apart]
+    if extra:
+        ax.axvline(min(extra) - 0.8, color="grey", linestyle=":", linewidth=1)
+        ax.text(np.mean(extra), 1.0, apart_label, ha="center", va="bottom",
+                transform=ax.get_xaxis_transform(), fontsize=9, color="dimgrey")
+
+
+def mean_line(ax, data: pd.DataFrame, x: str, y: str, colour, label: str, *,
+              error_bars: bool = False, **style) -> None:
+    """The mean of `y` over the rows of `data` at each `x`, with a band of +-1 SEM (error
+    bars if `error_bars`); `style` goes to `seaborn.lineplot`."""
+    errors = {"capsize": 3} if error_bars else {"alpha": 0.25, "linewidth": 0}
+    sns.lineplot(data=data, x=x, y=y, color=colour, label=label, errorbar="se",
+                 err_style="bars" if error_bars else "band", err_kws=errors, ax=ax, **style)
 
 
 def _umask() -> int:

@@ -18,12 +18,19 @@ episodes))`).
 A rule is a function `rule(name, value)` that raises `ValueError` naming `name`:
 `integer` and `real` (the range checks of `balking.validation`), `field` (a `Scenario`
 field's own check) and `each` (every item of a list).
+
+The commentary that quotes results is written by code, so that it says what this run
+gives: `prose` renders an f-string as Markdown (an output, which nbval compares), with the
+numbers formatted by `number`, `pm` (mean +- SEM), `percent` and `interval`, the
+comparisons worded by `versus` and `differs`, and the run named by `run_parameters`.
 """
 
 from __future__ import annotations
 
 import copy
 import math
+import re
+import textwrap
 from collections.abc import Callable, Iterable
 
 from .scenario import Scenario
@@ -158,3 +165,70 @@ def each(rule: Rule, *, min_len: int = 1, including: Iterable = ()) -> Rule:
         if missing:
             raise ValueError(f"{name} must include {missing}, got {values!r}")
     return check_list
+
+
+# --- prose ---
+
+def number(x: float, digits: int = 1) -> str:
+    """`x` with `digits` decimals ("-0.0" written "0.0")."""
+    text = f"{x:.{digits}f}"
+    return text.removeprefix("-") if float(text) == 0 else text
+
+
+def pm(mean: float, sem: float, digits: int | None = None) -> str:
+    """A mean and its standard error: "-131.2 ± 1.4"; by default with the decimals that
+    give the SEM two significant digits (one to three decimals)."""
+    if digits is None:
+        finite = 0 < sem < math.inf
+        digits = min(3, max(1, 1 - math.floor(math.log10(sem)))) if finite else 1
+    return f"{number(mean, digits)} ± {number(sem, digits)}"
+
+
+def percent(x: float, digits: int = 1) -> str:
+    """A percentage: "8.6 %"."""
+    return f"{number(x, digits)} %"
+
+
+def interval(low: float, high: float, digits: int = 1) -> str:
+    """An interval: "[15.8, 18.6]"."""
+    return f"[{number(low, digits)}, {number(high, digits)}]"
+
+
+def versus(a: float, b: float, words: tuple[str, str] = ("above", "below"),
+           same: str = "level with", digits: int = 1) -> str:
+    """How `a` stands to `b`: `words[0]` if it is larger, `words[1]` if smaller, `same` if
+    the two are equal at `digits` decimals."""
+    if number(a, digits) == number(b, digits):
+        return same
+    return words[0] if a > b else words[1]
+
+
+def differs(x: float, words: tuple[str, str] = ("above", "below"), unit: str = "",
+            digits: int = 1) -> str:
+    """A signed difference as its size and direction: "17.3 % below" for
+    `differs(-17.3, unit=" %")`; "level with" if it rounds to 0."""
+    size = number(abs(x), digits)
+    if float(size) == 0:
+        return "level with"
+    return f"{size}{unit} {words[0] if x > 0 else words[1]}"
+
+
+def run_parameters(namespace: dict) -> str:
+    """The words "the default parameters", or the parameters of this run that differ from
+    their defaults, each with its default (`record_defaults` stored them in `namespace`)."""
+    defaults = namespace[_DEFAULTS]
+    changed = [f"{name} = {namespace[name]!r} (default {default!r})"
+               for name, default in defaults.items() if namespace[name] != default]
+    return "the parameters " + ", ".join(changed) if changed else "the default parameters"
+
+
+_LINE_BREAK = re.compile(r"[ \t]*\n(?![ \t]*(?:\n|- ))[ \t]*")
+"""A line break inside a paragraph: not before a blank line or a list item."""
+
+
+def prose(text: str):
+    """`text` as Markdown, dedented, each paragraph and list item on one line: the output
+    of a code cell that words its results."""
+    from IPython.display import Markdown
+
+    return Markdown(_LINE_BREAK.sub(" ", textwrap.dedent(text).strip()))

@@ -106,10 +106,11 @@ def moving_average(curves: np.ndarray, window: int) -> np.ndarray:
     return (cum[..., hi] - cum[..., lo]) / (hi - lo)
 
 
-def learning_curve(frame: pd.DataFrame, metric: str = "team_reward", window: int = 50,
-                   by: str | list[str] = "policy") -> pd.DataFrame:
-    """Mean over seeds of `metric` per episode, smoothed by `moving_average` of `window`
-    episodes within each seed, with the standard error over seeds."""
+def smoothed(frame: pd.DataFrame, metric: str = "team_reward", window: int = 50,
+             by: str | list[str] = "policy") -> pd.DataFrame:
+    """The rows of `frame` sorted by `by`, seed and episode, with a column `smoothed`:
+    `metric` smoothed by `moving_average` of `window` episodes within each seed (the
+    per-seed curves that `learning_curve` averages)."""
     window = _check_int("window", window, 1)
     by = _columns("by", by)
     _require(isinstance(metric, str), "metric", "a column name", metric)
@@ -118,6 +119,15 @@ def learning_curve(frame: pd.DataFrame, metric: str = "team_reward", window: int
     smooth = frame.sort_values([*by, "seed", "episode"]).copy()
     smooth["smoothed"] = (smooth.groupby([*by, "seed"], sort=False)[metric]
                           .transform(lambda s: moving_average(s.to_numpy(float), window)))
+    return smooth
+
+
+def learning_curve(frame: pd.DataFrame, metric: str = "team_reward", window: int = 50,
+                   by: str | list[str] = "policy") -> pd.DataFrame:
+    """Mean over seeds of `metric` per episode, smoothed by `moving_average` of `window`
+    episodes within each seed (`smoothed`), with the standard error over seeds."""
+    smooth = smoothed(frame, metric, window, by)
+    by = _columns("by", by)
     curve = (smooth.groupby([*by, "episode"], sort=False)["smoothed"]
              .agg(mean="mean", sem="sem", seeds="count").reset_index())
     return curve
