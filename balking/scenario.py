@@ -8,14 +8,15 @@ the paper's service-rate and event-mix experiments.
 
 Bounds. The rates, the reward constants and the sizes are bounded (`RATE_RANGE`,
 `REWARD_LIMIT`, `SIZE_LIMITS`) so that every reward, team reward and Q-value stays
-finite. A deciding boat sees N_q <= n_boats - 1 < 1e3; mu_bar = t_serv (1/mu or mu) is
-at most 1e9 and lam_bar = lam at least 1e-9. A join thus earns at most
-|R_S| + N_q mu_bar + t_serv < 1e13 in size, a failure |R_F| mu_bar / lam_bar + N_q < 2e27
-and a balk that ends well |R_T| <= 1e9. A team reward sums at most episode_events <= 1e7
-of them (< 1e35), and a Q-value (gamma <= 1) is an average of sums of the rewards left in
-an episode, no larger: all far below the largest float, 1.8e308. A request lasts on
-average at most repair_factor / mu <= 1e18 time units. The sizes keep a fixed policy's
-table, n_events x (n_boats + 1), and an episode's row of parameters within a few MiB.
+finite. A deciding boat sees N_q <= n_boats - 1 < 1e3; mu_bar and t_serv (1/mu or mu, by
+`READING_TERMS`) are at most 1e9 and lam_bar (lam or 1/lam) at least 1e-9. A join thus
+earns at most |R_S| + N_q mu_bar + t_serv < 1e13 in size, a failure
+|R_F| mu_bar / lam_bar + N_q < 2e27 and a balk that ends well |R_T| <= 1e9. A team reward
+sums at most episode_events <= 1e7 of them (< 1e35), and a Q-value (gamma <= 1) is an
+average of sums of the rewards left in an episode, no larger: all far below the largest
+float, 1.8e308. A request lasts on average at most repair_factor / mu <= 1e18 time units.
+The sizes keep a fixed policy's table, n_events x (n_boats + 1), and an episode's row of
+parameters within a few MiB.
 """
 
 from __future__ import annotations
@@ -26,7 +27,24 @@ from dataclasses import dataclass, field, fields, replace
 from .validation import (_as_tuple, _check_choice, _check_int, _check_real, _is_int,
                          _is_real, _require)
 
-READINGS = ("literal", "rates")
+READING_TERMS = {
+    "literal": ("time", "time", "rate"),
+    "rates": ("rate", "rate", "rate"),
+    "mixed": ("rate", "time", "rate"),
+    "times": ("time", "time", "time"),
+}
+"""How each reading takes the reward's symbols (mu_bar, t_serv, lam_bar): "time" is the
+mean time (1/mu for mu_bar and t_serv, 1/lam for lam_bar), "rate" the rate (mu, lam).
+
+- "literal": the paper's words: mu_bar "the average service time" and t_serv "the average
+  time needed to resolve the request" are 1/mu, lam_bar "the events arrival rate" is lam;
+- "rates": the symbols' names and "the same as lambda and mu": mu_bar = t_serv = mu,
+  lam_bar = lam;
+- "mixed": mu_bar the rate mu (its name), t_serv the time 1/mu (its words), lam_bar = lam;
+- "times": every symbol a mean time: mu_bar = t_serv = 1/mu, lam_bar = 1/lam (the mean
+  time between events), so that a failure costs R_F lam / mu + N_q.
+"""
+READINGS = tuple(READING_TERMS)
 NQ_CONVENTIONS = ("system", "queue")
 DISCIPLINES = ("fifo", "sjf")
 EVENT_PROCESSES = ("autonomy", "per-boat", "any-boat")
@@ -79,7 +97,8 @@ class Scenario:
     repair_factor: float = 2.0
     """[choice] A failed boat's repair takes Exp(mu / repair_factor): this many times longer."""
     reading: str = "literal"
-    """[choice] How the reward's mu_bar, lam_bar, t_serv are read: "literal" or "rates"."""
+    """[choice] How the reward's mu_bar, t_serv, lam_bar are read: one of `READINGS`
+    ("literal", "rates", "mixed", "times"; see `READING_TERMS`)."""
     nq_counts: str = "system"
     """[choice] N_q and S_q count the requests in the "system" or only in the "queue"."""
     discipline: str = "fifo"
@@ -148,11 +167,10 @@ class Scenario:
     @property
     def reward_terms(self) -> dict[str, float]:
         """The reward's estimated symbols mu_bar, lam_bar and t_serv under `reading`."""
-        if self.reading == "literal":
-            mu_bar, t_serv = 1 / self.mu, 1 / self.mu
-        else:
-            mu_bar, t_serv = self.mu, self.mu
-        return {"mu_bar": mu_bar, "lam_bar": self.lam, "t_serv": t_serv}
+        mu_bar, t_serv, lam_bar = READING_TERMS[self.reading]
+        service = {"time": 1 / self.mu, "rate": self.mu}
+        events = {"time": 1 / self.lam, "rate": self.lam}
+        return {"mu_bar": service[mu_bar], "lam_bar": events[lam_bar], "t_serv": service[t_serv]}
 
     def reward_join(self, n_q):
         """R(S_i, Join) = R_S - (N_q mu_bar + t_serv), for a number or an array of N_q."""

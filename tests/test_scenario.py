@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from balking import NaorPolicy, Scenario, Schedule, ThresholdPolicy, naor_thresholds
+from balking.scenario import READINGS
 
 
 def test_defaults_are_the_papers():
@@ -50,6 +51,30 @@ def test_rates_reading_matches_the_model():
         assert s.reward_join(n) == pytest.approx(1 - 0.27 * (n + 1), rel=1e-12)
         assert s.reward_fail(n) == pytest.approx(-2 * 0.27 / 0.25 + n, rel=1e-12)
     assert s.reward_fail(0) == pytest.approx(-2.16, rel=1e-12)
+
+
+@pytest.mark.parametrize("reading, terms", [
+    ("literal", {"mu_bar": 1 / 0.27, "lam_bar": 0.25, "t_serv": 1 / 0.27}),
+    ("rates", {"mu_bar": 0.27, "lam_bar": 0.25, "t_serv": 0.27}),
+    ("mixed", {"mu_bar": 0.27, "lam_bar": 0.25, "t_serv": 1 / 0.27}),
+    ("times", {"mu_bar": 1 / 0.27, "lam_bar": 4.0, "t_serv": 1 / 0.27})])
+def test_every_reading_gives_its_symbols_and_rewards(reading, terms):
+    """Each reading's (mu_bar, lam_bar, t_serv), and the rewards of N_q = 3 by hand: a
+    join R_S - (3 mu_bar + t_serv), a failure R_F mu_bar / lam_bar + 3."""
+    s = Scenario(reading=reading)
+    assert s.reward_terms == pytest.approx(terms, rel=1e-12)
+    assert s.reward_join(3) == pytest.approx(1 - (3 * terms["mu_bar"] + terms["t_serv"]),
+                                             rel=1e-12)
+    assert s.reward_fail(3) == pytest.approx(-2 * terms["mu_bar"] / terms["lam_bar"] + 3,
+                                             rel=1e-12)
+
+
+def test_the_readings_differ_in_the_reward():
+    """No two readings give the same join and failure rewards at the paper's values."""
+    rewards = {r: (Scenario(reading=r).reward_join(2), Scenario(reading=r).reward_fail(2))
+               for r in READINGS}
+    assert len(set(rewards.values())) == len(READINGS) == 4
+    assert rewards["times"][1] == pytest.approx(-2 * 0.25 / 0.27 + 2, rel=1e-12)
 
 
 def direct_thresholds(s):

@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 
 from balking import (AlwaysBalk, AlwaysJoin, IndependentLearners, QLearner, RandomPolicy,
                      Scenario, TeamLearner, ThresholdPolicy, evaluate, mm1k, train)
+from balking.scenario import READINGS
 
 LONG = 200_000
 """Decisions of one long episode: its time averages have relative errors ~0.3 %."""
@@ -188,6 +189,8 @@ SCENARIOS = [
     {"reading": "rates"},
     {"lam": 0.3, "mu": 0.7, "R_F": -3.0},
     {"lam": 0.3, "mu": 0.7, "R_F": -3.0, "reading": "rates"},
+    {"reading": "mixed"},
+    {"lam": 0.3, "mu": 0.7, "R_F": -3.0, "reading": "times"},
 ]
 def scenario_id(fields):
     return ",".join(f"{k}={v}" for k, v in fields.items()) or "paper"
@@ -260,7 +263,7 @@ def scenarios(draw):
         event_mix=tuple(w / sum(weights) for w in weights),
         task_time=draw(st.one_of(st.floats(0.5, 50.0), st.just(math.inf))),
         repair_factor=draw(st.floats(0.5, 4.0)),
-        reading=draw(st.sampled_from(["literal", "rates"])),
+        reading=draw(st.sampled_from(READINGS)),
         nq_counts=draw(st.sampled_from(["system", "queue"])),
         discipline=draw(st.sampled_from(["fifo", "sjf"])),
         event_process=draw(st.sampled_from(["autonomy", "per-boat", "any-boat"])),
