@@ -3,7 +3,9 @@
 The queue-only problem is the simulator with tasks that never end (task_time = math.inf)
 and a FIFO operator (`queue_only`): every episode has exactly `episode_events` decisions
 and between two decisions nothing but the operator's queue evolves, all its clocks
-exponential. It is a finite-horizon Markov decision process:
+exponential. It is a finite-horizon Markov decision process, solved for one of three
+objectives (`OBJECTIVES`): the team reward (maximised), the idle time or the waiting
+time (minimised):
 
 State
     At a decision: the content c of the system, the kinds of its requests in FIFO order,
@@ -15,18 +17,23 @@ Actions and rewards (as the simulator)
     `reward_join(N_q)` and appends "S"; Balk fails with probability p_fail[e], earning
     `reward_fail(N_q)` and appending "R", and otherwise earns R_T.
 Transition
-    From the content c' after the decision, the next event (rate lam, its type drawn from
+    From the content c' after the decision, the next event (its type drawn from
     event_mix) can strike only while len(c') < n_boats (some boat is in autonomy; events
-    are lost otherwise); it races the head's service, whose end removes the head. The next
-    decision thus sees a suffix of c', reached through a product of race probabilities.
+    are lost otherwise), at rate lam (`event_process` "autonomy") or lam (n_boats -
+    len(c')) / n_boats ("per-boat": a clock per working boat); it races the head's
+    service, whose end removes the head. The next decision thus sees a suffix of c',
+    reached through a product of race probabilities. ("any-boat", whose events also strike
+    waiting boats, is not solved.)
+Idle and waiting time
+    Under FIFO with exponential services a request's expected wait is, by memorylessness,
+    the sum of the mean service times of the requests ahead of it, and its expected
+    sojourn that plus its own mean service time; the simulator counts every request whole
+    (the system is drained after the last decision), so the expected idle time (the
+    sojourns) and waiting time follow the same recursion as the reward, with these costs.
 Value
-    V_d(c, e) = max(Q_join, Q_balk), V_0 = 0, Q = E[r + V_{d-1}(next)]: the team reward
-    of an episode is the undiscounted sum of its decisions' rewards. Ties go to Join.
-Idle time
-    Under FIFO with exponential services a request's expected sojourn is, by
-    memorylessness, the sum of the mean service times of the requests ahead of it and its
-    own; the simulator counts every sojourn whole (the system is drained after the last
-    decision), so the expected idle time follows the same recursion with these costs.
+    V_d(c, e) = the better of Q_join and Q_balk for the objective, V_0 = 0,
+    Q = E[r + V_{d-1}(next)]: an episode's team reward, idle time and waiting time are
+    undiscounted sums over its decisions. Ties go to Join.
 
 Contents are numbered by length, then by a binary code (bit j = 1 if the j-th request
 from the head is "R"): content (k, code) has index 2**k - 1 + code.
@@ -41,12 +48,16 @@ import numpy as np
 import pandas as pd
 
 from .scenario import Scenario, _check_scenario
-from .validation import _as_floats, _check_memory
+from .search import OBJECTIVES
+from .validation import _as_floats, _check_choice, _check_memory
 
 MAX_BOATS = 12
 """Largest n_boats solved: the contents number 2**(n_boats + 1) - 1."""
 
 KINDS = "SR"
+
+SOLVED_PROCESSES = ("autonomy", "per-boat")
+"""The event processes solved exactly."""
 
 
 def queue_only(scenario: Scenario) -> Scenario:
@@ -62,13 +73,16 @@ def _check(scenario: Scenario) -> None:
     if scenario.discipline != "fifo":
         raise ValueError(f"discipline must be 'fifo' for the queue-only problem "
                          f"(see queue_only), got {scenario.discipline!r}")
+    if scenario.event_process not in SOLVED_PROCESSES:
+        raise ValueError(f"event_process must be one of {SOLVED_PROCESSES} for the exact "
+                         f"solution, got {scenario.event_process!r}")
     if scenario.n_boats > MAX_BOATS:
         raise ValueError(f"n_boats must be <= {MAX_BOATS} for the exact solution, "
                          f"got {scenario.n_boats}")
-    # Q_join, Q_balk (2 floats each) and P(Join) per (decision left, content, event type),
-    # kept in lists and then stacked: twice 5 floats of 8 bytes.
+    # Q_join, Q_balk (3 floats each) and P(Join) per (decision left, content, event type),
+    # kept in lists and then stacked: twice 7 floats of 8 bytes.
     cells = scenario.episode_events * (2**scenario.n_boats - 1) * scenario.n_events
-    _check_memory(80 * cells, f"the exact solution with episode_events = "
+    _check_memory(112 * cells, f"the exact solution with episode_events = "
                   f"{scenario.episode_events}, n_boats = {scenario.n_boats} and "
                   f"{scenario.n_events} event types")
 
@@ -89,16 +103,21 @@ class _Queue:
         ahead = ((k - repairs) + repairs * s.repair_factor) / s.mu
         self.join = 2 ** (k + 1) - 1 + code
         self.fail = self.join + 2**k
-        # Rewards and idle times of a join, a failure and a balk that ends well: (M, E, 2).
-        r_join = np.stack([s.reward_join(self.n_q), ahead + 1 / s.mu], axis=-1)
-        r_fail = np.stack([s.reward_fail(self.n_q), ahead + s.repair_factor / s.mu], axis=-1)
-        self.r_join = np.broadcast_to(r_join[:, None, :], (len(k), s.n_events, 2))
-        self.r_fail = np.broadcast_to(r_fail[:, None, :], (len(k), s.n_events, 2))
-        self.r_ok = np.array([s.R_T, 0.0])
+        # Reward, idle and waiting time of a join, a failure and a balk that ends well, in
+        # the order of OBJECTIVES: (M, E, 3).
+        r_join = np.stack([s.reward_join(self.n_q), ahead + 1 / s.mu, ahead], axis=-1)
+        r_fail = np.stack([s.reward_fail(self.n_q), ahead + s.repair_factor / s.mu, ahead],
+                          axis=-1)
+        self.r_join = np.broadcast_to(r_join[:, None, :], (len(k), s.n_events, 3))
+        self.r_fail = np.broadcast_to(r_fail[:, None, :], (len(k), s.n_events, 3))
+        self.r_ok = np.array([s.R_T, 0.0, 0.0])
         self.p_fail = np.asarray(s.p_fail)[None, :, None]
         self.mix = np.asarray(s.event_mix)
         head_rate = np.where(self.code % 2 == 0, s.mu, s.mu / s.repair_factor)
-        self.p_event = np.where(self.length == 0, 1.0, s.lam / (s.lam + head_rate))
+        working = n - self.length
+        event_rate = s.lam * (working / n if s.event_process == "per-boat" else 1.0)
+        self.p_event = np.where(self.length == 0, 1.0,
+                                event_rate / (event_rate + head_rate))
         self.p_event[self.length == n] = 0.0
         self.suffix = np.where(self.length > 0, 2 ** np.maximum(self.length - 1, 0) - 1
                                + self.code // 2, 0)
@@ -122,20 +141,22 @@ class _Queue:
             W[level] = p * U_all[level] + (1 - p) * W[self.suffix[level]]
         return W
 
-    def backward(self, episode_events: int, join_prob=None):
-        """Backward induction; `join_prob[event, n_q]` fixes the policy, else the max.
+    def backward(self, episode_events: int, join_prob=None, objective: str = "team_reward"):
+        """Backward induction; `join_prob[event, n_q]` fixes the policy, else the best for
+        `objective` (a key of `OBJECTIVES`).
 
-        Returns the (value, idle) of an episode and, per d - 1, the arrays Q_join, Q_balk
-        (of value and idle, shape (M, E, 2)) and P(Join) (M, E).
+        Returns the (team reward, idle time, waiting time) of an episode and, per d - 1,
+        the arrays Q_join, Q_balk (of the three, shape (M, E, 3)) and P(Join) (M, E).
         """
-        W = np.zeros((self.n_contents, 2))
+        column, sense = list(OBJECTIVES).index(objective), OBJECTIVES[objective]
+        W = np.zeros((self.n_contents, 3))
         q_join, q_balk, joins = [], [], []
         for _ in range(episode_events):
             qj = self.r_join + W[self.join][:, None, :]
             qb = (self.p_fail * (self.r_fail + W[self.fail][:, None, :])
                   + (1 - self.p_fail) * (self.r_ok + W[: self.n_decision][:, None, :]))
             if join_prob is None:
-                p = (qj[..., 0] >= qb[..., 0]).astype(float)
+                p = (sense * qj[..., column] >= sense * qb[..., column]).astype(float)
             else:
                 p = join_prob.T[self.n_q]
             V = p[..., None] * qj + (1 - p[..., None]) * qb
@@ -149,18 +170,24 @@ class _Queue:
 
 @dataclass(frozen=True, eq=False)
 class OptimalSolution:
-    """The optimal policy of a queue-only scenario, per (decisions left, content, event).
+    """The optimal policy of a queue-only scenario for `objective`, per (decisions left,
+    content, event).
 
-    `q_join[d - 1, c, e]` and `q_balk[d - 1, c, e]` are the expected team rewards of the
-    d decisions left, taking that action now and the optimal ones after; `join` is the
-    optimal action (ties: Join).
+    `q_join[d - 1, c, e]` and `q_balk[d - 1, c, e]` are the expected objective (team
+    reward, idle time or waiting time) of the d decisions left, taking that action now and
+    the optimal ones after; `join` is the optimal action (ties: Join).
     """
 
     scenario: Scenario
+    objective: str
+    """The objective optimised, a key of `OBJECTIVES`."""
     value: float
-    """Optimal expected team reward of an episode (empty system, first type ~ event_mix)."""
+    """Expected team reward of an episode under the policy (empty system, first type ~
+    event_mix): the optimum for "team_reward"."""
     idle_time: float
-    """Expected total idle time of an episode under the optimal policy."""
+    """Expected total idle time of an episode under the policy."""
+    wait_time: float
+    """Expected total waiting time (service excluded) of an episode under the policy."""
     q_join: np.ndarray
     q_balk: np.ndarray
     join: np.ndarray
@@ -186,22 +213,34 @@ class OptimalSolution:
         })
 
 
-def solve(scenario: Scenario) -> OptimalSolution:
-    """The optimal policy of a queue-only scenario (see `queue_only`) and its value."""
+def solve(scenario: Scenario, objective: str = "team_reward") -> OptimalSolution:
+    """The optimal policy of a queue-only scenario (see `queue_only`) for `objective`
+    ("team_reward", maximised; "idle_time" or "wait_time", minimised) and its values."""
     _check(scenario)
+    _check_choice("objective", objective, tuple(OBJECTIVES))
     queue = _Queue(scenario)
-    (value, idle), qj, qb, join = queue.backward(scenario.episode_events)
-    return OptimalSolution(scenario, float(value), float(idle), qj[..., 0], qb[..., 0],
-                           join.astype(bool), tuple(queue.names()), queue.n_q)
+    (value, idle, wait), qj, qb, join = queue.backward(scenario.episode_events,
+                                                       objective=objective)
+    column = list(OBJECTIVES).index(objective)
+    return OptimalSolution(scenario, objective, float(value), float(idle), float(wait),
+                           qj[..., column], qb[..., column], join.astype(bool),
+                           tuple(queue.names()), queue.n_q)
 
 
-def policy_value(scenario: Scenario, join_prob) -> tuple[float, float]:
-    """Expected team reward and idle time of an episode under a fixed policy.
+def policy_value(scenario: Scenario, join_prob,
+                 metrics: tuple[str, ...] = ("team_reward", "idle_time")) -> tuple[float, ...]:
+    """Expected `metrics` of an episode under a fixed policy (by default its team reward
+    and idle time; "wait_time" is the waiting time).
 
     `join_prob[event, n_q]` is P(Join), the simulator's table (e.g.
     `AlwaysJoin().join_table(scenario)`), of shape (n_events, n_boats + 1).
     """
     _check(scenario)
+    if not (isinstance(metrics, tuple) and metrics):
+        raise ValueError(f"metrics must be a non-empty tuple of names from "
+                         f"{tuple(OBJECTIVES)}, got {metrics!r}")
+    for i, metric in enumerate(metrics):
+        _check_choice(f"metrics[{i}]", metric, tuple(OBJECTIVES))
     shape = (scenario.n_events, scenario.n_boats + 1)
     table = _as_floats("join_prob", join_prob, f"an array of probabilities of shape {shape}")
     if table.shape != shape:
@@ -209,8 +248,8 @@ def policy_value(scenario: Scenario, join_prob) -> tuple[float, float]:
                          f"got {table.shape}")
     if not np.all((table >= 0) & (table <= 1)):
         raise ValueError("join_prob must hold probabilities in [0, 1]")
-    (value, idle), *_ = _Queue(scenario).backward(scenario.episode_events, table)
-    return float(value), float(idle)
+    values, *_ = _Queue(scenario).backward(scenario.episode_events, table)
+    return tuple(float(values[list(OBJECTIVES).index(m)]) for m in metrics)
 
 
-__all__ = ["OptimalSolution", "solve", "policy_value", "queue_only"]
+__all__ = ["OptimalSolution", "solve", "policy_value", "queue_only", "SOLVED_PROCESSES"]

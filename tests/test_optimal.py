@@ -13,6 +13,9 @@ from balking import (AlwaysBalk, AlwaysJoin, IndependentLearners, NaorPolicy, Ra
 from balking.optimal import policy_value, queue_only, solve
 
 VARIANTS = [(reading, nq) for reading in ("literal", "rates") for nq in ("system", "queue")]
+OBJECTIVES = {"team_reward": 1.0, "idle_time": -1.0, "wait_time": -1.0}
+"""Each objective and its sense (+1 maximised), in the order of the evaluator's columns."""
+METRICS = tuple(OBJECTIVES)
 FIXED = [AlwaysJoin(), AlwaysBalk(), NaorPolicy(), RandomPolicy(0.5)]
 
 
@@ -20,13 +23,13 @@ def paper(reading, nq_counts="system"):
     return queue_only(Scenario(reading=reading, nq_counts=nq_counts))
 
 
-# Small problems (both actions optimal somewhere in every variant): two boats and two
-# event types, and three boats and one event type, with two decisions.
+# Small problems (both actions optimal somewhere in every variant and objective): two
+# boats and two event types, and three boats and one event type, with two decisions.
 TINY = queue_only(Scenario(n_boats=2, n_locations=2, lam=0.6, mu=0.9, episode_events=2,
                            event_names=("E1", "E2"), p_fail=(0.8, 0.05),
                            event_mix=(0.4, 0.6), repair_factor=3.0))
 TINY_ONE = replace(TINY, n_boats=3, n_locations=3, mu=0.5, event_names=("E1",),
-                   p_fail=(0.3,), event_mix=(1.0,))
+                   p_fail=(0.3,), event_mix=(1.0,), repair_factor=4.0)
 
 
 class Expectimax:
@@ -34,8 +37,11 @@ class Expectimax:
 
     A policy is a boolean array join[d - 1, c, e] over the contents c (tuples, in
     `states`). The next decision's content is the absorption distribution of the content
-    chain (services transient, an event absorbing), solved as a linear system. `order`
-    lists the contents as strings, head first, in the order of solve()'s arrays.
+    chain (services transient, an event absorbing: at rate lam while a boat works, or lam
+    per working boat / n_boats with "per-boat"), solved as a linear system. `order` lists
+    the contents as strings, head first, in the order of solve()'s arrays. Values are
+    (team reward, idle time, waiting time): a request waits for the mean services of the
+    requests ahead of it, and idles that plus its own.
     """
 
     def __init__(self, s, order):
@@ -47,7 +53,9 @@ class Expectimax:
         T = np.zeros((len(self.all), len(self.all)))
         B = np.zeros((len(self.all), len(self.states)))
         for i, c in enumerate(self.all):
-            event = s.lam if len(c) < s.n_boats else 0.0
+            working = s.n_boats - len(c)
+            event = s.lam * (working / s.n_boats if s.event_process == "per-boat"
+                             else float(working > 0))
             service = 0.0 if not c else s.mu / (s.repair_factor if c[0] == "R" else 1.0)
             if event:
                 B[i, self.states.index(c)] = event / (event + service)
@@ -60,28 +68,28 @@ class Expectimax:
         mean = {"S": 1 / s.mu, "R": s.repair_factor / s.mu}
         wait = np.array([sum(mean[k] for k in c) for c in self.states])
         n_q = np.array([self.n_q(c) for c in self.states])
-        self.r_join = np.stack([s.reward_join(n_q), wait + mean["S"]], -1)[:, None, :]
-        self.r_fail = np.stack([s.reward_fail(n_q), wait + mean["R"]], -1)[:, None, :]
+        self.r_join = np.stack([s.reward_join(n_q), wait + mean["S"], wait], -1)[:, None, :]
+        self.r_fail = np.stack([s.reward_fail(n_q), wait + mean["R"], wait], -1)[:, None, :]
         self.p = np.asarray(s.p_fail)[:, None]
 
     def n_q(self, c):
         return len(c) if self.s.nq_counts == "system" else max(len(c) - 1, 0)
 
     def values(self, join):
-        """V[policy, d - 1, c, e, (reward, idle)] of the rest of the episode."""
+        """V[policy, d - 1, c, e, (reward, idle, wait)] of the rest of the episode."""
         s = self.s
-        V = np.zeros(join.shape + (2,))
-        W = np.zeros((join.shape[0], len(self.all), 2))
+        V = np.zeros(join.shape + (3,))
+        W = np.zeros((join.shape[0], len(self.all), 3))
         for d in range(s.episode_events):
             q_join = self.r_join + W[:, self.joined, None, :]
             q_balk = (self.p * (self.r_fail + W[:, self.failed, None, :])
-                      + (1 - self.p) * (np.array([s.R_T, 0.0]) + W[:, self.stay, None, :]))
+                      + (1 - self.p) * (np.array([s.R_T, 0.0, 0.0]) + W[:, self.stay, None, :]))
             V[:, d] = np.where(join[:, d, ..., None], q_join, q_balk)
             W = np.einsum("xc,pcek,e->pxk", self.A, V[:, d], np.asarray(s.event_mix))
         return V
 
     def start(self, V):
-        """(reward, idle) of each policy's episode."""
+        """(reward, idle, wait) of each policy's episode."""
         return np.einsum("pek,e->pk", V[:, -1, 0], np.asarray(self.s.event_mix))
 
     def all_policies(self):
@@ -93,38 +101,68 @@ class Expectimax:
 @pytest.mark.parametrize("reading,nq_counts", VARIANTS)
 @pytest.mark.parametrize("policy", FIXED, ids=lambda p: p.name)
 def test_policy_value_matches_simulator(policy, reading, nq_counts):
-    """Exact team reward and idle time vs the simulator's means, within 4 SEM."""
+    """Exact team reward, idle and waiting time vs the simulator's means, within 4 SEM."""
     s = paper(reading, nq_counts)
-    exact = policy_value(s, policy.join_table(s))
+    exact = policy_value(s, policy.join_table(s), METRICS)
     frame = evaluate(s, policy, episodes=4000, seeds=[0, 1])
-    for metric, value in zip(("team_reward", "idle_time"), exact):
+    for metric, value in zip(METRICS, exact):
         mean, sem = frame[metric].mean(), frame[metric].sem()
         assert sem > 0
         assert abs(mean - value) <= 4 * sem, (metric, mean, sem, value)
 
 
+@pytest.mark.parametrize("policy", [AlwaysJoin(), NaorPolicy()], ids=lambda p: p.name)
+def test_per_boat_events_match_the_simulator(policy):
+    """With a clock per working boat the exact values still match the simulator (4 SEM),
+    and differ from those of the team's clock by more than 10 SEM in idle time."""
+    s = replace(paper("literal"), event_process="per-boat")
+    exact = policy_value(s, policy.join_table(s), METRICS)
+    frame = evaluate(s, policy, episodes=4000, seeds=[0, 1])
+    for metric, value in zip(METRICS, exact):
+        assert abs(frame[metric].mean() - value) <= 4 * frame[metric].sem(), metric
+    team = policy_value(paper("literal"), policy.join_table(s), ("idle_time",))[0]
+    assert abs(team - exact[1]) > 10 * frame.idle_time.sem()
+
+
+@pytest.mark.parametrize("objective", METRICS)
 @pytest.mark.parametrize("reading,nq_counts", VARIANTS)
-@pytest.mark.parametrize("tiny", [TINY, TINY_ONE], ids=["two-types", "one-type"])
-def test_optimum_is_the_best_markov_policy(tiny, reading, nq_counts):
-    """The max over all deterministic Markov policies (each evaluated exactly by the
-    independent evaluator) equals the backward induction at every state, to 1e-9, and
-    every maximiser takes the optimal action wherever the two Q-values differ."""
+@pytest.mark.parametrize("tiny", [TINY, TINY_ONE, replace(TINY, event_process="per-boat")],
+                         ids=["two-types", "one-type", "per-boat"])
+def test_optimum_is_the_best_markov_policy(tiny, reading, nq_counts, objective):
+    """The best over all deterministic Markov policies for the objective (each evaluated
+    exactly by the independent evaluator) equals the backward induction at every state,
+    to 1e-9, and every optimiser takes the optimal action wherever the two Q-values
+    differ; the solution's reward, idle and waiting times are those of its policy."""
     s = replace(tiny, reading=reading, nq_counts=nq_counts)
-    sol = solve(s)
+    sol = solve(s, objective)
+    sense, column = OBJECTIVES[objective], METRICS.index(objective)
     ex = Expectimax(s, sol.contents)
     policies = ex.all_policies()
-    V = ex.values(policies)[..., 0]
+    V = sense * ex.values(policies)[..., column]
     best = V.max(axis=0)
-    np.testing.assert_allclose(best, np.maximum(sol.q_join, sol.q_balk), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(best, np.maximum(sense * sol.q_join, sense * sol.q_balk),
+                               rtol=0, atol=1e-9)
     strict = np.abs(sol.q_join - sol.q_balk) > 1e-9
     assert sol.join[strict].any() and not sol.join[strict].all()
-    maximisers = np.all(V >= best - 1e-9, axis=(1, 2, 3))
-    assert maximisers.any()
-    assert (policies[maximisers][:, strict] == sol.join[strict]).all()
-    np.testing.assert_allclose(ex.start(ex.values(policies[maximisers]))[:, 0], sol.value,
+    optimisers = np.all(V >= best - 1e-9, axis=(1, 2, 3))
+    assert optimisers.any()
+    assert (policies[optimisers][:, strict] == sol.join[strict]).all()
+    np.testing.assert_allclose(sense * ex.start(ex.values(policies[optimisers]))[:, column],
+                               sense * ex.start(ex.values(sol.join[None]))[0, column],
                                rtol=0, atol=1e-9)
     np.testing.assert_allclose(ex.start(ex.values(sol.join[None]))[0],
-                               (sol.value, sol.idle_time), rtol=0, atol=1e-9)
+                               (sol.value, sol.idle_time, sol.wait_time), rtol=0, atol=1e-9)
+
+
+def test_the_objectives_have_different_optima():
+    """In the paper's queue-only problem the idle-optimal policy idles less than the
+    reward-optimal one and earns less, each by more than 1 %, and the wait-optimal one
+    waits least (literal reading)."""
+    s = paper("literal")
+    reward, idle, wait = solve(s), solve(s, "idle_time"), solve(s, "wait_time")
+    assert idle.idle_time < 0.99 * reward.idle_time
+    assert reward.value > idle.value + 0.01 * abs(idle.value)
+    assert wait.wait_time <= idle.wait_time and wait.wait_time < reward.wait_time
 
 
 @pytest.mark.parametrize("reading,nq_counts", VARIANTS)
@@ -138,8 +176,8 @@ def test_evaluators_agree(reading, nq_counts):
             table = policy.join_table(s)
             join = np.broadcast_to(table.T[n_q].astype(bool),
                                    (s.episode_events, len(n_q), s.n_events))
-            np.testing.assert_allclose(policy_value(s, table), ex.start(ex.values(join[None]))[0],
-                                       rtol=0, atol=1e-9)
+            np.testing.assert_allclose(policy_value(s, table, METRICS),
+                                       ex.start(ex.values(join[None]))[0], rtol=0, atol=1e-9)
 
 
 @pytest.mark.parametrize("reading,nq_counts", VARIANTS)
@@ -215,5 +253,13 @@ def test_bad_input():
         policy_value(s, np.ones((s.n_events, s.n_boats)))
     with pytest.raises(ValueError, match="join_prob"):
         policy_value(s, np.full((s.n_events, s.n_boats + 1), 1.5))
+    with pytest.raises(ValueError, match="objective must be one of"):
+        solve(s, "reward")
+    with pytest.raises(ValueError, match=r"metrics\[1\] must be one of"):
+        policy_value(s, AlwaysJoin().join_table(s), ("idle_time", "idle"))
+    with pytest.raises(ValueError, match="metrics must be a non-empty tuple"):
+        policy_value(s, AlwaysJoin().join_table(s), "idle_time")
+    with pytest.raises(ValueError, match="event_process must be one of"):
+        solve(replace(s, event_process="any-boat"))
     assert queue_only(Scenario(discipline="sjf")).task_time == math.inf
     assert queue_only(Scenario(discipline="sjf")).discipline == "fifo"
