@@ -4,7 +4,7 @@ Two classes of deterministic threshold rules (`balking.policies`):
 
 - `ThresholdPolicy`: join an event of type j iff N_q <= n_j, n_j in -1 .. capacity - 1
   (-1: never join); (capacity + 1)^n_events rules (216 in the paper's scenario), all of
-  them evaluated (`exhaustive`);
+  them evaluated (`exhaustive`); `levels` may restrict the thresholds tried;
 - `TaskThresholdPolicy`: a threshold per event type and tasks left, n_{j,t}: far too
   many to enumerate (6^18), searched by coordinate ascent (`coordinate_ascent`) from the
   best rule of the first class: each threshold in turn is set to its best value with the
@@ -37,7 +37,7 @@ from .policies import Policy, TaskThresholdPolicy, ThresholdPolicy
 from .runners import _run_fixed, _seeds, environment, policy_array
 from .scenario import Scenario, _check_scenario
 from .streams import streams
-from .validation import _check_choice, _check_int
+from .validation import _check_choice, _check_int, _is_int
 
 OBJECTIVES = {"team_reward": 1.0, "idle_time": -1.0, "wait_time": -1.0}
 """The objectives and their sense: +1 maximised, -1 minimised."""
@@ -103,6 +103,17 @@ def _check(scenario, objective, episodes):
     return _check_int("episodes", episodes, 1)
 
 
+def _levels(scenario, levels) -> list[int]:
+    """The thresholds tried: `levels`, or every one, -1 .. capacity - 1, if None."""
+    if levels is None:
+        return list(range(-1, scenario.capacity))
+    out = list(levels) if isinstance(levels, Iterable) and not isinstance(levels, str) else []
+    if not out or not all(_is_int(k) and -1 <= k < scenario.capacity for k in out):
+        raise ValueError(f"levels must be None or integers in -1 .. {scenario.capacity - 1} "
+                         f"(the scenario's capacity - 1), got {levels!r}")
+    return sorted({int(k) for k in out})
+
+
 def _record(rows, rule, per_seed):
     rows.append({"rule": str(rule), "value": per_seed.mean(),
                  "sem": per_seed.std(ddof=1) / np.sqrt(len(per_seed))
@@ -110,12 +121,15 @@ def _record(rows, rule, per_seed):
 
 
 def exhaustive(scenario: Scenario, objective: str = "team_reward",
-               seeds: int | Iterable[int] = 20, episodes: int = 50) -> Found:
-    """Every `ThresholdPolicy` of `scenario`, the best by `objective`."""
+               seeds: int | Iterable[int] = 20, episodes: int = 50,
+               levels: Iterable[int] | None = None) -> Found:
+    """Every `ThresholdPolicy` of `scenario` (with thresholds in `levels`, by default
+    all), the best by `objective`."""
     episodes, seeds = _check(scenario, objective, episodes), _seeds(seeds)
+    levels = _levels(scenario, levels)
     sense, rows, best = OBJECTIVES[objective], [], None
     with Scorer(scenario, objective, seeds, episodes) as scorer:
-        for rule in itertools.product(range(-1, scenario.capacity), repeat=scenario.n_events):
+        for rule in itertools.product(levels, repeat=scenario.n_events):
             per_seed = scorer(ThresholdPolicy(rule))
             _record(rows, rule, per_seed)
             if best is None or sense * per_seed.mean() > sense * best[1]:
@@ -125,12 +139,15 @@ def exhaustive(scenario: Scenario, objective: str = "team_reward",
 
 def coordinate_ascent(scenario: Scenario, start: ThresholdPolicy,
                       objective: str = "team_reward", seeds: int | Iterable[int] = 20,
-                      episodes: int = 50, max_sweeps: int = 10) -> Found:
+                      episodes: int = 50, max_sweeps: int = 10,
+                      levels: Iterable[int] | None = None) -> Found:
     """A `TaskThresholdPolicy` from `start` (the same threshold at every tasks left),
     improved one threshold n_{j,t} at a time (t = 1 .. max tasks: a boat with no task
-    left never decides) until a sweep improves nothing or `max_sweeps` sweeps."""
+    left never decides; each set to the best of `levels`, by default every threshold)
+    until a sweep improves nothing or `max_sweeps` sweeps."""
     episodes, seeds = _check(scenario, objective, episodes), _seeds(seeds)
     max_sweeps = _check_int("max_sweeps", max_sweeps, 1)
+    levels = _levels(scenario, levels)
     if not isinstance(start, ThresholdPolicy):
         raise TypeError(f"start must be a ThresholdPolicy, got {type(start).__name__}")
     sense, rows = OBJECTIVES[objective], []
@@ -148,18 +165,19 @@ def coordinate_ascent(scenario: Scenario, start: ThresholdPolicy,
 
     with Scorer(scenario, objective, seeds, episodes) as scorer:
         rule, best = _ascend(scenario, rule, value_of=lambda c: value(scorer, c),
-                             sense=sense, max_sweeps=max_sweeps)
+                             sense=sense, max_sweeps=max_sweeps, levels=levels)
     return Found(TaskThresholdPolicy(tuple(tuple(int(k) for k in row) for row in rule)), best,
                  pd.DataFrame(rows))
 
 
-def _ascend(scenario, rule, value_of, sense, max_sweeps):
-    """Coordinate ascent of `rule` (event types x tasks left) on `value_of`."""
+def _ascend(scenario, rule, value_of, sense, max_sweeps, levels):
+    """Coordinate ascent of `rule` (event types x tasks left) on `value_of`, each
+    threshold set to the best of `levels`."""
     best = value_of(rule)
     for _ in range(max_sweeps):
         improved = False
         for j, t in itertools.product(range(scenario.n_events), range(1, rule.shape[1])):
-            for level in range(-1, scenario.capacity):
+            for level in levels:
                 if level == rule[j, t]:
                     continue
                 candidate = rule.copy()

@@ -1,6 +1,7 @@
 """balking.search: the scorer is evaluate, the searches find known answers, the
 validation uses other seeds, bad input."""
 
+import itertools
 import math
 
 import numpy as np
@@ -59,6 +60,20 @@ def test_coordinate_ascent_never_loses_what_it_started_with():
     assert isinstance(found.policy, TaskThresholdPolicy)
 
 
+def test_levels_restrict_the_thresholds_tried():
+    """With thresholds in {-1, 4} only the 8 rules of never and always per type are tried,
+    and the best of them by idle time is the best of all 216 rules restricted to them."""
+    s = Scenario()
+    found = exhaustive(s, "idle_time", seeds=4, episodes=10, levels=[4, -1, 4])
+    assert len(found.evaluated) == 8
+    every = exhaustive(s, "idle_time", seeds=4, episodes=10).evaluated.set_index("rule")
+    corners = every.loc[[str(r) for r in itertools.product((-1, 4), repeat=3)], "value"]
+    assert found.value == pytest.approx(corners.min(), rel=1e-12)
+    ascent = coordinate_ascent(s, found.policy, "idle_time", seeds=4, episodes=10,
+                               max_sweeps=1, levels=[-1, 4])
+    assert {k for row in ascent.policy.thresholds for k in row[1:]} <= {-1, 4}
+
+
 def test_validation_uses_other_seeds():
     s = Scenario()
     mean, low, high = validate(s, NaorPolicy(), "team_reward", seeds=range(50, 60),
@@ -76,6 +91,10 @@ def test_validation_uses_other_seeds():
      "max_sweeps must be"),
     (lambda: exhaustive(Scenario().changed(5, mu=0.3)), "scenario must be a Scenario"),
     (lambda: TaskThresholdPolicy(((1, 2), (1,))), "all of one length"),
+    (lambda: exhaustive(Scenario(), levels=[0, 5]), r"levels must be None or integers in -1 \.\. 4"),
+    (lambda: exhaustive(Scenario(), levels=[]), "levels must be"),
+    (lambda: coordinate_ascent(Scenario(), ThresholdPolicy((1, 1, 1)), levels="12"),
+     "levels must be"),
     (lambda: TaskThresholdPolicy(((1, 2),)).join_table(Scenario()), "must have 3 rows"),
 ])
 def test_bad_input(call, match):
