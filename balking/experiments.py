@@ -18,7 +18,7 @@ import pandas as pd
 
 from .learners import IndependentLearners, QLearner, TeamLearner
 from .policies import AlwaysBalk, AlwaysJoin, NaorPolicy
-from .runners import _seeds, evaluate, train
+from .runners import NOISE_SCALES, _seeds, evaluate, train
 from .scenario import RATE_RANGE, Scenario, _check_scenario, as_schedule
 from .stats import _check_frame, _columns
 from .validation import _check_choice, _check_int, _check_real, _require
@@ -53,8 +53,13 @@ def _share(name: str, value) -> float:
     return _check_real(name, value, 0.0, 1.0, what="a share")
 
 
-def _noise(name: str, value) -> float:
-    return _check_real(name, value, 0.0, 1.0, what="a noise level", open_high=True)
+def _noise_levels(name: str, levels, noise_scale: str) -> list[float]:
+    """The noise levels, each in [0, 1) as a half-width or [0, 1/sqrt(3)) as a standard
+    deviation (`noise_scale`), so that the rates stay > 0."""
+    _check_choice("noise_scale", noise_scale, NOISE_SCALES)
+    high = 1.0 if noise_scale == "half-width" else 3 ** -0.5
+    return _items(name, levels, lambda name, value: _check_real(
+        name, value, 0.0, high, what="a noise level", open_high=True))
 
 
 def _change_at(at, episodes: int) -> int:
@@ -167,23 +172,24 @@ def mix_change(scenario: Scenario, shares: Iterable[float] = (1.0, 0.8, 0.5, 0.1
 
 def noise_test(scenario: Scenario, learner: QLearner,
                levels: Iterable[float] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
-               test_episodes: int = 30) -> pd.DataFrame:
-    """Test phase of a trained learner and of FIFO without balking at each noise level."""
+               test_episodes: int = 30, noise_scale: str = "half-width") -> pd.DataFrame:
+    """Test phase of a trained learner and of FIFO without balking at each noise level
+    (a level's meaning, half-width or standard deviation: `noise_scale`, see `evaluate`)."""
     _check_scenario(scenario)
     if not isinstance(learner, QLearner):
         raise TypeError(f"learner must be a trained QLearner, got {type(learner).__name__}")
     _require(bool(learner.tables), "learner", "a trained QLearner (call train() first)",
              learner)
-    levels = _items("levels", levels, _noise)
+    levels = _noise_levels("levels", levels, noise_scale)
     test_episodes = _count("test_episodes", test_episodes)
     seeds = sorted(learner.tables)
     fifo = replace(scenario, discipline="fifo")
     frames = []
     for a in levels:
-        frames.append(_tagged(evaluate(scenario, learner, test_episodes, noise=a),
-                              learner.name, noise=float(a)))
-        frames.append(_tagged(evaluate(fifo, AlwaysJoin(), test_episodes, seeds, noise=a),
-                              "FIFO", noise=float(a)))
+        frames.append(_tagged(evaluate(scenario, learner, test_episodes, noise=a,
+                                       noise_scale=noise_scale), learner.name, noise=float(a)))
+        frames.append(_tagged(evaluate(fifo, AlwaysJoin(), test_episodes, seeds, noise=a,
+                                       noise_scale=noise_scale), "FIFO", noise=float(a)))
     return pd.concat(frames, ignore_index=True)
 
 
@@ -191,22 +197,24 @@ def paper_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[i
                test_episodes: int = 30, at: int = 2150,
                mu_values: Iterable[float] = (0.37, 0.17),
                e1_shares: Iterable[float] = (1.0, 0.8, 0.5, 0.1, 0.0),
-               noise_levels: Iterable[float] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)) -> Runs:
+               noise_levels: Iterable[float] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
+               noise_scale: str = "half-width") -> Runs:
     """Every experiment behind the claims: `test_phase`, `rate_change`, `mix_change` and
-    `noise_test` of the trained IL-O, for one scenario. Every argument is checked before
-    the first run."""
+    `noise_test` of the trained IL-O (at `noise_levels` read as `noise_scale`), for one
+    scenario. Every argument is checked before the first run."""
     _check_scenario(scenario)
     episodes, test_episodes = _count("episodes", episodes), _count("test_episodes", test_episodes)
     seeds, at = _seeds(seeds), _change_at(at, episodes)
     mu_values = _items("mu_values", mu_values, _rate)
     e1_shares = _items("e1_shares", e1_shares, _share)
     e1_mix(scenario, e1_shares[0])  # refuses a scenario with a single event type
-    noise_levels = _items("noise_levels", noise_levels, _noise)
+    noise_levels = _noise_levels("noise_levels", noise_levels, noise_scale)
     runs = test_phase(scenario, episodes, seeds, test_episodes)
     runs.at = int(at)
     runs.rate_change = rate_change(scenario, mu_values, at, episodes, seeds)
     runs.mix_change = mix_change(scenario, e1_shares, at, episodes, seeds)
-    runs.noise = noise_test(scenario, runs.learners["IL-O"], noise_levels, test_episodes)
+    runs.noise = noise_test(scenario, runs.learners["IL-O"], noise_levels, test_episodes,
+                            noise_scale)
     return runs
 
 

@@ -1,10 +1,12 @@
-"""Tests of the per-seed summaries on synthetic frames with known answers (no training)."""
+"""Tests of the per-seed summaries on synthetic frames with known answers (no training),
+and of the noise test's noise scale."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from balking.experiments import per_seed
+from balking import IndependentLearners, Scenario, train
+from balking.experiments import noise_test, per_seed
 from balking.stats import paired_change, summary
 
 
@@ -78,3 +80,19 @@ def test_paired_change_checks_its_input():
         paired_change(frame, "noise", 0.0, metrics=("wait_time",), by="model")
     with pytest.raises(ValueError, match="one row per"):
         paired_change(frame, "noise", 0.0)  # two models share each seed's baseline
+
+
+def test_noise_test_reads_the_level_as_noise_scale_says():
+    """With noise_scale "stdev" a level of 0.5 is the factor's standard deviation: the
+    rates of IL-O's and FIFO's episodes spread sqrt(3) times wider than with a half-width
+    of 0.5, on the same uniforms, beyond 1 +- 0.5 on some episode."""
+    s = Scenario()
+    learner = IndependentLearners(observe_queue=True)
+    train(s, learner, 50, seeds=[0, 1], progress=False)
+    half = noise_test(s, learner, [0.0, 0.5], 40)
+    stdev = noise_test(s, learner, [0.0, 0.5], 40, noise_scale="stdev")
+    for model in ("IL-O", "FIFO"):
+        a, b = (f[(f.model == model) & (f.noise == 0.5)].lam / 0.25 - 1 for f in (half, stdev))
+        np.testing.assert_allclose(b.to_numpy(), 3**0.5 * a.to_numpy(), rtol=1e-9)
+        assert (b.abs() > 0.5).any() and (a.abs() <= 0.5).all()
+    assert (stdev[stdev.noise == 0.0].lam == 0.25).all()
