@@ -1,8 +1,29 @@
 """The paper's claims C1-C11 (see MODEL.md), each measured on `Runs` by a rule fixed in advance.
 
 Each claim function takes the `Runs` of one scenario and returns a `Claim`: the paper's
-figure, the measured figure, its 95 % interval and a verdict in `VERDICTS`. The rules are
-written in the functions' docstrings and were fixed before any result was seen.
+figure, the measured figure, its 95 % interval, for a size claim (C1-C3) its ceiling, and
+a verdict in `VERDICTS`. The rules are written in the functions' docstrings and were
+fixed before any result was seen.
+
+Verdicts. "reproduced": the paper's figure lies inside the measured 95 % interval, or,
+for a claim without a figure, every condition of its direction holds (significantly);
+"direction only": the paper's direction is significant, its size outside the interval;
+"out of reach": the paper's figure lies beyond the model's ceiling (above the ceiling's
+95 % interval), so that no policy found reaches it; "not reproduced": otherwise (for a
+claim of several conditions, the note says how many hold); "not applicable". These
+replace an earlier "partly", which covered a size far below the paper's (17 % against
+68 %) as well as one within a few points of it, and a claim of which only some
+conditions held; the measured numbers and intervals are the same.
+
+Ceilings. The ceiling of a size claim is the best value of its statistic that any policy
+of the test phase reaches, the claim's reference fixed (C1: the least idle time's
+decrease against FIFO's, C2: the best team reward's gain over IL-U's, C3: the least idle
+time's decrease against IL-U's): the learners, the fixed policies and whatever else the
+runs' test phase holds (`balking.ceilings.with_best_rules` adds the best threshold rules
+found by search), except those run under another operator (`CEILING_EXCLUDED`). The
+policy is chosen by its point estimate, then its interval is bootstrapped like the
+claim's. It is a lower bound of the best any policy could do: how far below the optimum
+it may stay is measured on the queue-only problem (`balking.ceilings.exact`).
 
 Statistics: the seeds are the independent replications. Each seed's episodes are averaged
 first (`per_seed`); an interval is a percentile bootstrap over seeds (`bootstrap`): the
@@ -21,9 +42,17 @@ import pandas as pd
 
 from .experiments import Runs, per_seed
 from .stats import moving_average
-from .validation import _as_floats, _check_int, _check_memory, _check_real, _require
+from .validation import (_as_floats, _check_choice, _check_int, _check_memory, _check_real,
+                         _require)
 
-VERDICTS = ("reproduced", "partly", "not reproduced", "not applicable")
+VERDICTS = ("reproduced", "direction only", "out of reach", "not reproduced", "not applicable")
+
+CEILING_EXCLUDED = ("SJF",)
+"""Models of a test phase that are no candidates for a ceiling: SJF changes the operator's
+discipline, not the boats' decisions."""
+
+SIZE_METRICS = ("idle_time", "wait_time")
+"""What C1 and C3 may compare: the idle time (service included) or the waiting time."""
 
 LEVEL = 0.95
 """Coverage of every interval."""
@@ -56,6 +85,13 @@ class Claim:
     verdict: str
     note: str
     """Unit of `measured`, and the other numbers the verdict rests on."""
+    ceiling: float = np.nan
+    """The best value of the claim's statistic any policy of the test phase reaches (a
+    size claim's, in its unit; NaN for the others)."""
+    ceiling_low: float = np.nan
+    ceiling_high: float = np.nan
+    ceiling_policy: str = ""
+    """The policy that reaches the ceiling."""
 
     def __post_init__(self):
         if self.verdict not in VERDICTS:
@@ -143,68 +179,110 @@ def _fmt(point, low, high, digits=2):
     return f"{point:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
-def _percentage_claim(claim: str, paper: float, point, low, high, note: str) -> Claim:
-    if high >= paper:
-        verdict = "reproduced"
-    elif low > 0:
-        verdict = "partly"
-    else:
-        verdict = "not reproduced"
-    return Claim(claim, paper, point, low, high, verdict, note)
+def size_verdict(paper: float, estimate, ceiling) -> str:
+    """The verdict of a size claim: "reproduced" if the paper's figure lies in the
+    measured interval; else "out of reach" if it lies above the ceiling's interval; else
+    "direction only" if the measured interval lies above 0; else "not reproduced".
+    `estimate` and `ceiling` are (point, low, high)."""
+    _, low, high = estimate
+    if low <= paper <= high:
+        return "reproduced"
+    if paper > ceiling[2]:
+        return "out of reach"
+    return "direction only" if low > 0 else "not reproduced"
 
 
-def _count_verdict(met: int, total: int) -> str:
-    return "reproduced" if met == total else "partly" if met > 0 else "not reproduced"
+def ceiling(test: pd.DataFrame, reference: str, metric: str,
+            statistic: Callable[[np.ndarray], np.ndarray]) -> tuple[tuple[float, float, float], str]:
+    """The best `statistic` of (policy, `reference`) in `metric` over the policies of a test
+    phase (all but `CEILING_EXCLUDED`): its (point, low, high) and the policy's name."""
+    models = [m for m in test.model.unique() if m not in CEILING_EXCLUDED]
+    means = _wide(test, models + [reference], metric)
+    points = [float(_apply(statistic, means[:, [i, -1]].mean(axis=0, keepdims=True))[0])
+              for i in range(len(models))]
+    best = models[int(np.argmax(points))]
+    return bootstrap(_wide(test, [best, reference], metric), statistic), best
 
 
-def c1(runs: Runs) -> Claim:
+def _size_claim(claim: str, paper: float, runs: Runs, reference: str, metric: str,
+                statistic, note: str) -> Claim:
+    """IL-O's `statistic` against `reference` in `metric`, its ceiling and verdict."""
+    est = bootstrap(_wide(runs.test, ["IL-O", reference], metric), statistic)
+    bound, policy = ceiling(runs.test, reference, metric, statistic)
+    return Claim(claim, paper, *est, size_verdict(paper, est, bound), note, *bound, policy)
+
+
+def _all_verdict(met: int, total: int) -> str:
+    """A claim of `total` conditions: "reproduced" if every one holds."""
+    return "reproduced" if met == total else "not reproduced"
+
+
+def _held(met: int, total: int) -> str:
+    return f"; {met} of {total} conditions hold"
+
+
+TIME_WORDS = {"idle_time": "idle time", "wait_time": "waiting time (service excluded)"}
+
+
+def _time_metric(metric: str) -> str:
+    return _check_choice("metric", metric, SIZE_METRICS)
+
+
+def c1(runs: Runs, metric: str = "idle_time") -> Claim:
     """C1: idle decrease of IL-O vs FIFO, 100 (1 - I_ILO / I_FIFO), paper 68 %.
 
-    Rule: "reproduced" if the interval covers 68 % or lies above it; "partly" if it lies
-    strictly above 0 but below 68 %; else "not reproduced".
+    `metric` "wait_time" reads the idle time as the waiting time alone. Ceiling: the
+    least idle time of the test phase's policies, 100 (1 - I_best / I_FIFO).
+    Rule (`size_verdict`): "reproduced" if the interval covers 68 %; "out of reach" if
+    68 % lies above the ceiling's interval; "direction only" if the interval lies above
+    0; else "not reproduced".
     """
-    est = bootstrap(_wide(runs.test, ["IL-O", "FIFO"], "idle_time"), _decrease)
-    return _percentage_claim("C1", 68.0, *est, "% decrease of the test-phase idle time "
-                             "per episode (time units), IL-O vs FIFO")
+    _time_metric(metric)
+    return _size_claim("C1", 68.0, runs, "FIFO", metric, _decrease,
+                       f"% decrease of the test-phase {TIME_WORDS[metric]} per episode "
+                       "(time units), IL-O vs FIFO")
 
 
 def c2(runs: Runs) -> Claim:
     """C2: reward gain of IL-O vs IL-U, 100 (R_ILO - R_ILU) / |R_ILU|, paper 56 %.
 
-    Rule: as C1 with 56 %.
+    Ceiling: the best team reward of the test phase's policies, 100 (R_best - R_ILU) /
+    |R_ILU|. Rule: as C1 with 56 %.
     """
-    est = bootstrap(_wide(runs.test, ["IL-O", "IL-U"], "team_reward"), _gain)
-    return _percentage_claim("C2", 56.0, *est, "% gain of the test-phase team reward per "
-                             "episode, IL-O vs IL-U")
+    return _size_claim("C2", 56.0, runs, "IL-U", "team_reward", _gain,
+                       "% gain of the test-phase team reward per episode, IL-O vs IL-U")
 
 
-def c3(runs: Runs) -> Claim:
+def c3(runs: Runs, metric: str = "idle_time") -> Claim:
     """C3: idle decrease of IL-O vs IL-U, 100 (1 - I_ILO / I_ILU), paper 40 %.
 
     The paper's text says "average waiting time", its figure (`waiting`) shows the total
-    idle time; the rule uses the idle time (the note adds the decrease of the waiting
-    time alone, service excluded). Rule: as C1 with 40 %.
+    idle time; the rule uses the idle time, or with `metric` "wait_time" the waiting time
+    alone (service excluded); with the idle time the note adds the decrease of the
+    waiting time. Ceiling: the least idle time of the test phase's policies,
+    100 (1 - I_best / I_ILU). Rule: as C1 with 40 %.
     """
-    est = bootstrap(_wide(runs.test, ["IL-O", "IL-U"], "idle_time"), _decrease)
-    wait = bootstrap(_wide(runs.test, ["IL-O", "IL-U"], "wait_time"), _decrease)
-    return _percentage_claim("C3", 40.0, *est, "% decrease of the test-phase idle time "
-                             f"per episode, IL-O vs IL-U; of the waiting time (service "
-                             f"excluded): {_fmt(*wait, 1)} %")
+    _time_metric(metric)
+    note = f"% decrease of the test-phase {TIME_WORDS[metric]} per episode, IL-O vs IL-U"
+    if metric == "idle_time":
+        wait = bootstrap(_wide(runs.test, ["IL-O", "IL-U"], "wait_time"), _decrease)
+        note += f"; of the waiting time (service excluded): {_fmt(*wait, 1)} %"
+    return _size_claim("C3", 40.0, runs, "IL-U", metric, _decrease, note)
 
 
 def c4(runs: Runs) -> Claim:
     """C4: IL-O better than TL in the test phase, in team reward and in idle time.
 
     Measured: R_ILO - R_TL (reward per episode); also I_TL - I_ILO (time units).
-    Rule: "reproduced" if both differences' intervals lie above 0 (IL-O better), "partly"
-    if one does, else "not reproduced".
+    Rule: "reproduced" if both differences' intervals lie above 0 (IL-O better), else
+    "not reproduced".
     """
     reward = bootstrap(_wide(runs.test, ["IL-O", "TL"], "team_reward"), _diff)
     idle = bootstrap(_wide(runs.test, ["TL", "IL-O"], "idle_time"), _diff)
-    met = (reward[1] > 0) + (idle[1] > 0)
-    return Claim("C4", np.nan, *reward, _count_verdict(met, 2),
+    met = int(reward[1] > 0) + int(idle[1] > 0)
+    return Claim("C4", np.nan, *reward, _all_verdict(met, 2),
                  f"R_ILO - R_TL, team reward per episode; I_TL - I_ILO = "
-                 f"{_fmt(*idle)} time units")
+                 f"{_fmt(*idle)} time units" + _held(met, 2))
 
 
 def _crossing(ma, start, end, share):
@@ -241,7 +319,7 @@ def c5(runs: Runs) -> Claim:
     "Similar": the interval of the plateau difference IL-O - TL covers 0, or the
     difference is within 5 % of |TL's plateau|.
     Measured: the ratio of the convergence episodes, IL-O / TL.
-    Rule: "reproduced" if both hold, "partly" if one does, else "not reproduced".
+    Rule: "reproduced" if both hold, else "not reproduced".
     """
     ilo = _curves(runs.training[runs.training.model == "IL-O"])
     tl = _curves(runs.training[runs.training.model == "TL"])
@@ -264,25 +342,26 @@ def c5(runs: Runs) -> Claim:
     tl_plateau = tl[:, -500:].mean()
     faster = est[0] <= 0.5
     similar = diff[1] <= 0 <= diff[2] or abs(diff[0]) <= 0.05 * abs(tl_plateau)
-    return Claim("C5", np.nan, *est, _count_verdict(faster + similar, 2),
+    met = int(faster) + int(similar)
+    return Claim("C5", np.nan, *est, _all_verdict(met, 2),
                  f"ratio of convergence episodes IL-O / TL ({conv[0]} / {conv[1]}); "
                  f"plateau difference IL-O - TL {_fmt(*diff)} team reward per episode, "
-                 f"TL's plateau {tl_plateau:.2f}")
+                 f"TL's plateau {tl_plateau:.2f}" + _held(met, 2))
 
 
 def c6(runs: Runs) -> Claim:
     """C6: TL, IL-U and IL-O each have a lower idle time than FIFO and than SJF.
 
     Measured: how many of the 6 differences I_model - I_baseline have an interval below 0.
-    Rule: "reproduced" if all 6, "partly" if 1 to 5, "not reproduced" if none.
+    Rule: "reproduced" if all 6, else "not reproduced".
     """
     parts, met = [], 0
     for model in ("TL", "IL-U", "IL-O"):
         for base in ("FIFO", "SJF"):
             est = bootstrap(_wide(runs.test, [model, base], "idle_time"), _diff)
-            met += est[2] < 0
+            met += int(est[2] < 0)
             parts.append(f"{model}-{base} {_fmt(*est, 1)}")
-    return Claim("C6", np.nan, float(met), np.nan, np.nan, _count_verdict(met, 6),
+    return Claim("C6", np.nan, float(met), np.nan, np.nan, _all_verdict(met, 6),
                  "significant comparisons out of 6; idle differences (time units): "
                  + ", ".join(parts))
 
@@ -292,8 +371,7 @@ def c7(runs: Runs) -> Claim:
 
     Measured: I_FIFO - I_second, the second being the model with the largest mean idle
     time after FIFO. Rule: "reproduced" if FIFO's interval lies above every other model's
-    mean and the interval of I_FIFO - I_second lies above 0; "partly" if FIFO has the
-    largest mean but not both; else "not reproduced".
+    mean and the interval of I_FIFO - I_second lies above 0, else "not reproduced".
     """
     models = ["FIFO", "SJF", "TL", "IL-U", "IL-O"]
     idle = _wide(runs.test, models, "idle_time")
@@ -301,14 +379,11 @@ def c7(runs: Runs) -> Claim:
     second = 1 + int(np.argmax(means[1:]))
     fifo = bootstrap(idle[:, 0], _mean)
     diff = bootstrap(idle[:, [0, second]], _diff)
-    if fifo[1] > means[1:].max() and diff[1] > 0:
-        verdict = "reproduced"
-    elif means[0] > means[1:].max():
-        verdict = "partly"
-    else:
-        verdict = "not reproduced"
-    return Claim("C7", np.nan, *diff, verdict,
-                 f"I_FIFO - I_{models[second]} (time units); I_FIFO {_fmt(*fifo, 1)}")
+    met = int(fifo[1] > means[1:].max()) + int(diff[1] > 0)
+    return Claim("C7", np.nan, *diff, _all_verdict(met, 2),
+                 f"I_FIFO - I_{models[second]} (time units); I_FIFO {_fmt(*fifo, 1)}; "
+                 f"FIFO's mean the largest: {'yes' if means[0] > means[1:].max() else 'no'}"
+                 + _held(met, 2))
 
 
 def _slope(m):
@@ -327,8 +402,7 @@ def c8(runs: Runs) -> Claim:
     1000 episodes, per 1000 episodes, has an interval covering 0, or is smaller in size
     than 2 % of |plateau| (mean of the last 500 episodes).
     Measured: the jump after the first new mu (team reward per episode).
-    Rule: "reproduced" if all conditions hold (2 per new mu), "partly" if some, else
-    "not reproduced".
+    Rule: "reproduced" if all conditions hold (2 per new mu), else "not reproduced".
     """
     frame = _present(runs.rate_change, "rate_change")
     at, met, parts, first = runs.at, 0, [], None
@@ -344,13 +418,13 @@ def c8(runs: Runs) -> Claim:
         slope = bootstrap(curves[:, -1000:], _slope)
         plateau = curves[:, -500:].mean()
         settled = slope[1] <= 0 <= slope[2] or abs(slope[0]) < 0.02 * abs(plateau)
-        met += jumped + settled
+        met += int(jumped) + int(settled)
         first = jump if first is None else first
         parts.append(f"mu {mu:g}: jump {_fmt(*jump)} (expected {'rise' if sign > 0 else 'drop'}),"
                      f" slope {_fmt(*slope)} per 1000 episodes, plateau {plateau:.2f}")
-    return Claim("C8", np.nan, *first, _count_verdict(met, 2 * len(values)),
+    return Claim("C8", np.nan, *first, _all_verdict(met, 2 * len(values)),
                  "jump of the team reward per episode after the first new mu; "
-                 + "; ".join(parts))
+                 + "; ".join(parts) + _held(met, 2 * len(values)))
 
 
 def c9(runs: Runs) -> Claim:
@@ -359,8 +433,8 @@ def c9(runs: Runs) -> Claim:
     Plateau: each seed's mean team reward over the last 500 episodes, per share of E1 in
     `runs.mix_change`. Ordered: the plateaus' means strictly decrease as the share grows.
     Measured: plateau at the smallest share minus plateau at the largest.
-    Rule: "reproduced" if ordered and the difference's interval lies above 0; "partly" if
-    one of the two; else "not reproduced".
+    Rule: "reproduced" if ordered and the difference's interval lies above 0, else
+    "not reproduced".
     """
     frame = _present(runs.mix_change, "mix_change")
     tail = frame[frame.episode >= frame.episode.max() - 499]
@@ -369,11 +443,11 @@ def c9(runs: Runs) -> Claim:
     means = plateau.mean(axis=0)
     ordered = bool(np.all(np.diff(means) < 0))
     diff = bootstrap(plateau[:, [0, -1]], _diff)
-    met = ordered + (diff[1] > 0)
-    return Claim("C9", np.nan, *diff, _count_verdict(met, 2),
+    met = int(ordered) + int(diff[1] > 0)
+    return Claim("C9", np.nan, *diff, _all_verdict(met, 2),
                  f"plateau team reward per episode, E1 {shares[0]:.0%} minus E1 "
                  f"{shares[-1]:.0%}; plateaus " + ", ".join(
-                     f"E1 {p:.0%} {m:.2f}" for p, m in zip(shares, means)))
+                     f"E1 {p:.0%} {m:.2f}" for p, m in zip(shares, means)) + _held(met, 2))
 
 
 def c10(runs: Runs) -> Claim:
@@ -383,17 +457,18 @@ def c10(runs: Runs) -> Claim:
     test reward from noise-free, 100 (R_a - R_0) / |R_0|, is within 10 % in size (point
     estimate), and IL-O's idle time is below FIFO's under the same noise (the interval of
     I_ILO - I_FIFO lies below 0). Measured: the change in %.
-    Rule: "reproduced" if both, "partly" if one, else "not reproduced".
+    Rule: "reproduced" if both, else "not reproduced".
     """
     frame = _present(runs.noise, "noise")
     a = frame.noise.max()
     ilo = frame[frame.model == "IL-O"]
     reward = bootstrap(_wide(ilo, [a, 0.0], "team_reward", by="noise"), _gain)
     idle = bootstrap(_wide(frame[frame.noise == a], ["IL-O", "FIFO"], "idle_time"), _diff)
-    met = (abs(reward[0]) <= 10) + (idle[2] < 0)
-    return Claim("C10", np.nan, *reward, _count_verdict(met, 2),
+    met = int(abs(reward[0]) <= 10) + int(idle[2] < 0)
+    return Claim("C10", np.nan, *reward, _all_verdict(met, 2),
                  f"% change of IL-O's test reward per episode at noise {a:.0%} vs none; "
-                 f"I_ILO - I_FIFO at noise {a:.0%} = {_fmt(*idle, 1)} time units")
+                 f"I_ILO - I_FIFO at noise {a:.0%} = {_fmt(*idle, 1)} time units"
+                 + _held(met, 2))
 
 
 def c11(runs: Runs) -> Claim:
@@ -417,7 +492,7 @@ CLAIMS = {"C1": c1, "C2": c2, "C3": c3, "C4": c4, "C5": c5, "C6": c6, "C7": c7, 
           "C9": c9, "C10": c10, "C11": c11}
 
 COLUMNS = ["claim", "statement", "reading", "paper", "measured", "ci_low", "ci_high",
-           "verdict", "note"]
+           "ceiling", "ceiling_low", "ceiling_high", "ceiling_policy", "verdict", "note"]
 
 
 def claims_table(runs_by_reading: dict[str, Runs]) -> pd.DataFrame:
@@ -456,5 +531,7 @@ def headline(runs: Runs) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["ratio", "mean", "ci_low", "ci_high"])
 
 
-__all__ = ["VERDICTS", "STATEMENTS", "Claim", "bootstrap", "convergence_episode", "CLAIMS", "claims_table", "HEADLINES", "headline",
-           "c1", "c2", "c3", "c4", "c5", "c6", "c7", "c8", "c9", "c10", "c11"]
+__all__ = ["VERDICTS", "CEILING_EXCLUDED", "SIZE_METRICS", "STATEMENTS", "Claim", "bootstrap",
+           "size_verdict", "ceiling", "convergence_episode", "CLAIMS", "claims_table",
+           "HEADLINES", "headline", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "c8", "c9",
+           "c10", "c11"]

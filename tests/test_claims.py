@@ -7,7 +7,8 @@ import pytest
 from balking import Scenario
 from balking.claims import (CLAIMS, COLUMNS, HEADLINES, VERDICTS, bootstrap, c1, c2, c3, c4,
                             c5, c6, c7, c8, c9, c10, c11, claims_table, convergence_episode,
-                            headline)
+                            headline, size_verdict)
+from balking.figures import ROOT
 from balking.experiments import Runs, e1_mix, one_at_a_time, per_seed
 from balking.stats import moving_average
 
@@ -66,39 +67,93 @@ BASE = {"TL": (-120.0, 120.0), "IL-U": (-100.0, 100.0), "FIFO": (-150.0, 100.0),
         "SJF": (-140.0, 95.0)}
 
 
-@pytest.mark.parametrize("idle, verdict", [(30.0, "reproduced"), (20.0, "reproduced"),
-                                           (70.0, "partly"), (110.0, "not reproduced")])
-def test_c1_rule(idle, verdict):
-    claim = c1(runs_of(episodes_frame({**BASE, "IL-O": (-90.0, idle)})))
+BEST = {"best rule": (-40.0, 20.0)}
+"""A policy better than every other in reward and idle time: the ceiling's candidate."""
+
+
+@pytest.mark.parametrize("idle, others, verdict", [
+    (32.0, {}, "reproduced"), (30.0, {}, "direction only"), (70.0, BEST, "direction only"),
+    (70.0, {}, "out of reach"), (110.0, {}, "out of reach"), (110.0, BEST, "not reproduced")])
+def test_c1_rule(idle, others, verdict):
+    claim = c1(runs_of(episodes_frame({**BASE, **others, "IL-O": (-90.0, idle)})))
     assert claim.measured == pytest.approx(100 - idle)
     assert claim.ci_low <= 100 - idle <= claim.ci_high
     assert claim.verdict == verdict and claim.paper == 68
 
 
-@pytest.mark.parametrize("reward, verdict", [(-44.0, "reproduced"), (-80.0, "partly"),
-                                             (-120.0, "not reproduced")])
-def test_c2_rule(reward, verdict):
-    claim = c2(runs_of(episodes_frame({**BASE, "IL-O": (reward, 50.0)})))
+@pytest.mark.parametrize("idle, others, policy, ceiling", [
+    (70.0, {}, "IL-O", 30.0), (70.0, BEST, "best rule", 80.0), (110.0, {}, "IL-U", 0.0),
+    (90.0, {"SJF": (-140.0, 10.0)}, "IL-O", 10.0)])
+def test_c1_ceiling_is_the_least_idle_time_of_the_test_phase(idle, others, policy, ceiling):
+    """The best policy but SJF (another operator), FIFO itself a candidate (0 %)."""
+    claim = c1(runs_of(episodes_frame({**BASE, **others, "IL-O": (-90.0, idle)})))
+    assert claim.ceiling_policy in (policy, "FIFO") if ceiling == 0 else claim.ceiling_policy == policy
+    assert claim.ceiling == pytest.approx(ceiling, abs=1e-9)
+    assert claim.ceiling_low <= claim.ceiling <= claim.ceiling_high
+    assert claim.ci_low <= claim.ceiling_high
+
+
+def test_c1_reads_the_waiting_time():
+    """With metric "wait_time" C1 compares wait_time (here half the idle time, with FIFO's
+    50 + noise): the same decrease, on its own column; a bad metric is refused."""
+    frame = episodes_frame({**BASE, "IL-O": (-90.0, 40.0)})
+    frame["wait_time"] = frame["idle_time"] / 4
+    claim = c1(runs_of(frame), metric="wait_time")
+    assert claim.measured == pytest.approx(60.0)
+    assert "waiting time" in claim.note
+    with pytest.raises(ValueError, match="metric must be one of"):
+        c1(runs_of(frame), metric="team_reward")
+
+
+@pytest.mark.parametrize("reward, others, verdict", [
+    (-44.0, {}, "reproduced"), (-80.0, {}, "out of reach"), (-80.0, BEST, "direction only"),
+    (-120.0, BEST, "not reproduced")])
+def test_c2_rule(reward, others, verdict):
+    claim = c2(runs_of(episodes_frame({**BASE, **others, "IL-O": (reward, 50.0)})))
     assert claim.measured == pytest.approx((reward + 100) / 100 * 100)
     assert claim.verdict == verdict
+    best = max(reward, -40.0 if others else -100.0)
+    assert claim.ceiling == pytest.approx(best + 100, abs=1e-9)
 
 
 def test_c2_gain_is_relative_to_the_size_of_a_positive_reward():
-    claim = c2(runs_of(episodes_frame({"IL-U": (10.0, 50.0), "IL-O": (16.0, 40.0)}, sd=0.1)))
-    assert claim.measured == pytest.approx(60.0) and claim.verdict == "reproduced"
+    claim = c2(runs_of(episodes_frame({"IL-U": (10.0, 50.0), "IL-O": (15.6, 40.0)}, sd=0.1)))
+    assert claim.measured == pytest.approx(56.0) and claim.verdict == "reproduced"
+    assert claim.ceiling == pytest.approx(56.0) and claim.ceiling_policy == "IL-O"
 
 
-@pytest.mark.parametrize("idle, verdict", [(55.0, "reproduced"), (80.0, "partly"),
-                                           (100.0, "not reproduced")])
-def test_c3_rule(idle, verdict):
-    claim = c3(runs_of(episodes_frame({**BASE, "IL-O": (-90.0, idle)})))
+@pytest.mark.parametrize("idle, others, verdict", [
+    (60.0, {}, "reproduced"), (80.0, {}, "out of reach"), (80.0, BEST, "direction only"),
+    (100.0, BEST, "not reproduced")])
+def test_c3_rule(idle, others, verdict):
+    claim = c3(runs_of(episodes_frame({**BASE, **others, "IL-O": (-90.0, idle)})))
     assert claim.measured == pytest.approx(100 - idle)
     assert claim.verdict == verdict
 
 
+def test_a_measured_interval_never_lies_above_its_ceiling():
+    """IL-O is a candidate: the ceiling is at least the measured point, for every size
+    claim and a spread of synthetic runs (noise sd 5, 6 seeds)."""
+    rng = np.random.default_rng(5)
+    for trial in range(20):
+        ilo = (rng.uniform(-150, -50), rng.uniform(40, 140))
+        runs = runs_of(episodes_frame({**BASE, "IL-O": ilo}, seeds=6, sd=5.0, seed=trial))
+        for claim in (c1(runs), c2(runs), c3(runs)):
+            assert claim.ci_low <= claim.measured <= claim.ceiling <= claim.ceiling_high
+
+
+def test_size_verdict_order():
+    """Inside the interval wins; then beyond the ceiling's interval; then the direction."""
+    assert size_verdict(50, (40, 30, 50), (45, 40, 49)) == "reproduced"
+    assert size_verdict(50, (40, 30, 45), (45, 40, 49)) == "out of reach"
+    assert size_verdict(50, (40, 30, 45), (45, 40, 50)) == "direction only"
+    assert size_verdict(50, (10, -1, 20), (45, 40, 60)) == "not reproduced"
+    assert size_verdict(50, (60, 55, 65), (60, 55, 65)) == "direction only"
+
+
 @pytest.mark.parametrize("ilo, verdict", [((-100.0, 100.0), "reproduced"),
-                                          ((-100.0, 120.0), "partly"),
-                                          ((-120.0, 100.0), "partly"),
+                                          ((-100.0, 120.0), "not reproduced"),
+                                          ((-120.0, 100.0), "not reproduced"),
                                           ((-120.0, 120.0), "not reproduced"),
                                           ((-130.0, 130.0), "not reproduced")])
 def test_c4_rule(ilo, verdict):
@@ -125,8 +180,8 @@ def test_moving_average_matches_a_direct_mean():
 
 @pytest.mark.parametrize("ilo, tl, verdict", [
     (rise(-200, -100, 100), rise(-200, -100, 400), "reproduced"),
-    (rise(-200, -100, 300), rise(-200, -100, 400), "partly"),
-    (rise(-200, -100, 100), rise(-200, -150, 400), "partly"),
+    (rise(-200, -100, 300), rise(-200, -100, 400), "not reproduced"),
+    (rise(-200, -100, 100), rise(-200, -150, 400), "not reproduced"),
     (rise(-200, -100, 400), rise(-200, -150, 400), "not reproduced")])
 def test_c5_rule(ilo, tl, verdict):
     claim = c5(runs_of(training=curve_frame({"IL-O": ilo, "TL": tl})))
@@ -152,8 +207,8 @@ def test_c5_ratio_of_exponential_rises():
 
 
 @pytest.mark.parametrize("tl_idle, met, verdict", [(60.0, 6, "reproduced"),
-                                                    (97.0, 5, "partly"),
-                                                    (130.0, 4, "partly")])
+                                                    (97.0, 5, "not reproduced"),
+                                                    (130.0, 4, "not reproduced")])
 def test_c6_rule(tl_idle, met, verdict):
     claim = c6(runs_of(episodes_frame({**BASE, "TL": (-100.0, tl_idle), "IL-U": (-95.0, 60.0),
                                        "IL-O": (-90.0, 50.0)})))
@@ -165,12 +220,15 @@ def test_c6_nothing_below_the_baselines():
     assert c6(runs_of(episodes_frame(models))).verdict == "not reproduced"
 
 
-@pytest.mark.parametrize("sjf, verdict", [(90.0, "reproduced"), (99.8, "partly"),
-                                          (110.0, "not reproduced")])
-def test_c7_rule(sjf, verdict):
+@pytest.mark.parametrize("sjf, verdict, held", [(90.0, "reproduced", 2),
+                                                (99.8, "not reproduced", 0),
+                                                (110.0, "not reproduced", 0)])
+def test_c7_rule(sjf, verdict, held):
     claim = c7(runs_of(episodes_frame({**BASE, "TL": (-100.0, 60.0), "IL-U": (-100.0, 60.0),
                                    "IL-O": (-90.0, 50.0), "SJF": (-100.0, sjf)}, sd=3.0)))
     assert claim.verdict == verdict
+    assert claim.note.endswith(f"{held} of 2 conditions hold")
+    assert ("largest: yes" in claim.note) == (sjf < 100.0)
     assert claim.measured == pytest.approx(100.0 - sjf)
 
 
@@ -183,12 +241,22 @@ def rate_frame(after_up, after_down, sd=1.0):
 
 @pytest.mark.parametrize("up, down, verdict", [
     (lambda t: -80.0 + 0 * t, lambda t: -120.0 + 0 * t, "reproduced"),
-    (lambda t: -120.0 + 0 * t, lambda t: -120.0 + 0 * t, "partly"),
+    (lambda t: -120.0 + 0 * t, lambda t: -120.0 + 0 * t, "not reproduced"),
     (lambda t: -120.0 - 0.01 * (t - 2150), lambda t: -80.0 + 0.01 * (t - 2150),
      "not reproduced")])
 def test_c8_rule(up, down, verdict):
     claim = c8(runs_of(rate_change=rate_frame(up, down)))
     assert claim.verdict == verdict
+
+
+def test_c8_counts_a_slope_settled_by_its_size():
+    """A slope of 1 per 1000 episodes, significant but below 2 % of a plateau of -80 or
+    -120, counts as settled: 4 of 4 conditions, each counted once."""
+    claim = c8(runs_of(rate_change=rate_frame(lambda t: -80.0 + 0.001 * (t - 4000),
+                                              lambda t: -120.0 + 0.001 * (t - 4000),
+                                              sd=0.2)))
+    assert "slope 1.00 [" in claim.note
+    assert claim.verdict == "reproduced" and claim.note.endswith("4 of 4 conditions hold")
 
 
 def test_c8_jump_and_slope_are_measured():
@@ -205,7 +273,7 @@ def mix_frame(plateaus, sd=1.0):
 
 @pytest.mark.parametrize("plateaus, verdict", [
     ({1.0: -150, 0.8: -140, 0.5: -125, 0.1: -105, 0.0: -100}, "reproduced"),
-    ({1.0: -150, 0.8: -120, 0.5: -125, 0.1: -105, 0.0: -100}, "partly"),
+    ({1.0: -150, 0.8: -120, 0.5: -125, 0.1: -105, 0.0: -100}, "not reproduced"),
     ({1.0: -100, 0.8: -120, 0.5: -125, 0.1: -105, 0.0: -150}, "not reproduced")])
 def test_c9_rule(plateaus, verdict):
     claim = c9(runs_of(mix_change=mix_frame(plateaus)))
@@ -225,14 +293,14 @@ def noise_frame(reward_noisy, idle_noisy):
     return pd.concat([clean, noisy], ignore_index=True)
 
 
-@pytest.mark.parametrize("reward, idle, verdict", [(-105.0, 50.0, "reproduced"),
-                                                   (-130.0, 50.0, "partly"),
-                                                   (-105.0, 100.0, "partly"),
-                                                   (-130.0, 100.0, "not reproduced")])
-def test_c10_rule(reward, idle, verdict):
+@pytest.mark.parametrize("reward, idle, verdict, held", [
+    (-105.0, 50.0, "reproduced", 2), (-130.0, 50.0, "not reproduced", 1),
+    (-105.0, 100.0, "not reproduced", 1), (-130.0, 100.0, "not reproduced", 0)])
+def test_c10_rule(reward, idle, verdict, held):
     claim = c10(runs_of(noise=noise_frame(reward, idle)))
     assert claim.measured == pytest.approx(reward + 100)
     assert claim.verdict == verdict
+    assert claim.note.endswith(f"{held} of 2 conditions hold")
 
 
 def test_c11_counts_decisions_per_model_and_seed():
@@ -299,7 +367,10 @@ def test_claims_table_has_every_claim_and_reading():
     assert set(zip(table.claim, table.reading)) == {(c, r) for c in CLAIMS
                                                     for r in ("literal", "rates")}
     assert (table.note.str.len() > 0).all()
-    assert table.set_index(["claim", "reading"]).loc[("C1", "rates"), "verdict"] == "reproduced"
+    assert table.set_index(["claim", "reading"]).loc[("C1", "rates"), "verdict"] == "direction only"
+    sizes = table.claim.isin(["C1", "C2", "C3"])
+    assert table[sizes].ceiling.notna().all() and table[~sizes].ceiling.isna().all()
+    assert (table[sizes].ceiling_policy != "").all() and (table[~sizes].ceiling_policy == "").all()
 
 
 def test_headline_ratios():
@@ -324,3 +395,18 @@ def test_e1_mix_and_factor_checks():
         e1_mix(Scenario(), 1.5)
     with pytest.raises(ValueError, match="factors"):
         next(one_at_a_time(Scenario(), {"speed": [1]}))
+
+
+def test_the_committed_claims_respect_their_ceilings():
+    """data/claims.csv: every size claim has a ceiling that its measured interval does not
+    lie above, and says "out of reach" exactly when the paper's figure lies above the
+    ceiling's interval and outside the measured one."""
+    table = pd.read_csv(ROOT / "data" / "claims.csv")
+    sizes = table[table.claim.isin(["C1", "C2", "C3"])]
+    assert len(sizes) == 6 and sizes.ceiling.notna().all()
+    assert (sizes.ci_low <= sizes.ceiling_high).all()
+    assert (sizes.measured <= sizes.ceiling + 1e-9).all()
+    inside = (sizes.ci_low <= sizes.paper) & (sizes.paper <= sizes.ci_high)
+    beyond = ~inside & (sizes.paper > sizes.ceiling_high)
+    assert ((sizes.verdict == "out of reach") == beyond).all()
+    assert set(table.verdict) <= set(VERDICTS)
