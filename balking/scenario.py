@@ -44,7 +44,9 @@ mean time (1/mu for mu_bar and t_serv, 1/lam for lam_bar), "rate" the rate (mu, 
 - "times": every symbol a mean time: mu_bar = t_serv = 1/mu, lam_bar = 1/lam (the mean
   time between events), so that a failure costs R_F lam / mu + N_q.
 """
-READINGS = tuple(READING_TERMS)
+READINGS = ("literal", "rates")
+"""The two main readings, under which every claim is reported; `READING_TERMS` holds
+every valid reading."""
 NQ_CONVENTIONS = ("system", "queue")
 DISCIPLINES = ("fifo", "sjf")
 EVENT_PROCESSES = ("autonomy", "per-boat", "any-boat")
@@ -97,8 +99,8 @@ class Scenario:
     repair_factor: float = 2.0
     """[choice] A failed boat's repair takes Exp(mu / repair_factor): this many times longer."""
     reading: str = "literal"
-    """[choice] How the reward's mu_bar, t_serv, lam_bar are read: one of `READINGS`
-    ("literal", "rates", "mixed", "times"; see `READING_TERMS`)."""
+    """[choice] How the reward's mu_bar, t_serv, lam_bar are read: a key of
+    `READING_TERMS`, "literal", "rates", "mixed" or "times"."""
     nq_counts: str = "system"
     """[choice] N_q and S_q count the requests in the "system" or only in the "queue"."""
     discipline: str = "fifo"
@@ -140,7 +142,7 @@ class Scenario:
             object.__setattr__(self, name, values)
         _require(abs(sum(self.event_mix) - 1.0) <= 1e-9, "event_mix",
                  "probabilities summing to 1", self.event_mix)
-        _check_choice("reading", self.reading, READINGS)
+        _check_choice("reading", self.reading, tuple(READING_TERMS))
         _check_choice("nq_counts", self.nq_counts, NQ_CONVENTIONS)
         _check_choice("discipline", self.discipline, DISCIPLINES)
         _check_choice("event_process", self.event_process, EVENT_PROCESSES)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from balking import NaorPolicy, Scenario, Schedule, ThresholdPolicy, naor_thresholds
-from balking.scenario import READINGS
+from balking.scenario import READING_TERMS
 
 
 def test_defaults_are_the_papers():
@@ -72,8 +72,8 @@ def test_every_reading_gives_its_symbols_and_rewards(reading, terms):
 def test_the_readings_differ_in_the_reward():
     """No two readings give the same join and failure rewards at the paper's values."""
     rewards = {r: (Scenario(reading=r).reward_join(2), Scenario(reading=r).reward_fail(2))
-               for r in READINGS}
-    assert len(set(rewards.values())) == len(READINGS) == 4
+               for r in READING_TERMS}
+    assert len(set(rewards.values())) == len(READING_TERMS) == 4
     assert rewards["times"][1] == pytest.approx(-2 * 0.25 / 0.27 + 2, rel=1e-12)
 
 

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from balking import (AlwaysBalk, AlwaysJoin, IndependentLearners, QLearner, RandomPolicy,
                      Scenario, TeamLearner, ThresholdPolicy, evaluate, mm1k, train)
-from balking.scenario import READINGS
+from balking.scenario import READING_TERMS
 
 LONG = 200_000
 """Decisions of one long episode: its time averages have relative errors ~0.3 %."""
@@ -263,7 +263,7 @@ def scenarios(draw):
         event_mix=tuple(w / sum(weights) for w in weights),
         task_time=draw(st.one_of(st.floats(0.5, 50.0), st.just(math.inf))),
         repair_factor=draw(st.floats(0.5, 4.0)),
-        reading=draw(st.sampled_from(READINGS)),
+        reading=draw(st.sampled_from(tuple(READING_TERMS))),
         nq_counts=draw(st.sampled_from(["system", "queue"])),
         discipline=draw(st.sampled_from(["fifo", "sjf"])),
         event_process=draw(st.sampled_from(["autonomy", "per-boat", "any-boat"])),
