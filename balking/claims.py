@@ -193,7 +193,8 @@ def size_verdict(paper: float, estimate, ceiling) -> str:
 
 
 def ceiling(test: pd.DataFrame, reference: str, metric: str,
-            statistic: Callable[[np.ndarray], np.ndarray]) -> tuple[tuple[float, float, float], str]:
+            statistic: Callable[[np.ndarray], np.ndarray]
+            ) -> tuple[tuple[float, float, float], str]:
     """The best `statistic` of (policy, `reference`) in `metric` over the policies of a test
     phase (all but `CEILING_EXCLUDED`): its (point, low, high) and the policy's name."""
     models = [m for m in test.model.unique() if m not in CEILING_EXCLUDED]

@@ -87,7 +87,8 @@ def test_c1_rule(idle, others, verdict):
 def test_c1_ceiling_is_the_least_idle_time_of_the_test_phase(idle, others, policy, ceiling):
     """The best policy but SJF (another operator), FIFO itself a candidate (0 %)."""
     claim = c1(runs_of(episodes_frame({**BASE, **others, "IL-O": (-90.0, idle)})))
-    assert claim.ceiling_policy in (policy, "FIFO") if ceiling == 0 else claim.ceiling_policy == policy
+    # With no policy better than the reference, FIFO (its own reference) ties IL-U at 0 %.
+    assert claim.ceiling_policy in ((policy, "FIFO") if ceiling == 0 else (policy,))
     assert claim.ceiling == pytest.approx(ceiling, abs=1e-9)
     assert claim.ceiling_low <= claim.ceiling <= claim.ceiling_high
     assert claim.ci_low <= claim.ceiling_high

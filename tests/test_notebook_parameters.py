@@ -163,8 +163,15 @@ BAD = {  # per notebook, runs of bad values: each run's values fail together
     "05_claims": [
         {"readings": [], "task_time": -1, "repair_factor": 0, "nq_counts": "x", "seeds": 1,
          "episodes": 199, "test_episodes": 0, "mu_after": [0.3, 0.3], "e1_after": [-0.1],
-         "noise_levels": [0.5]},
+         "noise_levels": [0.5], "search_seeds": 0, "search_episodes": 0},
         {"change_at": 3950},
+        {"seeds": 1001},
+    ],
+    "08_landscape": [
+        {"readings": ["both"], "event_processes": [], "repair_factors": [0.0],
+         "nq_counts_values": ["x"], "metrics": ["team_reward"], "seeds": 1, "episodes": 0,
+         "test_episodes": 0, "search_seeds": 0, "search_episodes": 0,
+         "choice_readings": ["rates", "rates"], "noise": 0.6},
     ],
     "06_sensitivity": [
         {"readings": ["literal", "literal"], "task_times": [-1], "repair_factors": [],

@@ -1,0 +1,168 @@
+"""The size claims C1-C3 and their ceilings at every combination of the main open choices.
+
+`landscape` crosses the reward's reading, the event process, the repair factor, what N_q
+counts (`Scenario` fields) and whether C1 and C3 compare the idle or the waiting time;
+at each combination it trains IL-U and IL-O, runs them beside FIFO and the best rules
+found for each objective (`balking.ceilings.with_best_rules`), and measures C1-C3 with
+their ceilings and verdicts (`balking.claims`). On each scenario's queue-only version
+(where the event process allows it) it also solves each objective exactly
+(`balking.ceilings.exact`): how far the best threshold rule stays below the optimum
+there, in the claim's points, bounds what the searched ceilings may miss.
+
+`learner_choices` measures, at the default scenario, the choices of the learners and of
+the noise that the landscape holds fixed: how ties are broken, the successor s' of Eq. 2,
+and what a noise level means.
+
+Both return tidy frames, one row per measured claim; `balking.cache.stored` keeps them.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterable
+from dataclasses import asdict, replace
+
+import numpy as np
+import pandas as pd
+
+from .ceilings import SEARCH_EPISODES, SEARCH_SEEDS, SIZE_CLAIMS, best_rules, exact, with_best_rules
+from .claims import SIZE_METRICS, c1, c2, c3, c10
+from .experiments import Runs, _items, _tagged, noise_test, per_seed
+from .learners import IndependentLearners
+from .optimal import SOLVED_PROCESSES
+from .policies import AlwaysJoin
+from .runners import NOISE_SCALES, _seeds, evaluate, train
+from .scenario import EVENT_PROCESSES, NQ_CONVENTIONS, RATE_RANGE, READING_TERMS, Scenario
+from .validation import _check_choice, _check_int, _check_real
+
+REPAIR_FACTORS = (1.0, 2.0, 4.0)
+"""The repair factors of the landscape: no longer than a service, the default, twice it."""
+
+CHOICES = ("reading", "event_process", "repair_factor", "nq_counts", "metric")
+"""The landscape's choices, in the order of its columns."""
+
+LEARNER_CHOICES = {"ties": ("random", "join", "balk"), "successor": ("own", "after-action")}
+"""The learners' settings `learner_choices` varies, default first."""
+
+
+def learner_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[int] = 30,
+                 test_episodes: int = 30, **settings) -> Runs:
+    """IL-U and IL-O (with the learner `settings`, e.g. ties="join") trained on `scenario`
+    and tested beside FIFO without balking: the runs of the size claims."""
+    seeds = _seeds(seeds)
+    learners = {}
+    test = [_tagged(evaluate(scenario, AlwaysJoin(), test_episodes, seeds), "FIFO")]
+    for name, observe in (("IL-U", False), ("IL-O", True)):
+        learner = IndependentLearners(observe_queue=observe, **settings)
+        train(scenario, learner, episodes, seeds)
+        test.append(_tagged(evaluate(scenario, learner, test_episodes), name))
+        learners[name] = learner
+    return Runs(scenario, pd.DataFrame(), pd.concat(test, ignore_index=True), learners)
+
+
+def _gaps(table: pd.DataFrame | None, runs: Runs, metric: str) -> dict[str, float]:
+    """Per size claim, the best threshold rule's shortfall from the optimum on the
+    queue-only version (`table`, from `exact`), in the claim's points on `runs`' scale."""
+    if table is None:
+        return dict.fromkeys(SIZE_CLAIMS, np.nan)
+    means = per_seed(runs.test).groupby("model").mean(numeric_only=True)
+    out = {}
+    for claim, (_, reference, _) in SIZE_CLAIMS.items():
+        column = "team_reward" if claim == "C2" else metric
+        rows = table[table.objective == column].set_index("policy")[column]
+        shortfall = abs(rows["optimal"] - rows["best threshold rule"])
+        out[claim] = 100 * shortfall / abs(means.loc[reference, column])
+    return out
+
+
+def _claim_rows(runs: Runs, metric: str, gaps: dict, where: dict) -> list[dict]:
+    return [{**where, "metric": metric, **asdict(claim), "ceiling_gap": gaps[claim.claim]}
+            for claim in (c1(runs, metric), c2(runs), c3(runs, metric))]
+
+
+def _choices(name, values, allowed) -> list:
+    return _items(name, values, lambda n, v: _check_choice(n, v, allowed))
+
+
+def landscape(readings: Iterable[str] = tuple(READING_TERMS),
+              event_processes: Iterable[str] = EVENT_PROCESSES,
+              repair_factors: Iterable[float] = REPAIR_FACTORS,
+              nq_counts: Iterable[str] = NQ_CONVENTIONS,
+              metrics: Iterable[str] = SIZE_METRICS, episodes: int = 4000,
+              seeds: int | Iterable[int] = 30, test_episodes: int = 30,
+              search_seeds: int | Iterable[int] = SEARCH_SEEDS,
+              search_episodes: int = SEARCH_EPISODES) -> dict[str, pd.DataFrame]:
+    """C1-C3 at every combination of the choices: {"claims": one row per (combination,
+    claim) with the `Claim`'s fields and `ceiling_gap` (the best threshold rule's
+    shortfall from the optimum on the queue-only version, in the claim's points; NaN
+    where it is not solved), "exact": `exact` of each scenario, with its choices}."""
+    readings = _choices("readings", readings, tuple(READING_TERMS))
+    processes = _choices("event_processes", event_processes, EVENT_PROCESSES)
+    repairs = _items("repair_factors", repair_factors, lambda n, v: _check_real(
+        n, v, *RATE_RANGE, what="a repair factor"))
+    counts = _choices("nq_counts", nq_counts, NQ_CONVENTIONS)
+    metrics = _choices("metrics", metrics, SIZE_METRICS)
+    for name, value in (("episodes", episodes), ("test_episodes", test_episodes),
+                        ("search_episodes", search_episodes)):
+        _check_int(name, value, 1)
+    seeds, search_seeds = _seeds(seeds), _seeds(search_seeds)
+    shared = sorted(set(seeds) & set(search_seeds))
+    if shared:
+        raise ValueError(f"search_seeds must differ from seeds; both hold {shared}")
+    claims, exacts = [], []
+    for process, repair, count in itertools.product(processes, repairs, counts):
+        base = Scenario(event_process=process, repair_factor=repair, nq_counts=count)
+        timed = [rule for m in metrics for rule in best_rules(base, m, search_seeds,
+                                                              search_episodes)]
+        for reading in readings:
+            s = replace(base, reading=reading)
+            where = {"reading": reading, "event_process": process, "repair_factor": repair,
+                     "nq_counts": count}
+            table = exact(s) if process in SOLVED_PROCESSES else None
+            if table is not None:
+                exacts.append(table.assign(**where))
+            runs = with_best_rules(learner_runs(s, episodes, seeds, test_episodes),
+                                   ("team_reward",), search_seeds, search_episodes, timed)
+            for metric in metrics:
+                claims += _claim_rows(runs, metric, _gaps(table, runs, metric), where)
+    return {"claims": pd.DataFrame(claims),
+            "exact": pd.concat(exacts, ignore_index=True) if exacts else pd.DataFrame()}
+
+
+def learner_choices(readings: Iterable[str] = ("literal", "rates"), episodes: int = 4000,
+                    seeds: int | Iterable[int] = 30, test_episodes: int = 30,
+                    noise: float = 0.5, search_seeds: int | Iterable[int] = SEARCH_SEEDS,
+                    search_episodes: int = SEARCH_EPISODES) -> pd.DataFrame:
+    """At the default scenario of each reading: C1-C3 (idle time, with the ceilings of the
+    best rules for reward and idle time) with IL-U and IL-O trained under each value of
+    `LEARNER_CHOICES`, and C10 with the default IL-O under `noise` read as each of
+    `NOISE_SCALES`. One row per (reading, choice, value, claim)."""
+    readings = _choices("readings", readings, tuple(READING_TERMS))
+    _check_real("noise", noise, 0.0, 3 ** -0.5, what="a noise level", open_low=True,
+                open_high=True)
+    rows = []
+    for reading in readings:
+        s = Scenario(reading=reading)
+        rules = [rule for objective in ("team_reward", "idle_time")
+                 for rule in best_rules(s, objective, search_seeds, search_episodes)]
+
+        def runs_with(**setting):
+            return with_best_rules(learner_runs(s, episodes, seeds, test_episodes, **setting),
+                                   (), search_seeds, search_episodes, rules)
+
+        default = runs_with()
+        for choice, values in LEARNER_CHOICES.items():
+            for value in values:
+                runs = default if value == values[0] else runs_with(**{choice: value})
+                rows += [{"reading": reading, "choice": choice, "value": value, **asdict(c)}
+                         for c in (c1(runs), c2(runs), c3(runs))]
+        for scale in NOISE_SCALES:
+            noisy = replace(default, noise=noise_test(s, default.learners["IL-O"],
+                                                      [0.0, noise], test_episodes, scale))
+            rows.append({"reading": reading, "choice": "noise_scale", "value": scale,
+                         **asdict(c10(noisy))})
+    return pd.DataFrame(rows)
+
+
+__all__ = ["REPAIR_FACTORS", "CHOICES", "LEARNER_CHOICES", "learner_runs", "landscape",
+           "learner_choices"]
