@@ -5,6 +5,7 @@ import importlib.util
 import pandas as pd
 import pytest
 
+from balking.claims import VERDICTS
 from balking.figures import ROOT
 
 spec = importlib.util.spec_from_file_location("readme", ROOT / "tools" / "readme.py")
@@ -23,10 +24,27 @@ def test_the_table_has_every_claim_under_both_readings():
     assert len(claims) == 22
     assert set(claims.claim) == {f"C{i}" for i in range(1, 12)}
     assert set(claims.reading) == {"literal", "rates"}
-    assert set(claims.verdict) <= {"reproduced", "partly", "not reproduced", "not applicable"}
+    assert set(claims.verdict) <= set(VERDICTS)
     text = (ROOT / "README.md").read_text()
     for row in claims.itertuples():
         assert f"| {row.claim} | {row.statement} | {row.reading} |" in text
+
+
+def test_the_table_shows_each_size_claims_ceiling_and_policy():
+    claims = pd.DataFrame([
+        {"claim": "C1", "statement": "s", "reading": "literal", "paper": 68.0,
+         "measured": 17.26, "ci_low": 15.8, "ci_high": 18.6, "ceiling": 39.37,
+         "ceiling_low": 36.7, "ceiling_high": 41.9, "ceiling_policy": "thresholds (4, -1, -1)",
+         "verdict": "out of reach", "note": "a | b"},
+        {"claim": "C11", "statement": "t", "reading": "rates", "paper": float("nan"),
+         "measured": 79579.2, "ci_low": float("nan"), "ci_high": float("nan"),
+         "ceiling": float("nan"), "ceiling_low": float("nan"), "ceiling_high": float("nan"),
+         "ceiling_policy": float("nan"), "verdict": "not applicable", "note": "n"}])
+    lines = readme.claims_markdown(claims).splitlines()
+    assert lines[0].count("|") == lines[3].count("|") == lines[2].count("|") - 1 == 10
+    assert lines[2] == ("| C1 | s | literal | 68 | 17.3 [15.8, 18.6] | 39.4 [36.7, 41.9] | "
+                        "thresholds (4, -1, -1) | **out of reach** | a \\| b |")
+    assert lines[3] == "| C11 | t | rates |  | 7.96e+04 |  |  | **not applicable** | n |"
 
 
 def test_a_readme_without_markers_is_refused():

@@ -20,15 +20,26 @@ def _number(x) -> str:
     return "" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.3g}"
 
 
+def _interval(point, low, high) -> str:
+    """`point [low, high]`, or `point` alone without an interval, or nothing."""
+    ci = f" [{_number(low)}, {_number(high)}]" if _number(low) else ""
+    return f"{_number(point)}{ci}"
+
+
+def _text(x) -> str:
+    return "" if x is None or (isinstance(x, float) and math.isnan(x)) else str(x)
+
+
 def claims_markdown(claims: pd.DataFrame) -> str:
     """The claims table as Markdown: one row per claim and reading."""
-    lines = ["| claim | statement | reading | paper | measured [95 % CI] | verdict | note |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+    lines = ["| claim | statement | reading | paper | measured [95 % CI] | ceiling [95 % CI] "
+             "| ceiling policy | verdict | note |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for row in claims.itertuples(index=False):
-        ci = (f" [{_number(row.ci_low)}, {_number(row.ci_high)}]"
-              if _number(row.ci_low) else "")
         cells = [row.claim, row.statement, row.reading, _number(row.paper),
-                 f"{_number(row.measured)}{ci}", f"**{row.verdict}**", row.note]
+                 _interval(row.measured, row.ci_low, row.ci_high),
+                 _interval(row.ceiling, row.ceiling_low, row.ceiling_high),
+                 _text(row.ceiling_policy), f"**{row.verdict}**", row.note]
         lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
     return "\n".join(lines)
 
