@@ -398,13 +398,14 @@ def test_e1_mix_and_factor_checks():
         next(one_at_a_time(Scenario(), {"speed": [1]}))
 
 
-def test_the_committed_claims_respect_their_ceilings():
-    """data/claims.csv: every size claim has a ceiling that its measured interval does not
-    lie above, and says "out of reach" exactly when the paper's figure lies above the
-    ceiling's interval and outside the measured one."""
-    table = pd.read_csv(ROOT / "data" / "claims.csv")
+@pytest.mark.parametrize("name, rows", [("claims", 6), ("landscape", 432)])
+def test_the_committed_claims_respect_their_ceilings(name, rows):
+    """data/claims.csv and data/landscape.csv: every size claim has a ceiling that its
+    measured interval does not lie above, and says "out of reach" exactly when the paper's
+    figure lies above the ceiling's interval and outside the measured one."""
+    table = pd.read_csv(ROOT / "data" / f"{name}.csv")
     sizes = table[table.claim.isin(["C1", "C2", "C3"])]
-    assert len(sizes) == 6 and sizes.ceiling.notna().all()
+    assert len(sizes) == rows and sizes.ceiling.notna().all()
     assert (sizes.ci_low <= sizes.ceiling_high).all()
     assert (sizes.measured <= sizes.ceiling + 1e-9).all()
     inside = (sizes.ci_low <= sizes.paper) & (sizes.paper <= sizes.ci_high)
