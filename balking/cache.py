@@ -25,6 +25,7 @@ those no run used any more.
 
 from __future__ import annotations
 
+import ast
 import functools
 import gzip
 import hashlib
@@ -44,9 +45,15 @@ FOLDER = Path("data") / "cache"
 LIBRARIES = ("numpy", "numba", "scipy", "pandas")
 
 
+NOT_COMPUTING = ("env.py", "figures.py", "notebook.py")
+"""Modules that compute no result kept here (step-by-step drivers, plots, notebook checks)."""
+
+
 def source_digest() -> str:
-    """sha256 of the package's Python sources, file by file in name order."""
-    paths = sorted(PACKAGE.glob("*.py"))
+    """sha256 of the code of the package's modules that compute (`NOT_COMPUTING` left
+    out), file by file in name order: of their syntax trees without docstrings, so that
+    an edit of a comment or a docstring keeps the kept results."""
+    paths = sorted(p for p in PACKAGE.glob("*.py") if p.name not in NOT_COMPUTING)
     return _digest_of(tuple((str(p), p.stat().st_mtime_ns, p.stat().st_size) for p in paths))
 
 
@@ -55,8 +62,21 @@ def _digest_of(files: tuple) -> str:
     h = hashlib.sha256()
     for path, _, _ in files:
         h.update(Path(path).name.encode())
-        h.update(Path(path).read_bytes())
+        h.update(_code(Path(path).read_text()).encode())
     return h.hexdigest()
+
+
+def _code(source: str) -> str:
+    """The syntax tree of `source` without its docstrings, as text."""
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+                and body and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)):
+            node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree)
 
 
 @functools.cache

@@ -50,6 +50,13 @@ def test_other_inputs_or_code_are_another_digest(output, monkeypatch, tmp_path_f
     monkeypatch.setattr(cache, "PACKAGE", copy)
     assert cache.digest("study", {"seeds": 3}) == base
     (copy / "scenario.py").write_text((copy / "scenario.py").read_text() + "\n# edited\n")
+    assert cache.digest("study", {"seeds": 3}) == base  # a comment changes no result
+    source = (copy / "scenario.py").read_text()
+    (copy / "scenario.py").write_text(source.replace('"""The scenario:', '"""A scenario:', 1))
+    assert cache.digest("study", {"seeds": 3}) == base  # nor does a docstring
+    (copy / "figures.py").write_text((copy / "figures.py").read_text() + "\nX = 1\n")
+    assert cache.digest("study", {"seeds": 3}) == base  # nor a plotting module
+    (copy / "scenario.py").write_text(source + "\nX = 1\n")
     assert cache.digest("study", {"seeds": 3}) != base
 
 
