@@ -35,6 +35,7 @@ import pickle
 import platform
 import shutil
 import tempfile
+import threading
 from collections.abc import Callable
 from pathlib import Path
 
@@ -54,7 +55,15 @@ def source_digest() -> str:
     out), file by file in name order: of their syntax trees without docstrings, so that
     an edit of a comment or a docstring keeps the kept results."""
     paths = sorted(p for p in PACKAGE.glob("*.py") if p.name not in NOT_COMPUTING)
-    return _digest_of(tuple((str(p), p.stat().st_mtime_ns, p.stat().st_size) for p in paths))
+    files = tuple((str(p), p.stat().st_mtime_ns, p.stat().st_size) for p in paths)
+    with _PARSING:
+        return _digest_of(files)
+
+
+_PARSING = threading.Lock()
+"""Held while parsing: `ast.parse` from several threads at once fails in CPython 3.11
+(SystemError: AST constructor recursion depth mismatch), and runs of `evaluate` call
+`source_digest` from a thread pool."""
 
 
 @functools.lru_cache(maxsize=8)

@@ -79,3 +79,16 @@ def test_the_same_tables_give_the_same_bytes(tmp_path, monkeypatch):
 def test_bad_use(output, name, inputs, compute, error, match):
     with pytest.raises(error, match=match):
         cache.stored(name, inputs, compute)
+
+
+def test_the_source_digest_from_many_threads_at_once():
+    """Runs of `evaluate` ask for the digest from a thread pool; parsing is serialised."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def fresh(_):
+        cache._digest_of.cache_clear()
+        return cache.source_digest()
+
+    with ThreadPoolExecutor(4) as pool:
+        digests = set(pool.map(fresh, range(64)))
+    assert digests == {cache.source_digest()}
