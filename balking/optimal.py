@@ -141,24 +141,18 @@ class _Queue:
             W[level] = p * U_all[level] + (1 - p) * W[self.suffix[level]]
         return W
 
-    def backward(self, episode_events: int, join_prob=None, objective: str = "team_reward"):
-        """Backward induction; `join_prob[event, n_q]` fixes the policy, else the best for
-        `objective` (a key of `OBJECTIVES`).
+    def backward(self, episode_events: int, objective: str = "team_reward"):
+        """Backward induction for the best policy for `objective` (a key of `OBJECTIVES`).
 
-        Returns the (team reward, idle time, waiting time) of an episode and, per d - 1,
-        the arrays Q_join, Q_balk (of the three, shape (M, E, 3)) and P(Join) (M, E).
+        Returns the (team reward, idle time, waiting time) of an episode under it and, per
+        d - 1, the arrays Q_join, Q_balk (of the three, shape (M, E, 3)) and P(Join) (M, E).
         """
         column, sense = list(OBJECTIVES).index(objective), OBJECTIVES[objective]
         W = np.zeros((self.n_contents, 3))
         q_join, q_balk, joins = [], [], []
         for _ in range(episode_events):
-            qj = self.r_join + W[self.join][:, None, :]
-            qb = (self.p_fail * (self.r_fail + W[self.fail][:, None, :])
-                  + (1 - self.p_fail) * (self.r_ok + W[: self.n_decision][:, None, :]))
-            if join_prob is None:
-                p = (sense * qj[..., column] >= sense * qb[..., column]).astype(float)
-            else:
-                p = join_prob.T[self.n_q]
+            qj, qb = self._q(W)
+            p = (sense * qj[..., column] >= sense * qb[..., column]).astype(float)
             V = p[..., None] * qj + (1 - p[..., None]) * qb
             U = np.einsum("mek,e->mk", V, self.mix)
             W = self.ahead(U)
@@ -166,6 +160,31 @@ class _Queue:
             q_balk.append(qb)
             joins.append(p)
         return U[0], np.array(q_join), np.array(q_balk), np.array(joins)
+
+    def fixed(self, episode_events: int, tables: np.ndarray) -> np.ndarray:
+        """The (team reward, idle time, waiting time) of an episode under each fixed
+        policy of `tables` (P(Join) by [policy, event, n_q]), all at once: shape (P, 3)."""
+        n = len(tables)
+        p = tables.transpose(2, 0, 1)[self.n_q]  # (M, P, E)
+        W = np.zeros((self.n_contents, n, 3))
+        for _ in range(episode_events):
+            qj, qb = self._q(W)  # (M, P, E, 3)
+            V = p[..., None] * qj + (1 - p[..., None]) * qb
+            U = np.einsum("mpek,e->mpk", V, self.mix)
+            W = self.ahead(U.reshape(len(U), -1)).reshape(self.n_contents, n, 3)
+        return U[0]
+
+    def _q(self, W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Q_join and Q_balk of every decision content and event type, given the values W
+        of the post-decision contents (shape (n_contents, ..., 3)): shape (M, ..., E, 3)."""
+        extra = (slice(None),) + (None,) * (W.ndim - 2)  # the policies' axis, if any
+        r_join, r_fail, p_fail = self.r_join[extra], self.r_fail[extra], self.p_fail[extra]
+        joined = W[self.join][..., None, :]
+        failed = W[self.fail][..., None, :]
+        stayed = W[: self.n_decision][..., None, :]
+        qj = r_join + joined
+        qb = p_fail * (r_fail + failed) + (1 - p_fail) * (self.r_ok + stayed)
+        return qj, qb
 
 
 @dataclass(frozen=True, eq=False)
@@ -219,8 +238,7 @@ def solve(scenario: Scenario, objective: str = "team_reward") -> OptimalSolution
     _check(scenario)
     _check_choice("objective", objective, tuple(OBJECTIVES))
     queue = _Queue(scenario)
-    (value, idle, wait), qj, qb, join = queue.backward(scenario.episode_events,
-                                                       objective=objective)
+    (value, idle, wait), qj, qb, join = queue.backward(scenario.episode_events, objective)
     column = list(OBJECTIVES).index(objective)
     return OptimalSolution(scenario, objective, float(value), float(idle), float(wait),
                            qj[..., column], qb[..., column], join.astype(bool),
@@ -236,11 +254,7 @@ def policy_value(scenario: Scenario, join_prob,
     `AlwaysJoin().join_table(scenario)`), of shape (n_events, n_boats + 1).
     """
     _check(scenario)
-    if not (isinstance(metrics, tuple) and metrics):
-        raise ValueError(f"metrics must be a non-empty tuple of names from "
-                         f"{tuple(OBJECTIVES)}, got {metrics!r}")
-    for i, metric in enumerate(metrics):
-        _check_choice(f"metrics[{i}]", metric, tuple(OBJECTIVES))
+    columns = _columns(metrics)
     shape = (scenario.n_events, scenario.n_boats + 1)
     table = _as_floats("join_prob", join_prob, f"an array of probabilities of shape {shape}")
     if table.shape != shape:
@@ -248,8 +262,48 @@ def policy_value(scenario: Scenario, join_prob,
                          f"got {table.shape}")
     if not np.all((table >= 0) & (table <= 1)):
         raise ValueError("join_prob must hold probabilities in [0, 1]")
-    values, *_ = _Queue(scenario).backward(scenario.episode_events, table)
-    return tuple(float(values[list(OBJECTIVES).index(m)]) for m in metrics)
+    values = _Queue(scenario).fixed(scenario.episode_events, table[None])[0]
+    return tuple(float(values[c]) for c in columns)
 
 
-__all__ = ["OptimalSolution", "solve", "policy_value", "queue_only", "SOLVED_PROCESSES"]
+BATCH_BYTES = 2**26
+"""Working memory of `policies_value`: it evaluates as many policies at a time as fit."""
+
+
+def policies_value(scenario: Scenario, join_probs,
+                   metrics: tuple[str, ...] = ("team_reward", "idle_time")
+                   ) -> tuple[np.ndarray, ...]:
+    """`policy_value` of many fixed policies at once: `join_probs[i]` is the i-th policy's
+    P(Join) by [event, n_q], shape (n_policies, n_events, n_boats + 1). Returns an array
+    of n_policies per metric."""
+    _check(scenario)
+    columns = _columns(metrics)
+    shape = (scenario.n_events, scenario.n_boats + 1)
+    allowed = f"an array of probabilities of shape (n_policies, {shape[0]}, {shape[1]})"
+    tables = _as_floats("join_probs", join_probs, allowed)
+    if tables.ndim != 3 or tables.shape[1:] != shape or len(tables) == 0:
+        raise ValueError(f"join_probs must be {allowed} with n_policies >= 1, got shape "
+                         f"{tables.shape}")
+    if not np.all((tables >= 0) & (tables <= 1)):
+        raise ValueError("join_probs must hold probabilities in [0, 1]")
+    queue = _Queue(scenario)
+    # Per policy: W and its three gathers, and Q_join, Q_balk, V of (M, E, 3) floats.
+    per_policy = 8 * 3 * (4 * queue.n_contents + 3 * queue.n_decision * scenario.n_events)
+    batch = max(1, BATCH_BYTES // per_policy)
+    values = np.concatenate([queue.fixed(scenario.episode_events, tables[i:i + batch])
+                             for i in range(0, len(tables), batch)])
+    return tuple(values[:, c] for c in columns)
+
+
+def _columns(metrics) -> list[int]:
+    """The columns of `metrics` (a non-empty tuple of names of `OBJECTIVES`)."""
+    if not (isinstance(metrics, tuple) and metrics):
+        raise ValueError(f"metrics must be a non-empty tuple of names from "
+                         f"{tuple(OBJECTIVES)}, got {metrics!r}")
+    for i, metric in enumerate(metrics):
+        _check_choice(f"metrics[{i}]", metric, tuple(OBJECTIVES))
+    return [list(OBJECTIVES).index(m) for m in metrics]
+
+
+__all__ = ["OptimalSolution", "solve", "policy_value", "policies_value", "BATCH_BYTES",
+           "queue_only", "SOLVED_PROCESSES"]

@@ -183,6 +183,13 @@ BAD = {  # per notebook, runs of bad values: each run's values fail together
         {"reading": "x", "seeds": 1, "episodes": 0, "test_episodes": 0, "crn_seeds": 501,
          "crn_episodes": -1},
     ],
+    "09_learning_study": [
+        {"seeds": 1, "test_episodes": 0, "settings": ["paper", "fast"], "checkpoints": [1000],
+         "long_checkpoints": [0], "tl_full_max": 0, "per_decade": 0, "search_seeds": 1,
+         "search_episodes": 0, "validation_seeds": 1, "validation_episodes": 0},
+        {"checkpoints": [10000, 4000]},
+        {"long_checkpoints": [40000], "tl_full_max": 1000},
+    ],
     "explore": [
         {"lam": 0, "mu": -1, "n_boats": 0, "repair_factor": -2.0, "reading": "x",
          "episodes": 0, "seeds": 0, "test_episodes": 0},
