@@ -250,11 +250,13 @@ def _stop_work(boats, clocks, ints, floats, b, t):
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def tasks_left(cfg, boats, clocks, floats, b):
     """Boat b's tasks left now, its tasks done brought up to date from its work."""
-    work = clocks[b, DONE]
-    if boats[b, HEAP_POS] >= 0:
-        work += _worked(clocks, floats, b, floats[F_T])
+    worked = _worked(clocks, floats, b, floats[F_T])
+    work = clocks[b, DONE] + (worked if boats[b, HEAP_POS] >= 0 else 0.0)
     total = cfg[TASKS0 + b]
     done = boats[b, TASK_NO]
+    # The first step without a branch: whether a task ended since the last read is hard
+    # to predict.
+    done += (done < total) & (clocks[b, CUM0 + min(done + 1, total)] <= work)
     while done < total and clocks[b, CUM0 + done + 1] <= work:
         done += 1
     boats[b, TASK_NO] = done
@@ -354,16 +356,6 @@ def _wrap(i, capacity):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _serve(ints, floats, b, kind, arrival, length):
-    """The operator starts on boat b's request of `kind`, which arrived at `arrival`."""
-    ints[I_BUSY] = 1
-    ints[I_S_BOAT] = b
-    ints[I_S_KIND] = kind
-    floats[F_DEP] = floats[F_T] + length
-    floats[F_WAIT] += floats[F_T] - arrival
-
-
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _service_end(cfg, boats, clocks, queue, qtimes, ints, floats):
     """The request in service is done; its boat resumes if it has no other."""
     b = ints[I_S_BOAT]
@@ -395,23 +387,27 @@ def _service_end(cfg, boats, clocks, queue, qtimes, ints, floats):
         qtimes[k, Q_ARRIVAL], qtimes[k, Q_LENGTH] = qtimes[head, Q_ARRIVAL], qtimes[head, Q_LENGTH]
     ints[I_HEAD] = _wrap(head + 1, capacity)
     ints[I_QUEUED] = queued - 1
-    _serve(ints, floats, nb, kind, arrival, length)
+    ints[I_BUSY] = 1
+    ints[I_S_BOAT] = nb
+    ints[I_S_KIND] = kind
+    floats[F_DEP] = floats[F_T] + length
+    floats[F_WAIT] += floats[F_T] - arrival
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _strike(cfg, par, boats, draws, ints):
     """The event now due strikes a boat: record who decides, on what, seeing which N_q.
-    It strikes the boat at place j, drawn uniformly, of the list of those it can strike."""
+    It strikes the boat at place j, drawn uniformly, of the list of those it can strike.
+    Its type is the first whose cumulative mix exceeds the uniform u: the number of the
+    others' cumulative mixes, nondecreasing, that do not."""
     k = ints[I_ROW]
     pool, size = ((ALIVE, ints[I_ALIVE]) if cfg[PROCESS] == ANY_BOAT
                   else (HEAP, ints[I_WORKING]))
     ints[I_BOAT] = boats[min(int(draws[k, WHO] * size), size - 1), pool]
     p, last = ints[I_PHASE], MIX + cfg[N_EVENTS] - 1
-    u, event = draws[k, TYPE], last - MIX
+    u, event = draws[k, TYPE], 0
     for j in range(MIX, last):
-        if u < par[p, j]:
-            event = j - MIX
-            break
+        event += 0 if u < par[p, j] else 1
     ints[I_EVENT] = event
     ints[I_NQ] = ints[I_QUEUED] + (ints[I_BUSY] if cfg[NQ_SYSTEM] else 0)
 
@@ -461,15 +457,19 @@ def _request(boats, clocks, queue, qtimes, ints, floats, b, kind, length):
     in_system = ints[I_QUEUED] + ints[I_BUSY] + 1
     if in_system > ints[I_MAX_SYSTEM]:
         ints[I_MAX_SYSTEM] = in_system
-    if not ints[I_BUSY]:
-        _serve(ints, floats, b, kind, floats[F_T], length)
-        return
+    # Without a branch: the request takes the queue's next place, or, if the operator is
+    # free, goes into service at once (a wait of 0) and leaves that place free.
     k = _wrap(ints[I_HEAD] + ints[I_QUEUED], queue.shape[0])
     queue[k, Q_BOAT] = b
     queue[k, Q_KIND] = kind
     qtimes[k, Q_ARRIVAL] = floats[F_T]
     qtimes[k, Q_LENGTH] = length
-    ints[I_QUEUED] += 1
+    busy = ints[I_BUSY]
+    ints[I_QUEUED] += busy
+    ints[I_BUSY] = 1
+    ints[I_S_BOAT] = ints[I_S_BOAT] if busy else b
+    ints[I_S_KIND] = ints[I_S_KIND] if busy else kind
+    floats[F_DEP] = floats[F_DEP] if busy else floats[F_T] + length
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -478,19 +478,20 @@ def act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action):
     k, p, b, nq = ints[I_ROW], ints[I_PHASE], ints[I_BOAT], ints[I_NQ]
     blocks = MIX + 2 * cfg[N_EVENTS]
     length = draws[k, LENGTH] / floats[F_MU]
-    if action == JOIN:
-        reward = par[p, blocks + nq]
-        ints[I_JOINS] += 1
-        _request(boats, clocks, queue, qtimes, ints, floats, b, WAITING, length)
-    else:
-        ints[I_BALKS] += 1
-        if draws[k, FAIL] < par[p, MIX + cfg[N_EVENTS] + ints[I_EVENT]]:
-            reward = par[p, blocks + cfg[CAPACITY] + 1 + nq]
-            ints[I_FAILURES] += 1
-            _request(boats, clocks, queue, qtimes, ints, floats, b, FAILED,
-                     length * par[p, REPAIR])
-        else:
-            reward = par[p, R_T]
+    # Selections rather than branches: join or balk, and a balk's failure, are hard to
+    # predict.
+    joins = action == JOIN
+    fails = (not joins) & (draws[k, FAIL] < par[p, MIX + cfg[N_EVENTS] + ints[I_EVENT]])
+    r_join, r_fail, r_carry = (par[p, blocks + nq], par[p, blocks + cfg[CAPACITY] + 1 + nq],
+                               par[p, R_T])
+    reward = r_join if joins else (r_fail if fails else r_carry)
+    ints[I_JOINS] += joins
+    ints[I_BALKS] += not joins
+    ints[I_FAILURES] += fails
+    if joins | fails:
+        repair = length * par[p, REPAIR]
+        _request(boats, clocks, queue, qtimes, ints, floats, b, WAITING if joins else FAILED,
+                 length if joins else repair)
     floats[F_REWARD] += reward
     ints[I_SUM_NQ] += nq
     ints[I_DECISIONS] += 1
@@ -625,13 +626,17 @@ def sparse_table(width: int, q_init: float) -> Table:
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def observe(strides, team, tasks_radix, cfg, boats, clocks, ints, floats, key):
     """The deciding boat's state key, into `key` (the index, then the team's cells)."""
-    b = ints[I_BOAT]
-    key[0] = (b * strides[0] + ints[I_EVENT] * strides[1]
-              + tasks_left(cfg, boats, clocks, floats, b) * strides[2] + ints[I_NQ] * strides[3])
+    b, tasks = ints[I_BOAT], 0
     if team:
         for j in range(boats.shape[0]):
-            key[1 + j] = (boats[j, STATUS] * tasks_radix
-                          + tasks_left(cfg, boats, clocks, floats, j))
+            left = tasks_left(cfg, boats, clocks, floats, j)
+            key[1 + j] = boats[j, STATUS] * tasks_radix + left
+            if j == b:
+                tasks = left
+    else:
+        tasks = tasks_left(cfg, boats, clocks, floats, b)
+    key[0] = (b * strides[0] + ints[I_EVENT] * strides[1] + tasks * strides[2]
+              + ints[I_NQ] * strides[3])
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -710,18 +715,15 @@ def choose(Q, row, epsilon, ties, u):
     """Epsilon-greedy with the uniform u: explore if u < epsilon (u also picks the
     action), else the larger Q-value, a tie going as `ties` says (TIE: at random, drawn
     by the caller; row -1, a state never visited, is all ties)."""
-    if u < epsilon:
-        return JOIN if u < 0.5 * epsilon else BALK
-    if row >= 0:
-        if Q[row, 0] > Q[row, 1]:
-            return JOIN
-        if Q[row, 1] > Q[row, 0]:
-            return BALK
-    if ties == TO_JOIN:
-        return JOIN
-    if ties == TO_BALK:
-        return BALK
-    return TIE
+    tie = JOIN if ties == TO_JOIN else (BALK if ties == TO_BALK else TIE)
+    # Selections rather than branches (which Q-value is larger is hard to predict); row
+    # -1 reads row 0 and keeps the tie.
+    r = max(row, 0)
+    q_join, q_balk = Q[r, 0], Q[r, 1]
+    greedy = JOIN if q_join > q_balk else (BALK if q_balk > q_join else tie)
+    greedy = greedy if row >= 0 else tie
+    explored = JOIN if u < 0.5 * epsilon else BALK
+    return explored if u < epsilon else greedy
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")

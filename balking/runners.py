@@ -25,8 +25,10 @@ from .scenario import SCHEDULABLE, Scenario, Schedule, _is_int, _is_real, as_sch
 from .validation import _check_memory
 from .streams import streams
 
-CHUNK = 500
-"""Episodes a thread simulates between two progress updates (results do not depend on it)."""
+CHUNK = 50_000
+"""Decisions (episodes times `episode_events`) a thread simulates at most, but for one
+episode, in a call of the compiled loop, between two progress updates (results do not
+depend on it; each call costs some 30 microseconds of the arguments' checks)."""
 
 COUNTS = ("joins", "balks", "failures", "decisions", "max_in_system", "tasks_done")
 
@@ -143,9 +145,10 @@ def _parallel(one, seeds: list[int], total: int, progress: bool | None, desc: st
             bar.close()
 
 
-def _chunks(n: int, tick):
-    for start in range(0, n, CHUNK):
-        stop = min(start + CHUNK, n)
+def _chunks(n: int, env, tick):
+    size = max(1, CHUNK // int(env.cfg[_kernel.EPISODE_EVENTS]))
+    for start in range(0, n, size):
+        stop = min(start + size, n)
         yield start, stop
         tick(stop - start)
 
@@ -156,7 +159,7 @@ def _run_learner(env, learner: QLearner, table, phase, factors, rngs, learn: boo
     out = np.empty((len(phase), len(_kernel.METRICS)))
     spec, rule = table.spec, learner.rule
     key = np.zeros(table.arrays.keys.shape[1], np.int64)
-    for start, stop in _chunks(len(phase), tick):
+    for start, stop in _chunks(len(phase), env, tick):
         table.arrays = _kernel.run_learner(
             env, sim, phase[start:stop], factors[start:stop], *rngs[:3], table.arrays, spec,
             rule, learn, table.episodes + start, key, out[start:stop])
@@ -166,7 +169,7 @@ def _run_learner(env, learner: QLearner, table, phase, factors, rngs, learn: boo
 def _run_fixed(env, join, phase, factors, rngs, tick):
     sim = _kernel.new_sim(env)
     out = np.empty((len(phase), len(_kernel.METRICS)))
-    for start, stop in _chunks(len(phase), tick):
+    for start, stop in _chunks(len(phase), env, tick):
         _kernel.run_fixed(env, sim, phase[start:stop], factors[start:stop], *rngs[:3], join,
                           out[start:stop])
     return out
