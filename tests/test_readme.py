@@ -1,4 +1,4 @@
-"""The README's claims table is the one data/claims.csv holds."""
+"""The README's computed tables are those data/claims.csv and data/learning-gaps.csv hold."""
 
 import importlib.util
 
@@ -13,10 +13,9 @@ readme = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(readme)
 
 
-def test_the_readme_claims_table_matches_data_claims_csv():
-    claims = pd.read_csv(ROOT / "data" / "claims.csv")
+def test_the_readme_tables_match_data():
     text = (ROOT / "README.md").read_text()
-    assert readme.updated(text, claims) == text, "run `make readme` after `make figures`"
+    assert readme.updated(text, readme.tables()) == text, "run `make readme` after `make figures`"
 
 
 def test_the_table_has_every_claim_under_both_readings():
@@ -49,12 +48,13 @@ def test_the_table_shows_each_size_claims_ceiling_and_policy():
 
 def test_a_readme_without_markers_is_refused():
     with pytest.raises(ValueError, match="claims:start"):
-        readme.updated("# no table here\n", pd.DataFrame())
+        readme.updated("# no table here\n", {"claims": pd.DataFrame()})
 
 
 def test_make_readme_writes_only_a_changed_table(tmp_path, monkeypatch):
     (tmp_path / "data").mkdir()
-    (tmp_path / "data" / "claims.csv").write_bytes((ROOT / "data" / "claims.csv").read_bytes())
+    for csv in ("claims.csv", "learning-gaps.csv"):
+        (tmp_path / "data" / csv).write_bytes((ROOT / "data" / csv).read_bytes())
     current = (ROOT / "README.md").read_text()
     (tmp_path / "README.md").write_text(current)
     monkeypatch.setattr(readme, "ROOT", tmp_path)
@@ -67,3 +67,24 @@ def test_make_readme_writes_only_a_changed_table(tmp_path, monkeypatch):
     readme.main()
     assert (tmp_path / "README.md").read_text() == current
     assert sorted(p.name for p in tmp_path.iterdir()) == ["README.md", "data"]
+
+
+def test_the_learning_table_shows_the_paper_and_the_best_rule_of_each_learner():
+    gaps = pd.DataFrame([
+        {"learner": "IL-U", "setting": "paper", "episodes": 4000, "reward": -145.9,
+         "reward_sem": 1.96, "optimum": -118.9, "representation_gap": 9.65, "exact": True,
+         "problem": "queue-only"},
+        {"learner": "IL-U", "setting": "visits-1", "episodes": 400000, "reward": -129.3,
+         "reward_sem": 1.33, "optimum": -118.9, "representation_gap": 9.65, "exact": True,
+         "problem": "queue-only"},
+        {"learner": "TL", "setting": "paper", "episodes": 4000, "reward": -204.0,
+         "reward_sem": 1.46, "optimum": -116.9, "representation_gap": float("nan"),
+         "exact": float("nan"), "problem": "full"},
+        {"learner": "TL", "setting": "gamma-0", "episodes": 100000, "reward": -168.3,
+         "reward_sem": 1.43, "optimum": -116.9, "representation_gap": float("nan"),
+         "exact": float("nan"), "problem": "full"}])
+    lines = readme.learning_markdown(gaps).splitlines()
+    assert lines[2] == ("| queue-only | IL-U | -145.9 ± 2.0 (27.0) | `visits-1`, 400000 episodes "
+                        "| -129.3 ± 1.3 (10.4) | 9.65 |")
+    assert lines[3] == ("| full | TL | -204.0 ± 1.5 (87.1) | `gamma-0`, 100000 episodes "
+                        "| -168.3 ± 1.4 (51.4) |  |")

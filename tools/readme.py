@@ -1,7 +1,9 @@
-"""Write the README's claims table from data/claims.csv (`make readme`), if it changed.
+"""Write the README's computed tables (`make readme`), if they changed.
 
-The table stands between the lines `<!-- claims:start -->` and `<!-- claims:end -->`;
-`tests/test_readme.py` fails when it differs from what this script would write.
+Each table stands between the lines `<!-- NAME:start -->` and `<!-- NAME:end -->` and is
+rendered from a table of `data/` (`BLOCKS`): the claims (`data/claims.csv`) and the
+learning study's gaps (`data/learning-gaps.csv`). `tests/test_readme.py` fails when the
+README differs from what this script would write.
 """
 
 from __future__ import annotations
@@ -13,7 +15,6 @@ from pathlib import Path
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parent.parent
-START, END = "<!-- claims:start -->", "<!-- claims:end -->"
 
 
 def _number(x) -> str:
@@ -44,26 +45,58 @@ def claims_markdown(claims: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-def updated(readme: str, claims: pd.DataFrame) -> str:
-    """`readme` with the text between the claims markers replaced by the table."""
-    head, sep, rest = readme.partition(START)
-    _, sep2, tail = rest.partition(END)
-    if not sep or not sep2:
-        raise ValueError(f"the README has no {START} ... {END} block")
-    return f"{head}{START}\n{claims_markdown(claims)}\n{END}{tail}"
+def learning_markdown(gaps: pd.DataFrame) -> str:
+    """The learning study's summary as Markdown: per problem and learner, the test reward
+    and gap to the reference under the paper's rule and under the best rule found, and,
+    on the queue-only problem, the gap of the best policy the learner's state can express
+    (for TL, IL-O's: an upper bound)."""
+    lines = ["| problem | learner | paper's rule, 4000 episodes: reward (gap) | best rule found "
+             "| its reward (gap) | representation gap |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for (problem, learner), rows in gaps.groupby(["problem", "learner"], sort=False):
+        paper, best = rows.iloc[0], rows.iloc[-1]
+        def cell(r):
+            return f"{r.reward:.1f} ± {r.reward_sem:.1f} ({r.optimum - r.reward:.1f})"
+        represented = ("" if problem != "queue-only" else
+                       f"{'at most ' if not bool(best.exact) else ''}{best.representation_gap:.2f}")
+        lines.append(f"| {problem} | {learner} | {cell(paper)} | `{best.setting}`, "
+                     f"{int(best.episodes)} episodes | {cell(best)} | {represented} |")
+    return "\n".join(lines)
+
+
+BLOCKS = {"claims": ("claims.csv", claims_markdown),
+          "learning": ("learning-gaps.csv", learning_markdown)}
+"""Each computed block of the README: the table of data/ it is rendered from, and how."""
+
+
+def updated(readme: str, tables: dict[str, pd.DataFrame]) -> str:
+    """`readme` with the text of each block of `tables` (by block name) rendered anew."""
+    for name, table in tables.items():
+        start, end = f"<!-- {name}:start -->", f"<!-- {name}:end -->"
+        head, sep, rest = readme.partition(start)
+        _, sep2, tail = rest.partition(end)
+        if not sep or not sep2:
+            raise ValueError(f"the README has no {start} ... {end} block")
+        readme = f"{head}{start}\n{BLOCKS[name][1](table)}\n{end}{tail}"
+    return readme
+
+
+def tables() -> dict[str, pd.DataFrame]:
+    """The tables of data/ that the README's blocks are rendered from."""
+    return {name: pd.read_csv(ROOT / "data" / csv) for name, (csv, _) in BLOCKS.items()}
 
 
 def main() -> None:
-    """Rewrite README.md (through a temporary file) if its table differs from the CSV."""
+    """Rewrite README.md (through a temporary file) if a block differs from its table."""
     readme = ROOT / "README.md"
     current = readme.read_text()
-    text = updated(current, pd.read_csv(ROOT / "data" / "claims.csv"))
+    text = updated(current, tables())
     if text == current:
         return
     tmp = readme.with_name(".README.md.tmp")
     tmp.write_text(text)
     tmp.replace(readme)
-    print(f"readme: rewrote the claims table of {readme.name} from data/claims.csv")
+    print(f"readme: rewrote the computed tables of {readme.name} from data/")
 
 
 if __name__ == "__main__":
