@@ -4,8 +4,11 @@
 parameters, with `BALKING_OUTPUT` pointing to a fresh folder `STAMP.run/`. Only when every
 cell succeeded does it strip the notebook's volatile metadata, move the figures and tables
 (data/cache/ included) into the repository's figures/ and data/ and the executed notebook
-over NOTEBOOK, remove the files its previous run wrote and this one did not, and write
-STAMP: the files the run wrote, with their sha256. A failed run, or one stopped by
+over NOTEBOOK, remove the files its previous run wrote and this one did not (and the
+tables of data/cache/ that the ones it wrote supersede: the same study under another
+digest), and write STAMP: the files the run wrote, with their sha256. Consecutive
+outputs of one stream are merged into one, so that how the kernel flushed its output
+does not change the notebook. A failed run, or one stopped by
 SIGTERM or SIGINT (which stop papermill; the kernel is then killed and waited for),
 changes nothing there and removes its folder.
 
@@ -19,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -30,6 +34,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 OUTPUT_FOLDERS = ("figures", "data")
 NBSTRIPOUT_KEYS = "metadata.papermill cell.metadata.papermill cell.metadata.execution"
+CACHED = re.compile(r"data/cache/(?P<study>.+)-(?P<digest>[0-9a-f]{16})(-[^/]+)?\.(csv\.gz|json)")
+"""A table of data/cache/ (`balking.cache.stored`): its study's name and digest."""
 
 
 def sha256(path: Path) -> str:
@@ -94,8 +100,30 @@ def execute(notebook: Path, executed: Path, output: Path, log: Path) -> None:
                                        cwd=notebook.parent, progress_bar=False)
     except papermill.PapermillExecutionError as error:
         raise CellFailed(str(error)) from None
+    coalesce(executed)
     subprocess.run([Path(sys.executable).parent / "nbstripout", "--keep-output",
                     "--keep-count", "--extra-keys", NBSTRIPOUT_KEYS, executed], check=True)
+
+
+def coalesce(path: Path) -> None:
+    """Merge the consecutive outputs of one stream in each cell of the notebook `path`."""
+    import nbformat
+    from nbconvert.preprocessors.coalescestreams import CoalesceStreamsPreprocessor
+
+    nb = nbformat.read(path, as_version=4)
+    nb, _ = CoalesceStreamsPreprocessor().preprocess(nb, {})
+    nbformat.write(nb, path)
+
+
+def superseded(written: set[str], present: set[str]) -> set[str]:
+    """The tables of data/cache/ among `present` (paths relative to the root) that the
+    `written` ones supersede: those of a study written now, under another digest."""
+    now = {}
+    for name in written:
+        if m := CACHED.fullmatch(name):
+            now.setdefault(m["study"], set()).add(m["digest"])
+    return {name for name in present if (m := CACHED.fullmatch(name))
+            and m["study"] in now and m["digest"] not in now[m["study"]]}
 
 
 def stop_children() -> None:
@@ -127,7 +155,9 @@ def install(notebook: Path, executed: Path, output: Path, stamp: Path, start: fl
             outputs[name] = sha256(path)
             (ROOT / name).parent.mkdir(parents=True, exist_ok=True)
             os.replace(path, ROOT / name)
-    for name in previous - set(outputs):
+    cache = ROOT / "data" / "cache"
+    present = {str(p.relative_to(ROOT)) for p in cache.iterdir()} if cache.is_dir() else set()
+    for name in (previous - set(outputs)) | superseded(set(outputs), present):
         (ROOT / name).unlink(missing_ok=True)
     shutil.copymode(notebook, executed)
     os.replace(executed, notebook)
