@@ -19,6 +19,24 @@ NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 EXPLORER = NOTEBOOKS / "explore.ipynb"
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
+CELL_TIMEOUT = 180
+"""Seconds a cell of the explorer may take headless (a few, normally)."""
+
+
+def run_explorer(parameters: dict, path: Path):
+    """The explorer executed by papermill into `path`, once more if a cell never returned.
+
+    Executing cells that display widgets sometimes blocks in nbclient, the kernel idle and
+    no reply coming (jupyter/nbclient#312, open); a cell that times out is run again in a
+    fresh kernel, and a second timeout fails the test."""
+    for attempt in (1, 2):
+        try:
+            return papermill.execute_notebook(
+                EXPLORER, path, parameters=parameters, kernel_name="python3", cwd=NOTEBOOKS,
+                progress_bar=False, execution_timeout=CELL_TIMEOUT)
+        except TimeoutError:
+            if attempt == 2:
+                raise
 
 
 def widget_outputs(nb) -> list[dict]:
@@ -51,8 +69,7 @@ def test_nbval_does_not_collect_the_explorer():
 def test_the_explorer_shows_the_package_numbers(parameters, tmp_path, monkeypatch):
     monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path / "out"))
     monkeypatch.setenv("BALKING_PROGRESS", "0")
-    nb = papermill.execute_notebook(EXPLORER, tmp_path / "explore.ipynb", parameters=parameters,
-                                    kernel_name="python3", cwd=NOTEBOOKS, progress_bar=False)
+    nb = run_explorer(parameters, tmp_path / "explore.ipynb")
     outputs = widget_outputs(nb)
     errors = [o for o in outputs if o["output_type"] == "error"]
     assert not errors, [f"{e['ename']}: {e['evalue']}" for e in errors]

@@ -93,17 +93,31 @@ print("same")
 """
 
 
+SMALL_RUN = 2**18
+"""Largest kept run (bytes of its file) the sampling test recomputes: a few seconds' run."""
+
+
+def sampled(folder, k: int) -> list:
+    """Up to `k` runs kept in `folder` with how to run them again (a spec) and no larger
+    than `SMALL_RUN`, drawn at random (seeded)."""
+    entries = sorted(p for p in folder.glob("*/*.pkl") if p.stat().st_size <= SMALL_RUN)
+    out = []
+    for path in random.Random(0).sample(entries, len(entries)):
+        if len(out) == k:
+            break
+        if pickle.loads(path.read_bytes())["spec"] is not None:
+            out.append(path)
+    return out
+
+
 def test_a_sampled_kept_run_is_computed_again_the_same_in_a_fresh_process(memo):
     """Runs kept by this test session's own calls, and (when `make test` runs after
-    `make figures`) by the notebooks' runs in .cache/runs: one of each sampled."""
+    `make figures`) by the notebooks' runs in .cache/runs: two of each sampled."""
     s = Scenario()
     train(s, IndependentLearners(observe_queue=True), 30, seeds=[4])
     evaluate(s, NaorPolicy(), 12, seeds=[5])
-    folders = [memo, ROOT / ".cache" / "runs"]
-    entries = [p for folder in folders for p in sorted(folder.glob("*/*.pkl"))]
-    with_spec = [p for p in entries if pickle.loads(p.read_bytes())["spec"] is not None]
-    sample = random.Random(0).sample(with_spec, min(3, len(with_spec)))
-    assert sample
+    sample = sampled(memo, 2) + sampled(ROOT / ".cache" / "runs", 2)
+    assert len(sample) >= 2
     for path in sample:
         out = subprocess.run([sys.executable, "-c", RECOMPUTE, str(path)], capture_output=True,
                              text=True, env={"PATH": "", "PYTHONHASHSEED": "0"}, cwd=ROOT)

@@ -210,7 +210,8 @@ def test_bad_parameters_stop_the_notebook_in_its_check_cell(tmp_path, monkeypatc
     monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path / "out"))
     with pytest.raises(papermill.PapermillExecutionError) as error:
         papermill.execute_notebook(path, tmp_path / "run.ipynb", parameters=bad,
-                                   kernel_name="python3", cwd=path.parent, progress_bar=False)
+                                   kernel_name="python3", cwd=path.parent, progress_bar=False,
+                                   execution_timeout=300)  # a hang fails, not blocks
     index, _ = parameters_cell(path)
     assert error.value.cell_index == index + 2, "not the cell after the injected parameters"
     assert error.value.ename == "ValueError"
