@@ -4,8 +4,12 @@ Effective Human-Multi-Robot Interaction".
 The scenario (`Scenario`, `Schedule`), the simulator behind `train` and `evaluate`,
 Naor's balking-queue analysis, the fixed policies and the Q-learners (TL, IL-U, IL-O).
 Beside them: `balking.optimal` (the exact optimum of the queue-only problem),
+`balking.search` and `balking.ceilings` (the best threshold rules, the claims' ceilings),
 `balking.experiments` (the paper's experiments), `balking.claims` (the claims' rules),
-`balking.stats`, `balking.figures` and `balking.notebook` (what the notebooks use).
+`balking.landscape` (the claims across the open choices), `balking.study` (the learning
+study), `balking.env` (PettingZoo and Gymnasium environments), `balking.cache` (results
+kept on disk), `balking.stats`, `balking.figures` and `balking.notebook` (what the
+notebooks use).
 """
 
 from ._kernel import METRICS
