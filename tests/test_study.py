@@ -299,3 +299,15 @@ def test_bad_input_is_refused_with_its_name(call, error, message):
 def test_a_scenario_of_another_shape_is_refused_by_the_queue_only_check():
     with pytest.raises(ValueError, match="discipline must be 'fifo'"):
         policies_value(replace(QUEUE, discipline="sjf"), np.ones((1, 3, 6)))
+
+
+def test_the_committed_study_stays_below_the_exact_optimum():
+    """Every row of data/learning-study.csv on the queue-only problem (the notebook's own
+    run, 20 seeds) is at most 3 standard errors above the exact optimum."""
+    from balking.figures import ROOT
+    table = pd.read_csv(ROOT / "data" / "learning-study.csv")
+    queue = table[table.problem == "queue-only"]
+    assert len(queue) >= 12 * 3 and set(queue.learner) == {"TL", "IL-U", "IL-O"}
+    assert np.allclose(queue.optimum, solve(QUEUE).value, rtol=1e-5)  # 6 digits in data/
+    excess = (queue.reward - queue.optimum) / queue.reward_sem
+    assert (excess <= 3).all(), queue[excess > 3]
