@@ -45,22 +45,26 @@ def claims_markdown(claims: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
+def _reward_and_gap(row) -> str:
+    """A learner's test reward ± its standard error, and (its gap to the reference)."""
+    return f"{row.reward:.1f} ± {row.reward_sem:.1f} ({row.optimum - row.reward:.1f})"
+
+
 def learning_markdown(gaps: pd.DataFrame) -> str:
     """The learning study's summary as Markdown: per problem and learner, the test reward
     and gap to the reference under the paper's rule and under the best rule found, and,
     on the queue-only problem, the gap of the best policy the learner's state can express
-    (for TL, IL-O's: an upper bound)."""
+    (for TL, IL-O's: an upper bound). Of the rows of a problem and learner, the first is
+    the paper's rule, the last the best rule found (as notebook 09 writes them)."""
     lines = ["| problem | learner | paper's rule, 4000 episodes: reward (gap) | best rule found "
              "| its reward (gap) | representation gap |",
              "| --- | --- | --- | --- | --- | --- |"]
     for (problem, learner), rows in gaps.groupby(["problem", "learner"], sort=False):
         paper, best = rows.iloc[0], rows.iloc[-1]
-        def cell(r):
-            return f"{r.reward:.1f} ± {r.reward_sem:.1f} ({r.optimum - r.reward:.1f})"
         represented = ("" if problem != "queue-only" else
                        f"{'at most ' if not bool(best.exact) else ''}{best.representation_gap:.2f}")
-        lines.append(f"| {problem} | {learner} | {cell(paper)} | `{best.setting}`, "
-                     f"{int(best.episodes)} episodes | {cell(best)} | {represented} |")
+        lines.append(f"| {problem} | {learner} | {_reward_and_gap(paper)} | `{best.setting}`, "
+                     f"{int(best.episodes)} episodes | {_reward_and_gap(best)} | {represented} |")
     return "\n".join(lines)
 
 
