@@ -7,7 +7,9 @@ Q-learner learning or acting) and the step-by-step environments of `balking.env`
 (through `reset` and `step`) are all built from these functions: there is one
 implementation of the dynamics. All compiled code is in this one module because numba's
 cache notices only changes to the file that holds a function, and these inline each
-other.
+other. The functions of each decision are inlined into the loops, which is what makes
+them fast and what their compiling costs; those of an episode (`start`, `metrics`, a
+page of draws) are called.
 
 State (`Sim`, arrays changed in place)
     Each boat is in autonomy (A), waiting (W: a request of its own is queued or in
@@ -63,7 +65,9 @@ Q-tables
     team's joint state; their mixed-radix index is the row of a dense table. A table over
     the joint state is sparse: its rows are the states visited, found through an
     open-addressing hash table on the whole key (the index and every boat's status and
-    tasks, compared exactly, so that no fleet is too large for its key).
+    tasks, packed a few cells to a word and compared exactly, so that no fleet is too
+    large for its key). Each hash slot holds its key beside its row, so that finding a
+    state reads one place of memory before its Q-values.
 Learning
     A learner's update, the paper's Eq. 2 (`update`), is made when its decision's
     successor is known (the same boat's next decision, the team's, or at once when the
@@ -280,7 +284,7 @@ def _retire(cfg, boats, clocks, ints, floats):
 
 # --- an episode ---
 
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _draw_page(draws, rng):
     for k in range(draws.shape[0]):
         draws[k, GAP] = rng.standard_exponential()
@@ -290,7 +294,7 @@ def _draw_page(draws, rng):
         draws[k, LENGTH] = rng.standard_exponential()
 
 
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+@njit(cache=True, nogil=True, error_model="numpy")
 def start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phase,
           lam_factor, mu_factor):
     """Begin an episode of `phase` with all boats in autonomy, drawing its randomness.
@@ -517,7 +521,7 @@ def turn_page(draws, ints, floats, rng):
     floats[F_GAP] = draws[0, GAP] / floats[F_LAM]
 
 
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+@njit(cache=True, nogil=True, error_model="numpy")
 def metrics(cfg, boats, clocks, ints, floats, out):
     """Write the ended episode's metrics, in the order of `METRICS`, into `out`."""
     decisions = ints[I_DECISIONS]
@@ -588,13 +592,16 @@ def resume(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng_over
 
 Table = namedtuple("Table", "Q N keys slots size")
 """Q: (R, 2) Q-values (join, balk); N: int64 (R, 2) updates; keys: int64 (R, width) the
-key of each row (sparse) or (0, width) (dense); slots: int64 (C,) the row in each hash
-slot, -1 if empty (sparse) or (0,) (dense); size: int64 (1,) rows in use."""
+key of each row (sparse) or (0, width) (dense); slots: int64 (C, width + 1) the key and,
+in its last column, the row of each hash slot, -1 if empty (sparse), or (0, width + 1)
+(dense); size: int64 (1,) rows in use."""
 
-Spec = namedtuple("Spec", "strides team tasks_radix")
+Spec = namedtuple("Spec", "strides team tasks_radix cell_bits")
 """What a learner observes: strides int64 (4,) of boat, event, tasks, queue in the row
 index (0: not observed); team: 1 if the key also holds every boat's status and tasks;
-tasks_radix: max tasks + 1, the radix of a boat's tasks in its status-and-tasks cell."""
+tasks_radix: max tasks + 1, the radix of a boat's tasks in its status-and-tasks cell
+(status * tasks_radix + tasks); cell_bits: the bits of a cell in the key's words, which
+hold `cells_per_word(cell_bits)` cells each, boat 0 in the lowest bits of key[1]."""
 
 Rule = namedtuple("Rule", "target step alpha omega epsilon decay gamma ties successor q_init")
 """The learning rule, with codes below: target (Q_LEARNING, SARSA, EXPECTED_SARSA); step
@@ -611,28 +618,40 @@ FIRST_ROWS = 1024
 """Rows a sparse table starts with; it doubles as needed before each episode."""
 
 
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def cells_per_word(cell_bits):
+    """Boats' cells in a word of a team key (63 bits, so that a word is never negative)."""
+    return 63 // cell_bits
+
+
 def dense_table(n_states: int, width: int, q_init: float) -> Table:
     return Table(np.full((n_states, 2), float(q_init)), np.zeros((n_states, 2), np.int64),
-                 np.zeros((0, width), np.int64), np.zeros(0, np.int64),
+                 np.zeros((0, width), np.int64), np.zeros((0, width + 1), np.int64),
                  np.array([n_states], np.int64))
 
 
 def sparse_table(width: int, q_init: float) -> Table:
     return Table(np.full((FIRST_ROWS, 2), float(q_init)),
                  np.zeros((FIRST_ROWS, 2), np.int64), np.zeros((FIRST_ROWS, width), np.int64),
-                 np.full(2 * FIRST_ROWS, -1, np.int64), np.zeros(1, np.int64))
+                 np.full((2 * FIRST_ROWS, width + 1), -1, np.int64), np.zeros(1, np.int64))
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def observe(strides, team, tasks_radix, cfg, boats, clocks, ints, floats, key):
+def observe(strides, team, tasks_radix, cell_bits, cfg, boats, clocks, ints, floats, key):
     """The deciding boat's state key, into `key` (the index, then the team's cells)."""
     b, tasks = ints[I_BOAT], 0
     if team:
-        for j in range(boats.shape[0]):
+        per_word, last = cells_per_word(cell_bits), boats.shape[0] - 1
+        w, word, filled = 1, 0, 0
+        for j in range(last + 1):
             left = tasks_left(cfg, boats, clocks, floats, j)
-            key[1 + j] = boats[j, STATUS] * tasks_radix + left
+            word |= (boats[j, STATUS] * tasks_radix + left) << (filled * cell_bits)
+            filled += 1
             if j == b:
                 tasks = left
+            if filled == per_word or j == last:
+                key[w] = word
+                w, word, filled = w + 1, 0, 0
     else:
         tasks = tasks_left(cfg, boats, clocks, floats, b)
     key[0] = (b * strides[0] + ints[I_EVENT] * strides[1] + tasks * strides[2]
@@ -650,17 +669,16 @@ def _hash(key):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _probe(keys, slots, key):
+def _probe(slots, key):
     """The slot of `key`: where it is, or the empty one it would take."""
-    mask = slots.shape[0] - 1
+    mask, width = slots.shape[0] - 1, key.shape[0]
     i = np.int64(_hash(key) & np.uint64(mask))
     while True:
-        r = slots[i]
-        if r < 0:
+        if slots[i, width] < 0:
             return i
         same = True
-        for j in range(key.shape[0]):
-            if keys[r, j] != key[j]:
+        for j in range(width):
+            if slots[i, j] != key[j]:
                 same = False
                 break
         if same:
@@ -677,31 +695,45 @@ def grown(table, q_init, rows):
     old, new = Q.shape[0], Q.shape[0]
     while new < rows:
         new *= 2
+    width = keys.shape[1]
     Q2 = np.full((new, 2), q_init)
     N2 = np.zeros((new, 2), np.int64)
-    keys2 = np.zeros((new, keys.shape[1]), np.int64)
-    slots2 = np.full(2 * new, -1, np.int64)
-    Q2[:old] = Q
-    N2[:old] = N
-    keys2[:old] = keys
+    keys2 = np.zeros((new, width), np.int64)
+    slots2 = np.full((2 * new, width + 1), -1, np.int64)
+    # Loops rather than slice assignments, whose broadcast checks take seconds to compile.
+    for r in range(old):
+        for a in range(2):
+            Q2[r, a] = Q[r, a]
+            N2[r, a] = N[r, a]
+        for j in range(width):
+            keys2[r, j] = keys[r, j]
     for r in range(size[0]):
-        slots2[_probe(keys2, slots2, keys2[r])] = r
+        _put(slots2, _probe(slots2, keys2[r]), keys2[r], r)
     return Table(Q2, N2, keys2, slots2, size.copy())
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def find(keys, slots, key):
-    """The row of `key` in a sparse table, -1 if it has none."""
-    return slots[_probe(keys, slots, key)]
+def _put(slots, i, key, row):
+    for j in range(key.shape[0]):
+        slots[i, j] = key[j]
+    slots[i, key.shape[0]] = row
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def insert(keys, slots, size, key):
-    """A new row for `key` (absent) in a sparse table with room for it (see `grown`);
-    returns it."""
+def find(slots, key):
+    """The slot of `key` in a sparse table and its row there, -1 if it has none."""
+    i = _probe(slots, key)
+    return i, slots[i, key.shape[0]]
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def insert(keys, slots, size, i, key):
+    """A new row for `key` (absent) at slot i (from `find`) of a sparse table with room
+    for it (see `grown`); returns it."""
     row = size[0]
-    keys[row] = key
-    slots[_probe(keys, slots, key)] = row
+    for j in range(key.shape[0]):
+        keys[row, j] = key[j]
+    _put(slots, i, key, row)
     size[0] = row + 1
     return row
 
@@ -764,7 +796,9 @@ def run_fixed(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, join, 
     for e in range(phase.shape[0]):
         start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng_env, phase[e],
               factors[e, 0], factors[e, 1])
-        while advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
+        while True:  # not `while advance(...)`, which Python compiles into two calls
+            if not advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
+                break
             tasks = tasks_left(cfg, boats, clocks, floats, ints[I_BOAT])
             p = join[ints[I_EVENT], tasks, ints[I_NQ]]
             if p >= 1.0:
@@ -787,7 +821,7 @@ def run_learner(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, tabl
     exploration schedule), `key` holds a state's key. Returns the table (a new one if a
     sparse table grew)."""
     cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = unpack(env, sim)
-    strides, team, tasks_radix = spec
+    strides, team, tasks_radix, cell_bits = spec
     strides = borrowed(strides)
     Q, N, keys, slots, size = _borrowed_table(table)
     sparse = slots.shape[0] > 0
@@ -804,14 +838,18 @@ def run_learner(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, tabl
             Q, N, keys, slots, size = _borrowed_table(table)
         start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng_env, phase[e],
               factors[e, 0], factors[e, 1])
-        pend_row[:] = -1
-        while advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
-            observe(strides, team, tasks_radix, cfg, boats, clocks, ints, floats, key)
+        for slot in range(n_slots):
+            pend_row[slot] = -1
+        while True:  # not `while advance(...)`, which Python compiles into two calls
+            if not advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
+                break
+            observe(strides, team, tasks_radix, cell_bits, cfg, boats, clocks, ints, floats,
+                    key)
             row = key[0]
             if sparse:
-                row = find(keys, slots, key)
+                i, row = find(slots, key)
                 if row < 0 and learn:
-                    row = insert(keys, slots, size, key)
+                    row = insert(keys, slots, size, i, key)
             u = rng_agent.random() if epsilon > 0.0 else 1.0
             action = choose(Q, row, epsilon, rule.ties, u)
             if action == TIE:

@@ -98,7 +98,8 @@ class QTable:
         radices = _radices(_check_scenario(scenario))
         indexed = [f for f in features if f != "team"]
         n_states = math.prod(radices[f] for f in indexed)
-        width = 1 + (scenario.n_boats if "team" in features else 0)
+        width = 1 + (-(-scenario.n_boats // _kernel.cells_per_word(_cell_bits(radices)))
+                     if "team" in features else 0)
         if "team" in features or n_states > DENSE_LIMIT:
             arrays = _kernel.sparse_table(width, q_init)
         else:
@@ -127,8 +128,17 @@ class QTable:
     @property
     def keys(self) -> np.ndarray:
         """A sparse table's keys: the row index of the other features, then each boat's
-        status and tasks cell (status * (max tasks + 1) + tasks)."""
-        return self.arrays.keys[: self.n_rows]
+        status and tasks cell (status * (max tasks + 1) + tasks), unpacked from the
+        compiled table's words."""
+        packed = self.arrays.keys[: self.n_rows]
+        if "team" not in self.features:
+            return packed
+        bits = _cell_bits(self.radices)
+        per_word = _kernel.cells_per_word(bits)
+        boat = np.arange(self.radices["boat"])
+        words = packed[:, 1 + boat // per_word]
+        cells = (words >> (bits * (boat % per_word))) & ((1 << bits) - 1)
+        return np.column_stack([packed[:, 0], cells])
 
     @property
     def strides(self) -> np.ndarray:
@@ -142,7 +152,8 @@ class QTable:
 
     @property
     def spec(self) -> _kernel.Spec:
-        return _kernel.Spec(self.strides, int("team" in self.features), self.radices["tasks"])
+        return _kernel.Spec(self.strides, int("team" in self.features), self.radices["tasks"],
+                            _cell_bits(self.radices))
 
     @property
     def nbytes(self) -> int:
@@ -152,7 +163,8 @@ class QTable:
     @property
     def row_bytes(self) -> int:
         """Memory of one more row of a sparse table (with its two hash slots)."""
-        return 8 * (2 + 2 + self.arrays.keys.shape[1] + 2)
+        width = self.arrays.keys.shape[1]
+        return 8 * (2 + 2 + width + 2 * (width + 1))
 
     def to_frame(self) -> pd.DataFrame:
         """One row per state: the decoded features, Q-values and the greedy action.
@@ -181,6 +193,12 @@ class QTable:
         frame["action"] = np.where(frame["q_join"] > frame["q_balk"], "join",
                                    np.where(frame["q_join"] < frame["q_balk"], "balk", "tie"))
         return frame
+
+
+def _cell_bits(radices: dict[str, int]) -> int:
+    """Bits of a boat's status-and-tasks cell in a team key: three statuses times the
+    tasks' radix."""
+    return (3 * radices["tasks"] - 1).bit_length()
 
 
 def _column_order(name: str):

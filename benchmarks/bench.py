@@ -6,7 +6,7 @@ warm-up that compiles or loads the cached kernel:
 
 - one core: the minimal loop (below), IL-O, IL-U and TL training, FIFO and IL-O test
   phase, in nanoseconds per decision and as a fraction of the minimal loop's speed;
-- scaling: IL-O training and FIFO with 5, 50 and 500 boats (6 tasks each);
+- scaling: IL-O and TL training and FIFO with 5, 20, 50 and 500 boats (6 tasks each);
 - the step-by-step environments (PettingZoo with its usual wrappers, Gymnasium);
 - the fixed cost of a call, and the paper's whole workload on every core.
 
@@ -103,15 +103,11 @@ def scaling(repeat: int) -> None:
         for run in (lambda: b.train(s, b.IndependentLearners(observe_queue=True), episodes,
                                     seeds=[0]),
                     lambda: b.evaluate(s, b.AlwaysJoin(), episodes, seeds=[0]),
-                    lambda: b.train(s, b.TeamLearner(), episodes, seeds=[0]) if n <= 50
-                    else None):  # TL's table of 500 boats: a key of 501 numbers a state
-            if run() is None:
-                rows.append(float("nan"))
-                continue
+                    lambda: b.train(s, b.TeamLearner(), episodes, seeds=[0])):
             d = decisions_of(run)
             rows.append(best(run, repeat) / d * 1e9)
         first = first or rows
-        growth = " ".join(f"x{r / f:.1f}" for r, f in zip(rows, first) if r == r)
+        growth = " ".join(f"x{r / f:.1f}" for r, f in zip(rows, first))
         print(f"  {n:6d} " + " ".join(f"{r:12.1f}" for r in rows) + f"   ({growth} of 5 boats)")
 
 

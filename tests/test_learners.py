@@ -303,20 +303,27 @@ def test_untrained_learner_has_no_policy():
         TeamLearner().policy_frame()
 
 
-def test_tl_keys_every_fleet_exactly():
-    """20 boats: a joint state of 21**20 x 20 x 3 keys, beyond any 64-bit code. Each row
-    holds one key, no two rows the same, and decoding gives back the key."""
-    s = Scenario(n_boats=20, n_locations=120)
+@pytest.mark.parametrize("n_boats, tasks, episodes, words", [(20, 6, 200, 2), (3, 10**6, 3, 2)],
+                         ids=["20-boats", "wide-cells"])
+def test_tl_keys_every_fleet_exactly(n_boats, tasks, episodes, words):
+    """20 boats: a joint state of 21**20 x 20 x 3 keys, beyond any 64-bit code, its cells
+    of 5 bits packed 12 to a word; 3 boats of a million tasks: cells of 22 bits, 2 to a
+    word. Each row holds one key, no two rows the same, and decoding the packed words
+    gives back every boat's status and tasks."""
+    s = Scenario(n_boats=n_boats, n_locations=n_boats * tasks)
     tl = TeamLearner()
-    f = train(s, tl, 200, seeds=[0])
+    f = train(s, tl, episodes, seeds=[0])
     table = tl.tables[0]
+    assert table.arrays.keys.shape[1] == 1 + words
     assert 0 < table.n_rows <= f.decisions.sum()
     keys = table.keys
+    assert keys.shape == (table.n_rows, 1 + n_boats)
     assert len(np.unique(keys, axis=0)) == len(keys)
     frame = table.to_frame()
     t1 = table.radices["tasks"]
-    status = frame[[f"status_{b}" for b in range(20)]].replace({"A": 0, "W": 1, "F": 2})
-    cells = status.to_numpy(int) * t1 + frame[[f"tasks_{b}" for b in range(20)]].to_numpy()
+    status = frame[[f"status_{b}" for b in range(n_boats)]].replace({"A": 0, "W": 1, "F": 2})
+    cells = status.to_numpy(int) * t1 + frame[[f"tasks_{b}" for b in range(n_boats)]].to_numpy()
+    assert (cells % t1 <= tasks).all() and (cells // t1 <= 2).all()
     np.testing.assert_array_equal(cells, keys[:, 1:])
     np.testing.assert_array_equal(frame.boat * table.strides[0]
                                   + frame.event * table.strides[1], keys[:, 0])
