@@ -183,6 +183,58 @@ class QTable:
         return frame
 
 
+class KeptArrays:
+    """A table's arrays as `balking.cache.remembered` keeps them (`.arrays`): a sparse
+    table is pickled as its rows in use, with integers in the narrowest type that holds
+    them, and rebuilt on loading (its hash slots by `balking._kernel.grown`) into arrays
+    equal to those kept; a dense table is pickled as it is."""
+
+    def __init__(self, arrays: _kernel.Table):
+        self.arrays = arrays
+
+    def _packed(self):
+        """The rows in use, the table's row count and the value of the rows not in use;
+        None unless a sparse table whose free rows hold only that value, as `grown`
+        leaves them."""
+        Q, N, keys, slots, size = self.arrays
+        n, rows = int(size[0]), Q.shape[0]
+        if slots.shape[0] != 2 * rows or n == rows:
+            return None
+        fill = Q[n, 0]
+        if not ((Q[n:] == fill).all() and (N[n:] == 0).all() and (keys[n:] == 0).all()):
+            return None
+        return tuple(_narrow(a[:n]) for a in (Q, N, keys)) + (rows, float(fill))
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the arrays as kept."""
+        packed = self._packed()
+        return (sum(a.nbytes for a in self.arrays) if packed is None
+                else sum(a.nbytes for a in packed[:3]))
+
+    def __reduce__(self):
+        packed = self._packed()
+        return (KeptArrays, (self.arrays,)) if packed is None else (_rebuilt, packed)
+
+
+def _narrow(a: np.ndarray) -> np.ndarray:
+    """An integer array in the narrowest type that holds its values; others as they are."""
+    if a.dtype.kind != "i" or a.size == 0:
+        return a
+    return a.astype(np.promote_types(np.min_scalar_type(a.min()), np.min_scalar_type(a.max())))
+
+
+def _rebuilt(Q, N, keys, rows: int, fill: float) -> KeptArrays:
+    """The sparse table that `KeptArrays._packed` gave these rows of."""
+    n = Q.shape[0]
+    full = (np.full((rows, 2), fill), np.zeros((rows, 2), np.int64),
+            np.zeros((rows, keys.shape[1]), np.int64))
+    for whole, part in zip(full, (Q, N, keys)):
+        whole[:n] = part
+    table = _kernel.Table(*full, np.zeros(0, np.int64), np.array([n], np.int64))
+    return KeptArrays(_kernel.grown(table, fill, rows))
+
+
 def _column_order(name: str):
     order = ("boat", "event", "tasks", "queue")
     return (order.index(name), "") if name in order else (len(order), name)

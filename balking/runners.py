@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from . import _kernel, cache
-from .learners import QLearner, _radices
+from .learners import KeptArrays, QLearner, _radices
 from .policies import Policy
 from .scenario import SCHEDULABLE, Scenario, Schedule, _is_int, _is_real, as_schedule
 from .validation import _check_memory
@@ -32,10 +32,10 @@ depend on it; each call costs some 30 microseconds of the arguments' checks)."""
 
 COUNTS = ("joins", "balks", "failures", "decisions", "max_in_system", "tasks_done")
 
-MEMO_TABLE_BYTES = 2**20
-"""A training run is kept by `balking.cache.remembered` only if its table is no larger
-(the independent learners' are; the team learner's, of hundreds of thousands of joint
-states, are computed again)."""
+MEMO_TABLE_BYTES = 2**23
+"""A training run is kept by `balking.cache.remembered` only if its table, as kept
+(`KeptArrays`: a sparse table's rows in use), is no larger: the independent learners'
+are, and the team learner's up to some 16 000 episodes (about 1.5 MiB after 4000)."""
 
 NOISE_SCALES = ("half-width", "stdev")
 """What a noise level a means: the half-width of the uniform factor 1 + U(-a, a), or its
@@ -212,7 +212,7 @@ def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,
             out = _run_learner(env, learner, table, phase, factors, table.streams, True, tick)
             table.episodes += episodes
             return (_frame(out, env, phase, factors, first, seed, learner.name),
-                    (table.arrays, table.streams, table.episodes))
+                    (KeptArrays(table.arrays), table.streams, table.episodes))
 
         def call():  # before compute: the table as training finds it
             return ("train", repr(schedule), _learner_key(learner), episodes, seed,
@@ -220,8 +220,10 @@ def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,
 
         spec = (dict(kind="train", scenario=schedule, learner=learner.untrained(),
                      episodes=episodes, seed=seed) if fresh else None)
-        frame, (table.arrays, table.streams, table.episodes) = cache.remembered(
-            call, compute, keep=lambda value: table.nbytes <= MEMO_TABLE_BYTES, spec=spec)
+        frame, (kept, table.streams, table.episodes) = cache.remembered(
+            call, compute, keep=lambda value: value[1][0].nbytes <= MEMO_TABLE_BYTES,
+            spec=spec)
+        table.arrays = kept.arrays
         return frame
 
     return _parallel(one, seeds, episodes * len(seeds), progress, f"train {learner.name}")

@@ -1,5 +1,7 @@
 """balking.cache.remembered: runs read back from $BALKING_CACHE are the runs computed."""
 
+import copy
+import dataclasses
 import functools
 import pickle
 import random
@@ -11,8 +13,9 @@ import pandas as pd
 import pytest
 
 from balking import (AlwaysJoin, IndependentLearners, NaorPolicy, Scenario, TeamLearner,
-                     evaluate, train)
+                     _kernel, evaluate, train)
 from balking.figures import ROOT
+from balking.learners import KeptArrays
 
 assert_same = functools.partial(pd.testing.assert_frame_equal, check_exact=True)
 
@@ -52,6 +55,26 @@ def test_a_remembered_run_is_the_run(memo, monkeypatch, factory):
             for x, y in zip(plain_learner.tables[seed].arrays, learner.tables[seed].arrays):
                 np.testing.assert_array_equal(x, y)
             assert learner.tables[seed].episodes == 100
+
+
+def test_a_team_table_is_kept_as_its_rows_in_use_and_read_back_the_same():
+    """A sparse table is pickled without its free rows and hash slots and rebuilt with the
+    same arrays (dtypes, capacity, slots), from which training goes on the same."""
+    s, learner = Scenario(), TeamLearner()
+    train(s, learner, 300, seeds=[0])
+    table = learner.tables[0]
+    data = pickle.dumps(KeptArrays(table.arrays))
+    assert table.arrays.Q.shape[0] > 2 * _kernel.FIRST_ROWS, "the table never grew"
+    assert len(data) < table.nbytes / 4
+    again = learner.untrained()
+    again.tables[0] = dataclasses.replace(table, arrays=pickle.loads(data).arrays,
+                                          streams=copy.deepcopy(table.streams))
+    for x, y in zip(table.arrays, again.tables[0].arrays):
+        assert x.dtype == y.dtype and x.shape == y.shape
+        np.testing.assert_array_equal(x, y)
+    assert_same(train(s, learner, 200, seeds=[0]), train(s, again, 200, seeds=[0]))
+    for x, y in zip(table.arrays, again.tables[0].arrays):
+        np.testing.assert_array_equal(x, y)
 
 
 def test_a_training_with_a_large_table_is_not_kept(memo, monkeypatch):
