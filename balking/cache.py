@@ -4,9 +4,9 @@ Two stores. `remembered` keeps the results of single runs (`train` and `evaluate
 seed) in the folder `$BALKING_CACHE`, if that is set (`make figures` and `make test` set
 it to `.cache/runs` in the repository, which git ignores; only the runs of the current
 source are kept), so that a run made again with the same arguments on the same code is
-read back instead: `make test` re-executes the
-notebooks that `make figures` just ran without simulating again. `stored` keeps a study's
-tables in the repository, committed:
+read back instead: `make test` re-executes the notebooks that `make figures` just ran
+without simulating again. The runs of a study computing its tables are not kept: the
+study's tables are. `stored` keeps a study's tables in the repository, committed:
 
 A study whose runs take minutes keeps its tables in `data/cache/`, committed with the
 repository, under its name and a digest of everything that produced them: its inputs,
@@ -26,6 +26,7 @@ those no run used any more.
 from __future__ import annotations
 
 import ast
+import contextlib
 import functools
 import gzip
 import hashlib
@@ -141,7 +142,8 @@ def stored(name: str, inputs: dict,
                       for t in json.loads(index.read_text())}
             break
     else:
-        tables = compute()
+        with _studying():
+            tables = compute()
         if not (isinstance(tables, dict) and tables
                 and all(isinstance(t, str) and t.isidentifier() for t in tables)
                 and all(isinstance(f, pd.DataFrame) for f in tables.values())):
@@ -152,6 +154,23 @@ def stored(name: str, inputs: dict,
         _write(out / f"{name}-{key}-{t}.csv.gz", _table(frame))
     _write(out / f"{name}-{key}.json", json.dumps(sorted(tables), indent=1).encode())
     return {t: pd.read_csv(out / f"{name}-{key}-{t}.csv.gz") for t in tables}
+
+
+_STUDIES = [0]
+"""Studies computing their tables in this process: the runs they make are not kept by
+`remembered` (their tables are, by `stored`, and are what is read again)."""
+_COUNTING = threading.Lock()
+
+
+@contextlib.contextmanager
+def _studying():
+    with _COUNTING:
+        _STUDIES[0] += 1
+    try:
+        yield
+    finally:
+        with _COUNTING:
+            _STUDIES[0] -= 1
 
 
 def memo_folder() -> Path | None:
@@ -173,8 +192,9 @@ def remembered(call: Callable[[], tuple], compute: Callable[[], object],
     """`compute()`, or the value kept for `call()` (a tuple of texts and numbers naming a
     run wholly: what it does and every input; a function, so that nothing is spent on it
     when no cache is set) on this source and these versions. A new value is kept if
-    `keep(value)`; `spec`, if given, is how to run it again (`run_again(spec)`), kept
-    beside it so that a cached value can be checked."""
+    `keep(value)` and no study is computing its tables (`stored`); `spec`, if given, is
+    how to run it again (`run_again(spec)`), kept beside it so that a cached value can be
+    checked."""
     folder = memo_folder()
     if folder is None:
         return compute()
@@ -184,7 +204,7 @@ def remembered(call: Callable[[], tuple], compute: Callable[[], object],
         with path.open("rb") as f:
             return pickle.load(f)["value"]
     value = compute()
-    if keep(value):
+    if keep(value) and not _STUDIES[0]:
         if not folder.is_dir():
             folder.mkdir(parents=True, exist_ok=True)
             _prune(folder)

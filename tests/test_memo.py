@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 from balking import (AlwaysJoin, IndependentLearners, NaorPolicy, Scenario, TeamLearner,
-                     _kernel, evaluate, train)
+                     _kernel, cache, evaluate, train)
 from balking.figures import ROOT
 from balking.learners import KeptArrays
 
@@ -75,6 +75,18 @@ def test_a_team_table_is_kept_as_its_rows_in_use_and_read_back_the_same():
     assert_same(train(s, learner, 200, seeds=[0]), train(s, again, 200, seeds=[0]))
     for x, y in zip(table.arrays, again.tables[0].arrays):
         np.testing.assert_array_equal(x, y)
+
+
+def test_the_runs_of_a_study_computing_its_tables_are_not_kept(memo, monkeypatch):
+    monkeypatch.setenv("BALKING_OUTPUT", str(memo / "out"))
+
+    def compute():
+        return {"fifo": evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])}
+
+    cache.stored("memo-study", {}, compute)
+    assert not list(memo.glob("*/*.pkl"))
+    evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
+    assert len(list(memo.glob("*/*.pkl"))) == 1
 
 
 def test_a_training_with_a_large_table_is_not_kept(memo, monkeypatch):
