@@ -1,9 +1,10 @@
 """The notebooks' parameters: what papermill sees, and the checks that stop a bad run.
 
-The rules of `balking.notebook` are tested directly; then every notebook runs under
-papermill with a bad value of each of its parameters (several at once where they are
-independent) and must stop in the cell after its parameters, naming each one, before
-writing anything.
+The rules of `balking.notebook` are tested directly; then every notebook runs with a bad
+value of each of its parameters (several at once where they are independent) and must stop
+in the cell after its parameters, naming each one, before writing anything: under papermill
+in a kernel for a notebook's first run of bad values, and its cells as papermill
+parameterizes them, in this process, for the others.
 """
 
 import ast
@@ -15,6 +16,7 @@ import tokenize
 import nbformat
 import papermill
 import pytest
+from papermill.parameterize import parameterize_notebook
 
 from balking import Scenario
 from balking.figures import ROOT
@@ -195,7 +197,9 @@ BAD = {  # per notebook, runs of bad values: each run's values fail together
          "episodes": 0, "seeds": 0, "test_episodes": 0},
     ],
 }
-CASES = [(name, run) for name, runs in BAD.items() for run in runs]
+CASES = [(name, run, i == 0) for name, runs in BAD.items() for i, run in enumerate(runs)]
+"""Each run of bad values, and whether papermill runs it in a kernel (a notebook's first
+run) or its cells are run in this process as papermill gives them (`run_in_process`)."""
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
@@ -204,18 +208,46 @@ def test_every_parameter_has_a_bad_value_below(path):
     assert set(papermill.inspect_notebook(path)) <= covered
 
 
-@pytest.mark.parametrize("name, bad", CASES, ids=[f"{n}-{i}" for i, (n, _) in enumerate(CASES)])
-def test_bad_parameters_stop_the_notebook_in_its_check_cell(tmp_path, monkeypatch, name, bad):
+def run_in_process(path, bad) -> tuple[int, BaseException]:
+    """The index of the cell of the parameterized notebook (papermill's own injection of
+    `bad`) that raised, run cell by cell in one namespace up to the cell after the
+    injected parameters, and its exception."""
+    nb = nbformat.read(path, as_version=4)
+    nb.metadata["papermill"] = {}
+    nb = parameterize_notebook(nb, bad, kernel_name="python3")
+    index, _ = parameters_cell(path)
+    namespace = {"__name__": "__main__"}
+    for i, cell in enumerate(nb.cells[:index + 3]):
+        if cell.cell_type == "code":
+            try:
+                exec(compile(cell.source, f"<cell {i}>", "exec"), namespace)
+            except Exception as error:
+                return i, error
+    pytest.fail(f"no cell up to {index + 2} raised")
+
+
+@pytest.mark.parametrize("name, bad, kernel", CASES,
+                         ids=[f"{n}-{i}{'-papermill' * k}" for i, (n, _, k) in enumerate(CASES)])
+def test_bad_parameters_stop_the_notebook_in_its_check_cell(tmp_path, monkeypatch, name, bad,
+                                                            kernel):
     path = ROOT / "notebooks" / f"{name}.ipynb"
     monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path / "out"))
-    with pytest.raises(papermill.PapermillExecutionError) as error:
-        papermill.execute_notebook(path, tmp_path / "run.ipynb", parameters=bad,
-                                   kernel_name="python3", cwd=path.parent, progress_bar=False,
-                                   execution_timeout=300)  # a hang fails, not blocks
+    if kernel:
+        with pytest.raises(papermill.PapermillExecutionError) as error:
+            papermill.execute_notebook(path, tmp_path / "run.ipynb", parameters=bad,
+                                       kernel_name="python3", cwd=path.parent,
+                                       progress_bar=False,
+                                       execution_timeout=300)  # a hang fails, not blocks
+        cell_index, ename, evalue = (error.value.cell_index, error.value.ename,
+                                     error.value.evalue)
+    else:
+        monkeypatch.chdir(path.parent)
+        cell_index, error = run_in_process(path, bad)
+        ename, evalue = type(error).__name__, str(error)
     index, _ = parameters_cell(path)
-    assert error.value.cell_index == index + 2, "not the cell after the injected parameters"
-    assert error.value.ename == "ValueError"
-    lines = error.value.evalue.splitlines()
+    assert cell_index == index + 2, "not the cell after the injected parameters"
+    assert ename == "ValueError"
+    lines = evalue.splitlines()
     known = [p for p in bad if p in papermill.inspect_notebook(path)]
     for p in known:
         assert any(re.match(rf"{p}(\[\d+\])? must ", line) for line in lines), (p, lines)
