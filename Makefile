@@ -71,7 +71,8 @@ FORCE:
 test: venv ## Run the test suite, then nbval on notebooks/ (extra pytest args: make test PYTEST_ARGS='-m "not slow"')
 	@out=$$(mktemp -d); trap 'rm -rf "$$out"' EXIT; \
 	export BALKING_OUTPUT="$$out" BALKING_CACHE="$(RUNS_CACHE)"; \
-	$(VENV_PY) -m pytest -n $(TEST_JOBS) --dist loadscope $(PYTEST_ARGS) tests notebooks \
+	$(VENV_PY) -m pytest -n $(TEST_JOBS) --dist loadscope --no-loadscope-reorder \
+	  $(PYTEST_ARGS) tests notebooks \
 	  --nbval --nbval-current-env \
 	  --nbval-sanitize-with tests/nbval_sanitize.cfg
 

@@ -4,6 +4,20 @@ import numpy as np
 import pytest
 
 
+LONGEST_FIRST = ("tests/test_readme_commands.py", "tests/test_install.py",
+                 "notebooks/06_sensitivity.ipynb", "tests/test_make_figures.py",
+                 "tests/test_explore.py", "notebooks/02_learning_phase.ipynb",
+                 "tests/test_study.py", "notebooks/05_claims.ipynb", "tests/test_figures.py")
+"""The modules that take longest, in that order, run before the others (which keep their
+order): xdist (`make test`: --dist loadscope --no-loadscope-reorder) hands out whole
+modules in this order, so that the short ones fill in beside the long ones at the end."""
+
+
+def pytest_collection_modifyitems(items):
+    rank = {path: i for i, path in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.nodeid.split("::")[0], len(rank)))
+
+
 @pytest.fixture(autouse=True)
 def no_remembered_runs(monkeypatch):
     """Every test computes its runs (the notebooks that nbval runs may read
