@@ -19,23 +19,25 @@ NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 EXPLORER = NOTEBOOKS / "explore.ipynb"
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
-CELL_TIMEOUT = 180
-"""Seconds a cell of the explorer may take headless (a few, normally)."""
+CELL_TIMEOUT = 60
+"""Seconds a cell of the explorer may take headless: a few normally, some 20 more where it
+compiles the kernel on a loaded machine."""
+ATTEMPTS = 3
 
 
 def run_explorer(parameters: dict, path: Path):
     """The explorer executed by papermill into `path`, once more if a cell never returned.
 
     Executing cells that display widgets sometimes blocks in nbclient, the kernel idle and
-    no reply coming (jupyter/nbclient#312, open); a cell that times out is run again in a
-    fresh kernel, and a second timeout fails the test."""
-    for attempt in (1, 2):
+    no reply coming (jupyter/nbclient#312, open); the notebook is then run again in a
+    fresh kernel, and a timeout in each of `ATTEMPTS` runs fails the test."""
+    for attempt in range(1, ATTEMPTS + 1):
         try:
             return papermill.execute_notebook(
                 EXPLORER, path, parameters=parameters, kernel_name="python3", cwd=NOTEBOOKS,
                 progress_bar=False, execution_timeout=CELL_TIMEOUT)
         except TimeoutError:
-            if attempt == 2:
+            if attempt == ATTEMPTS:
                 raise
 
 
