@@ -85,10 +85,22 @@ def bars(ax, data: pd.DataFrame, y: str, order, *, x: str = "model", apart=(),
 def mean_line(ax, data: pd.DataFrame, x: str, y: str, colour, label: str, *,
               error_bars: bool = False, **style) -> None:
     """The mean of `y` over the rows of `data` at each `x`, with a band of +-1 SEM (error
-    bars if `error_bars`); `style` goes to `seaborn.lineplot`."""
-    errors = {"capsize": 3} if error_bars else {"alpha": 0.25, "linewidth": 0}
-    sns.lineplot(data=data, x=x, y=y, color=colour, label=label, errorbar="se",
-                 err_style="bars" if error_bars else "band", err_kws=errors, ax=ax, **style)
+    bars if `error_bars`); `style` goes to the line (`Axes.plot`). Drawn as
+    `seaborn.lineplot(errorbar="se")` draws it, from one pandas aggregation rather than
+    seaborn's one per `x` (which takes seconds for a learning curve's thousands of
+    episodes)."""
+    stats = data.groupby(x)[y].agg(["mean", "sem"])
+    at, mean, sem = stats.index.to_numpy(), stats["mean"].to_numpy(), stats["sem"].to_numpy()
+    (line,) = ax.plot(at, mean, **{"color": colour, "label": label, "markeredgewidth": 0.75,
+                                   "markeredgecolor": "w", **style})
+    if error_bars:
+        ax.errorbar(at, mean, yerr=sem, linestyle="", color=line.get_color(), capsize=3)
+    else:
+        ax.fill_between(at, mean - sem, mean + sem, color=line.get_color(), alpha=0.25,
+                        linewidth=0)
+    ax.set_xlabel(ax.get_xlabel() or x)
+    ax.set_ylabel(ax.get_ylabel() or y)
+    ax.legend()
 
 
 def _umask() -> int:
