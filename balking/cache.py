@@ -55,8 +55,9 @@ def source_digest() -> str:
     """sha256 of the code of the package's modules that compute (`NOT_COMPUTING` left
     out), file by file in name order: of their syntax trees without docstrings, so that
     an edit of a comment or a docstring keeps the kept results."""
-    paths = sorted(p for p in PACKAGE.glob("*.py") if p.name not in NOT_COMPUTING)
-    files = tuple((str(p), p.stat().st_mtime_ns, p.stat().st_size) for p in paths)
+    with os.scandir(PACKAGE) as entries:  # one stat a file: this runs for every kept run
+        files = tuple(sorted((e.path, e.stat().st_mtime_ns, e.stat().st_size) for e in entries
+                             if e.name.endswith(".py") and e.name not in NOT_COMPUTING))
     with _PARSING:
         return _digest_of(files)
 

@@ -302,10 +302,13 @@ def _learner_key(learner: QLearner) -> tuple:
 
 
 def _table_digest(table) -> str:
-    """A digest of a table's state: its arrays, episodes and training streams."""
-    h = hashlib.sha256(repr((table.episodes, table.features)).encode())
-    for array in table.arrays:
-        h.update(array.tobytes())
+    """A digest of a table's state: its rows in use (Q-values, updates and keys, from which
+    a sparse table's hash slots are made; its free rows change nothing), episodes and
+    training streams."""
+    n, arrays = table.n_rows, table.arrays
+    h = hashlib.sha256(repr((table.episodes, table.features, n, arrays.keys.shape[1])).encode())
+    for array in (arrays.Q, arrays.N, arrays.keys):
+        h.update(np.ascontiguousarray(array[:n]).data)
     for g in table.streams or ():
         h.update(repr(g.bit_generator.state).encode())
     return h.hexdigest()
