@@ -18,6 +18,7 @@ subclass `QLearner` and set `features` and `successor`.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -210,10 +211,12 @@ class KeptArrays:
     def __init__(self, arrays: _kernel.Table):
         self.arrays = arrays
 
+    @functools.cached_property
     def _packed(self):
         """The rows in use, the table's row count and the value of the rows not in use;
         None unless a sparse table whose free rows hold only that value, as `grown`
-        leaves them."""
+        leaves them. Made once: the size that decides whether to keep it (`nbytes`) and
+        the pickle are both of it."""
         Q, N, keys, slots, size = self.arrays
         n, rows = int(size[0]), Q.shape[0]
         if slots.shape[0] != 2 * rows or n == rows:
@@ -226,12 +229,12 @@ class KeptArrays:
     @property
     def nbytes(self) -> int:
         """Bytes of the arrays as kept."""
-        packed = self._packed()
+        packed = self._packed
         return (sum(a.nbytes for a in self.arrays) if packed is None
                 else sum(a.nbytes for a in packed[:3]))
 
     def __reduce__(self):
-        packed = self._packed()
+        packed = self._packed
         return (KeptArrays, (self.arrays,)) if packed is None else (_rebuilt, packed)
 
 
