@@ -1,15 +1,15 @@
-"""The compiled simulator: the model's dynamics, the Q-tables and the loops built on them.
+"""The compiled simulator: the model's dynamics, the Q-tables and the loop built on them.
 
 The dynamics are three steps: `start` begins an episode, `advance` runs it to the next
 decision (services, task completions and events, in time order), `act` applies the
-deciding boat's action. The loops (`run_fixed` for a fixed policy, `run_learner` for a
-Q-learner learning or acting) and the step-by-step environments of `balking.env`
-(through `reset` and `step`) are all built from these functions: there is one
-implementation of the dynamics. All compiled code is in this one module because numba's
-cache notices only changes to the file that holds a function, and these inline each
-other. The functions of each decision are inlined into the loops, which is what makes
-them fast and what their compiling costs; those of an episode (`start`, `metrics`, a
-page of draws) are called.
+deciding boat's action. The loop (`run`, for a Q-learner learning or acting, or a fixed
+policy as a table of its probabilities) and the step-by-step environments of
+`balking.env` (through `reset` and `step`) are all built from these functions: there is
+one implementation of the dynamics, and one loop, compiled once for every policy. All
+compiled code is in this one module because numba's cache notices only changes to the
+file that holds a function, and these inline each other. The functions of each decision
+are inlined into the loop and the steps, which is what makes them fast and what their
+compiling costs; those of an episode (`start`, `metrics`, a page of draws) are called.
 
 State (`Sim`, arrays changed in place)
     Each boat is in autonomy (A), waiting (W: a request of its own is queued or in
@@ -56,8 +56,8 @@ Arrays
     The functions take the arrays themselves: the model `cfg, par` and the state
     `boats, clocks, queue, qtimes, draws, ints, floats` (the fields of `Env` and `Sim`).
     Numba counts the references of every array handed from one compiled function to
-    another, with atomic operations that cost more than the model itself; the loops
-    therefore hand on `borrowed` views, which hold no reference.
+    another, with atomic operations that cost more than the model itself; the loop
+    therefore hands on `borrowed` views, which hold no reference.
 
 Q-tables
     A table (`Table`) holds Q(s, a) and the update counts n(s, a), one row per state. A
@@ -606,13 +606,18 @@ hold `cells_per_word(cell_bits)` cells each, boat 0 in the lowest bits of key[1]
 Rule = namedtuple("Rule", "target step alpha omega epsilon decay gamma ties successor q_init")
 """The learning rule, with codes below: target (Q_LEARNING, SARSA, EXPECTED_SARSA); step
 (CONSTANT: alpha, VISITS: n(s, a)^-omega); epsilon at episode e = epsilon / (1 + decay e);
-gamma; ties (RANDOM, TO_JOIN, TO_BALK); successor (OWN: the boat's next decision, TEAM:
+gamma; ties (RANDOM, TO_JOIN, TO_BALK; BY_VALUE: a fixed policy, which joins with
+probability Q(s, Join)); successor (OWN: the boat's next decision, TEAM:
 the team's, AFTER_ACTION: the state right after the action, which has no action); q_init
 the initial Q-value."""
 Q_LEARNING, SARSA, EXPECTED_SARSA = range(3)
 CONSTANT, VISITS = range(2)
-RANDOM, TO_JOIN, TO_BALK = range(3)
+RANDOM, TO_JOIN, TO_BALK, BY_VALUE = range(4)
 OWN, TEAM, AFTER_ACTION = range(3)
+
+FIXED = Rule(Q_LEARNING, CONSTANT, 0.0, 0.0, 0.0, 0.0, 0.0, BY_VALUE, AFTER_ACTION, 0.0)
+"""The rule of a fixed policy: it learns nothing and joins with the probability its
+table holds, by state, in the Join column."""
 
 FIRST_ROWS = 1024
 """Rows a sparse table starts with; it doubles as needed before each episode."""
@@ -654,8 +659,14 @@ def observe(strides, team, tasks_radix, cell_bits, cfg, boats, clocks, ints, flo
                 w, word, filled = w + 1, 0, 0
     else:
         tasks = tasks_left(cfg, boats, clocks, floats, b)
-    key[0] = (b * strides[0] + ints[I_EVENT] * strides[1] + tasks * strides[2]
-              + ints[I_NQ] * strides[3])
+    key[0] = _index(strides, ints, tasks)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _index(strides, ints, tasks):
+    """The deciding boat's row index: its boat, event, tasks and N_q times `strides`."""
+    return (ints[I_BOAT] * strides[0] + ints[I_EVENT] * strides[1] + tasks * strides[2]
+            + ints[I_NQ] * strides[3])
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -759,6 +770,16 @@ def choose(Q, row, epsilon, ties, u):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def joining(p, rng):
+    """Join with probability p, drawing from `rng` only if 0 < p < 1."""
+    if p >= 1.0:
+        return JOIN
+    if p <= 0.0:
+        return BALK
+    return JOIN if rng.random() < p else BALK
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def successor_value(Q, row, action, rule, epsilon):
     """V(s') in the target: max_a' Q(s', a') (Q-learning), Q(s', a') of the action taken
     (SARSA), or its expectation under the epsilon-greedy policy (expected SARSA)."""
@@ -779,7 +800,7 @@ def update(Q, N, row, action, target, rule):
     Q[row, action] += alpha * (target - Q[row, action])
 
 
-# --- the loops ---
+# --- the loop ---
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _borrowed_table(table):
@@ -788,38 +809,14 @@ def _borrowed_table(table):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def run_fixed(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, join, out):
-    """Episodes e = 0 .. len(phase) - 1 of phase[e], the rates scaled by factors[e]
-    (lam, mu), under the policy P(Join) = join[event, tasks, N_q]; metrics into out[e]."""
-    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = unpack(env, sim)
-    join = borrowed(join)
-    for e in range(phase.shape[0]):
-        start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng_env, phase[e],
-              factors[e, 0], factors[e, 1])
-        while True:  # not `while advance(...)`, which Python compiles into two calls
-            if not advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
-                break
-            tasks = tasks_left(cfg, boats, clocks, floats, ints[I_BOAT])
-            p = join[ints[I_EVENT], tasks, ints[I_NQ]]
-            if p >= 1.0:
-                action = JOIN
-            elif p <= 0.0:
-                action = BALK
-            else:
-                action = JOIN if rng_agent.random() < p else BALK
-            act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action)
-            if page_done(cfg, draws, ints):
-                turn_page(draws, ints, floats, rng_overflow)
-        metrics(cfg, boats, clocks, ints, floats, out[e])
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def run_learner(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, table, spec, rule,
-                learn, first, key, out):
-    """Episodes as `run_fixed`, a Q-learner acting on `table` (epsilon-greedy and
-    learning if `learn`, else greedy); `first` numbers the first episode (for the
-    exploration schedule), `key` holds a state's key. Returns the table (a new one if a
-    sparse table grew)."""
+def run(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, table, spec, rule, learn,
+        first, key, out):
+    """Episodes e = 0 .. len(phase) - 1 of phase[e], the rates scaled by factors[e] (lam,
+    mu), metrics into out[e], under a Q-learner acting on `table` (epsilon-greedy and
+    learning if `learn`, else greedy) or a fixed policy (`rule` FIXED, P(Join) in the
+    table's Join column). `first` numbers the first episode (for the exploration
+    schedule), `key` holds a state's key. Returns the table (a new one if a sparse table
+    grew)."""
     cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = unpack(env, sim)
     strides, team, tasks_radix, cell_bits = spec
     strides = borrowed(strides)
@@ -843,17 +840,21 @@ def run_learner(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, tabl
         while True:  # not `while advance(...)`, which Python compiles into two calls
             if not advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
                 break
-            observe(strides, team, tasks_radix, cell_bits, cfg, boats, clocks, ints, floats,
-                    key)
-            row = key[0]
-            if sparse:
-                i, row = find(slots, key)
-                if row < 0 and learn:
-                    row = insert(keys, slots, size, i, key)
-            u = rng_agent.random() if epsilon > 0.0 else 1.0
-            action = choose(Q, row, epsilon, rule.ties, u)
-            if action == TIE:
-                action = JOIN if rng_agent.random() < 0.5 else BALK
+            if rule.ties == BY_VALUE:  # a fixed policy
+                row = _index(strides, ints, tasks_left(cfg, boats, clocks, floats, ints[I_BOAT]))
+                action = joining(Q[row, JOIN], rng_agent)
+            else:
+                observe(strides, team, tasks_radix, cell_bits, cfg, boats, clocks, ints, floats,
+                        key)
+                row = key[0]
+                if sparse:
+                    i, row = find(slots, key)
+                    if row < 0 and learn:
+                        row = insert(keys, slots, size, i, key)
+                u = rng_agent.random() if epsilon > 0.0 else 1.0
+                action = choose(Q, row, epsilon, rule.ties, u)
+                if action == TIE:
+                    action = joining(0.5, rng_agent)
             slot = ints[I_BOAT] if rule.successor == OWN else 0
             if learn and pend_row[slot] >= 0:
                 target = pend_reward[slot] + rule.gamma * successor_value(

@@ -35,13 +35,15 @@ interval (it excludes 0); a size threshold ("within 10 %") is read off the point
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
 
 import numpy as np
 import pandas as pd
 
-from .experiments import Runs, per_seed
+from . import cache
+from .experiments import Runs, one_at_a_time, per_seed
+from .scenario import READINGS, Scenario
 from .stats import moving_average
 from .validation import (_as_floats, _check_choice, _check_int, _check_memory, _check_real,
                          _require)
@@ -533,7 +535,37 @@ def headline(runs: Runs) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["ratio", "mean", "ci_low", "ci_high"])
 
 
+def factor_label(value) -> str:
+    """A factor's value as `headline_sensitivity` writes it (a float to 4 digits)."""
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def headline_sensitivity(readings: Iterable[str], factors: dict[str, Iterable],
+                         episodes: int = 4000, seeds: int = 30,
+                         test_episodes: int = 30) -> pd.DataFrame:
+    """The headline ratios (`headline`) of `one_at_a_time` from the default scenario of
+    each reading, the reading itself a factor: columns factor, value (`factor_label`),
+    reading, ratio, mean, ci_low, ci_high. A study (its table kept by `cache.stored`)."""
+    readings = [_check_choice(f"readings[{i}]", r, READINGS) for i, r in enumerate(readings)]
+    _require(len(readings) > 0, "readings", f"a non-empty list of {READINGS}", readings)
+
+    def compute():
+        rows = []
+        for reading in readings:
+            for factor, value, runs in one_at_a_time(Scenario(reading=reading),
+                                                     {"reading": [reading], **factors},
+                                                     episodes, seeds, test_episodes):
+                rows.append(headline(runs).assign(reading=reading, factor=factor,
+                                                  value=factor_label(value)))
+        columns = ["factor", "value", "reading", "ratio", "mean", "ci_low", "ci_high"]
+        return {"headlines": pd.concat(rows, ignore_index=True)[columns]}
+
+    inputs = dict(readings=readings, factors={f: list(v) for f, v in factors.items()},
+                  episodes=episodes, seeds=seeds, test_episodes=test_episodes)
+    return cache.stored("sensitivity", inputs, compute)["headlines"]
+
+
 __all__ = ["VERDICTS", "CEILING_EXCLUDED", "SIZE_METRICS", "STATEMENTS", "Claim", "bootstrap",
            "size_verdict", "ceiling", "convergence_episode", "CLAIMS", "claims_table",
-           "HEADLINES", "headline", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "c8", "c9",
-           "c10", "c11"]
+           "HEADLINES", "headline", "factor_label", "headline_sensitivity", "c1", "c2", "c3",
+           "c4", "c5", "c6", "c7", "c8", "c9", "c10", "c11"]

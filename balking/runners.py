@@ -153,26 +153,33 @@ def _chunks(n: int, env, tick):
         tick(stop - start)
 
 
-def _run_learner(env, learner: QLearner, table, phase, factors, rngs, learn: bool, tick):
-    """A learner's episodes, in chunks; the table grows in place of the old one."""
+def _run(env, table, spec, rule, phase, factors, rngs, learn: bool, first: int, tick):
+    """Episodes of a policy (see `_kernel.run`), in chunks; returns their metrics and the
+    table (a new one if a sparse table grew)."""
     sim = _kernel.new_sim(env)
     out = np.empty((len(phase), len(_kernel.METRICS)))
-    spec, rule = table.spec, learner.rule
-    key = np.zeros(table.arrays.keys.shape[1], np.int64)
+    key = np.zeros(table.keys.shape[1], np.int64)
     for start, stop in _chunks(len(phase), env, tick):
-        table.arrays = _kernel.run_learner(
-            env, sim, phase[start:stop], factors[start:stop], *rngs[:3], table.arrays, spec,
-            rule, learn, table.episodes + start, key, out[start:stop])
+        table = _kernel.run(env, sim, phase[start:stop], factors[start:stop], *rngs[:3], table,
+                            spec, rule, learn, first + start, key, out[start:stop])
+    return out, table
+
+
+def _run_learner(env, learner: QLearner, table, phase, factors, rngs, learn: bool, tick):
+    """A learner's episodes; the table grows in place of the old one."""
+    out, table.arrays = _run(env, table.arrays, table.spec, learner.rule, phase, factors, rngs,
+                             learn, table.episodes, tick)
     return out
 
 
 def _run_fixed(env, join, phase, factors, rngs, tick):
-    sim = _kernel.new_sim(env)
-    out = np.empty((len(phase), len(_kernel.METRICS)))
-    for start, stop in _chunks(len(phase), env, tick):
-        _kernel.run_fixed(env, sim, phase[start:stop], factors[start:stop], *rngs[:3], join,
-                          out[start:stop])
-    return out
+    """A fixed policy's episodes, join = P(Join) by [event, tasks, N_q] (`policy_array`), as
+    a dense table of those states with P(Join) in its Join column (`_kernel.FIXED`)."""
+    _, T, K = join.shape
+    table = _kernel.dense_table(join.size, 1, 0.0)
+    table.Q[:, _kernel.JOIN] = join.reshape(-1)
+    spec = _kernel.Spec(np.array([0, T * K, K, 1], np.int64), 0, T, 0)
+    return _run(env, table, spec, _kernel.FIXED, phase, factors, rngs, False, 0, tick)[0]
 
 
 def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,

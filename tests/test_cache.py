@@ -1,5 +1,7 @@
 """balking.cache: tables kept under the digest of what produced them."""
 
+import time
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -81,14 +83,28 @@ def test_bad_use(output, name, inputs, compute, error, match):
         cache.stored(name, inputs, compute)
 
 
-def test_the_source_digest_from_many_threads_at_once():
-    """Runs of `evaluate` ask for the digest from a thread pool; parsing is serialised."""
+def test_the_source_digest_parses_in_one_thread_at_a_time(monkeypatch):
+    """Runs of `evaluate` ask for the digest from a thread pool, and `ast.parse` from
+    several threads at once can fail in CPython 3.11: parsing is serialised. Each parse
+    here waits a little, so that without the lock the threads would overlap."""
     from concurrent.futures import ThreadPoolExecutor
+
+    parse, inside, most = cache._code, [0], [0]
+
+    def slow_parse(source):
+        inside[0] += 1
+        most[0] = max(most[0], inside[0])
+        time.sleep(0.001)
+        inside[0] -= 1
+        return parse(source)
 
     def fresh(_):
         cache._digest_of.cache_clear()
         return cache.source_digest()
 
+    expected = cache.source_digest()
+    monkeypatch.setattr(cache, "_code", slow_parse)
     with ThreadPoolExecutor(4) as pool:
-        digests = set(pool.map(fresh, range(64)))
-    assert digests == {cache.source_digest()}
+        digests = set(pool.map(fresh, range(8)))
+    assert most[0] == 1, f"{most[0]} threads parsed at once"
+    assert digests == {expected}

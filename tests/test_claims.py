@@ -7,7 +7,7 @@ import pytest
 from balking import Scenario
 from balking.claims import (CLAIMS, COLUMNS, HEADLINES, VERDICTS, bootstrap, c1, c2, c3, c4,
                             c5, c6, c7, c8, c9, c10, c11, claims_table, convergence_episode,
-                            headline, size_verdict)
+                            headline, headline_sensitivity, size_verdict)
 from balking.figures import ROOT
 from balking.experiments import Runs, e1_mix, one_at_a_time, per_seed
 from balking.stats import moving_average
@@ -381,6 +381,26 @@ def test_headline_ratios():
                 "idle IL-O vs IL-U": 50.0, "reward IL-O vs TL": 25.0, "idle IL-O vs TL": 58.333}
     assert table.set_index("ratio")["mean"].to_dict() == pytest.approx(expected, abs=1e-3)
     assert (table.ci_low <= table["mean"]).all() and (table["mean"] <= table.ci_high).all()
+
+
+def test_the_headline_sensitivity_is_the_headline_of_each_setting_kept_and_read_back(
+        tmp_path, monkeypatch):
+    monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path))
+    factors = {"task_time": [40 / 6, np.inf], "nq_counts": ["queue"]}
+    table = headline_sensitivity(["literal"], factors, episodes=30, seeds=2, test_episodes=3)
+    settings = [("reading", "literal"), ("task_time", "6.667"), ("task_time", "inf"),
+                ("nq_counts", "queue")]
+    assert list(zip(table.factor, table.value))[::len(HEADLINES)] == settings
+    assert (table.reading == "literal").all() and len(table) == 4 * len(HEADLINES)
+    queue = next(runs for factor, _, runs in one_at_a_time(
+        Scenario(), {"nq_counts": ["queue"]}, 30, 2, 3) if factor == "nq_counts")
+    expected = headline(queue)
+    got = table[table.factor == "nq_counts"].reset_index(drop=True)
+    pd.testing.assert_frame_equal(got[list(expected.columns)], expected, check_exact=True,
+                                  check_dtype=False)
+    assert headline_sensitivity(["literal"], factors, 30, 2, 3).equals(table)
+    with pytest.raises(ValueError, match=r"readings\[1\] must be one of"):
+        headline_sensitivity(["literal", "both"], factors, 30, 2, 3)
 
 
 def test_per_seed_averages_within_seed_and_model():
