@@ -1,7 +1,7 @@
 """Results kept on disk and found again by what produced them.
 
 Two stores. `remembered` keeps the results of single runs (`train` and `evaluate`, per
-seed) in the folder `$BALKING_CACHE`, if that is set (`make figures` and `make test` set
+seed, and the searches of `balking.search`) in the folder `$BALKING_CACHE`, if that is set (`make figures` and `make test` set
 it to `.cache/runs` in the repository, which git ignores; only the runs of the current
 source are kept), so that a run made again with the same arguments on the same code is
 read back instead: `make test` re-executes the notebooks that `make figures` just ran
@@ -223,7 +223,10 @@ def run_again(spec: dict):
     if kind == "evaluate":
         return runners.evaluate(spec["scenario"], spec["policy"], spec["episodes"],
                                 [spec["seed"]], spec["noise"], spec["noise_scale"])
-    raise ValueError(f"spec kind must be 'train' or 'evaluate', got {kind!r}")
+    if kind == "search":
+        from . import search
+        return getattr(search, spec["function"])(**spec["arguments"])
+    raise ValueError(f"spec kind must be 'train', 'evaluate' or 'search', got {kind!r}")
 
 
 __all__ = ["stored", "remembered", "run_again", "memo_folder", "digest", "source_digest",

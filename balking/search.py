@@ -11,7 +11,8 @@ Two classes of deterministic threshold rules (`balking.policies`):
   others fixed, sweep after sweep, until a sweep changes nothing. The result is a local
   optimum of the class, not its optimum.
 
-Every rule is evaluated on the same episodes (the test streams of the same seeds: common
+A search's result is kept like a run (`balking.cache.remembered`), found again by its
+arguments on the same code. Every rule is evaluated on the same episodes (the test streams of the same seeds: common
 random numbers), so rules are compared with far less noise than their values have. The
 best of many rules by its sample mean is biased (the winner's curse): `validate`
 evaluates it again on other seeds, for an unbiased mean and a 95 % interval.
@@ -32,7 +33,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from . import _kernel
+from . import _kernel, cache
 from .policies import Policy, TaskThresholdPolicy, ThresholdPolicy
 from .runners import _run_fixed, _seeds, environment, policy_array
 from .scenario import Scenario, _check_scenario
@@ -120,6 +121,15 @@ def _record(rows, rule, per_seed):
                  if len(per_seed) > 1 else np.nan})
 
 
+def _remembered(function: str, arguments: dict, search) -> Found:
+    """`search()`, or the `Found` that `cache.remembered` kept for `function` called with
+    `arguments` (checked, the scenario and policies by their repr)."""
+    call = (function, *(repr(v) if isinstance(v, (Scenario, Policy)) else v
+                        for v in arguments.values()))
+    return cache.remembered(lambda: call, search, keep=lambda found: True,
+                            spec=dict(kind="search", function=function, arguments=arguments))
+
+
 def exhaustive(scenario: Scenario, objective: str = "team_reward",
                seeds: int | Iterable[int] = 20, episodes: int = 50,
                levels: Iterable[int] | None = None) -> Found:
@@ -127,14 +137,20 @@ def exhaustive(scenario: Scenario, objective: str = "team_reward",
     all), the best by `objective`."""
     episodes, seeds = _check(scenario, objective, episodes), _seeds(seeds)
     levels = _levels(scenario, levels)
-    sense, rows, best = OBJECTIVES[objective], [], None
-    with Scorer(scenario, objective, seeds, episodes) as scorer:
-        for rule in itertools.product(levels, repeat=scenario.n_events):
-            per_seed = scorer(ThresholdPolicy(rule))
-            _record(rows, rule, per_seed)
-            if best is None or sense * per_seed.mean() > sense * best[1]:
-                best = (rule, per_seed.mean())
-    return Found(ThresholdPolicy(best[0]), best[1], pd.DataFrame(rows))
+
+    def search():
+        sense, rows, best = OBJECTIVES[objective], [], None
+        with Scorer(scenario, objective, seeds, episodes) as scorer:
+            for rule in itertools.product(levels, repeat=scenario.n_events):
+                per_seed = scorer(ThresholdPolicy(rule))
+                _record(rows, rule, per_seed)
+                if best is None or sense * per_seed.mean() > sense * best[1]:
+                    best = (rule, per_seed.mean())
+        return Found(ThresholdPolicy(best[0]), best[1], pd.DataFrame(rows))
+
+    return _remembered("exhaustive", dict(scenario=scenario, objective=objective,
+                                          seeds=seeds, episodes=episodes, levels=levels),
+                       search)
 
 
 def coordinate_ascent(scenario: Scenario, start: ThresholdPolicy,
@@ -150,24 +166,30 @@ def coordinate_ascent(scenario: Scenario, start: ThresholdPolicy,
     levels = _levels(scenario, levels)
     if not isinstance(start, ThresholdPolicy):
         raise TypeError(f"start must be a ThresholdPolicy, got {type(start).__name__}")
-    sense, rows = OBJECTIVES[objective], []
-    tasks = max(scenario.tasks) + 1
-    rule = np.repeat(np.asarray(start.thresholds)[:, None], tasks, axis=1)
-    seen = {}
 
-    def value(scorer, candidate):
-        key = tuple(tuple(int(k) for k in row) for row in candidate)
-        if key not in seen:
-            per_seed = scorer(TaskThresholdPolicy(key))
-            _record(rows, key, per_seed)
-            seen[key] = per_seed.mean()
-        return seen[key]
+    def search():
+        sense, rows = OBJECTIVES[objective], []
+        tasks = max(scenario.tasks) + 1
+        rule = np.repeat(np.asarray(start.thresholds)[:, None], tasks, axis=1)
+        seen = {}
 
-    with Scorer(scenario, objective, seeds, episodes) as scorer:
-        rule, best = _ascend(scenario, rule, value_of=lambda c: value(scorer, c),
-                             sense=sense, max_sweeps=max_sweeps, levels=levels)
-    return Found(TaskThresholdPolicy(tuple(tuple(int(k) for k in row) for row in rule)), best,
-                 pd.DataFrame(rows))
+        def value(scorer, candidate):
+            key = tuple(tuple(int(k) for k in row) for row in candidate)
+            if key not in seen:
+                per_seed = scorer(TaskThresholdPolicy(key))
+                _record(rows, key, per_seed)
+                seen[key] = per_seed.mean()
+            return seen[key]
+
+        with Scorer(scenario, objective, seeds, episodes) as scorer:
+            rule, best = _ascend(scenario, rule, value_of=lambda c: value(scorer, c),
+                                 sense=sense, max_sweeps=max_sweeps, levels=levels)
+        return Found(TaskThresholdPolicy(tuple(tuple(int(k) for k in row) for row in rule)),
+                     best, pd.DataFrame(rows))
+
+    return _remembered("coordinate_ascent", dict(
+        scenario=scenario, start=start, objective=objective, seeds=seeds, episodes=episodes,
+        max_sweeps=max_sweeps, levels=levels), search)
 
 
 def _ascend(scenario, rule, value_of, sense, max_sweeps, levels):

@@ -16,6 +16,7 @@ from balking import (AlwaysJoin, IndependentLearners, NaorPolicy, Scenario, Team
                      _kernel, cache, evaluate, train)
 from balking.figures import ROOT
 from balking.learners import KeptArrays
+from balking.search import coordinate_ascent, exhaustive
 
 assert_same = functools.partial(pd.testing.assert_frame_equal, check_exact=True)
 
@@ -55,6 +56,27 @@ def test_a_remembered_run_is_the_run(memo, monkeypatch, factory):
             for x, y in zip(plain_learner.tables[seed].arrays, learner.tables[seed].arrays):
                 np.testing.assert_array_equal(x, y)
             assert learner.tables[seed].episodes == 100
+
+
+SEARCH = dict(objective="idle_time", seeds=[3], episodes=4, levels=[-1, 4])
+"""A small search: 4 rules on 4 episodes of one seed."""
+
+
+def test_a_remembered_search_is_the_search(memo, monkeypatch):
+    s = Scenario()
+    monkeypatch.delenv("BALKING_CACHE")
+    plain = exhaustive(s, **SEARCH)
+    plain_ascent = coordinate_ascent(s, plain.policy, max_sweeps=1, **SEARCH)
+    monkeypatch.setenv("BALKING_CACHE", str(memo))
+    for _ in range(2):
+        found = exhaustive(s, **SEARCH)
+        ascent = coordinate_ascent(s, found.policy, max_sweeps=1, **SEARCH)
+        for a, b in ((plain, found), (plain_ascent, ascent)):
+            assert (a.policy, a.value) == (b.policy, b.value)
+            assert_same(a.evaluated, b.evaluated)
+        assert len(list(memo.glob("*/*.pkl"))) == 2
+    exhaustive(s, **{**SEARCH, "levels": [-1, 3]})
+    assert len(list(memo.glob("*/*.pkl"))) == 3
 
 
 def test_a_team_table_is_kept_as_its_rows_in_use_and_read_back_the_same():
@@ -121,8 +143,11 @@ import pandas as pd
 from balking.cache import run_again
 with open(sys.argv[1], "rb") as f:
     kept = pickle.load(f)
-fresh = run_again(kept["spec"])
-value = kept["value"][0] if kept["spec"]["kind"] == "train" else kept["value"]
+fresh, kind = run_again(kept["spec"]), kept["spec"]["kind"]
+value = kept["value"][0] if kind == "train" else kept["value"]
+if kind == "search":
+    assert (fresh.policy, fresh.value) == (value.policy, value.value)
+    fresh, value = fresh.evaluated, value.evaluated
 pd.testing.assert_frame_equal(fresh, value, check_exact=True)
 print("same")
 """
@@ -146,13 +171,15 @@ def sampled(folder, k: int) -> list:
 
 
 def test_a_sampled_kept_run_is_computed_again_the_same_in_a_fresh_process(memo):
-    """Runs kept by this test session's own calls, and (when `make test` runs after
-    `make figures`) by the notebooks' runs in .cache/runs: two of each sampled."""
+    """Runs kept by this test's own calls (a training, a test phase and a search), and
+    (when `make test` runs after `make figures`) two of the notebooks' runs in
+    .cache/runs, sampled."""
     s = Scenario()
     train(s, IndependentLearners(observe_queue=True), 30, seeds=[4])
     evaluate(s, NaorPolicy(), 12, seeds=[5])
-    sample = sampled(memo, 2) + sampled(ROOT / ".cache" / "runs", 2)
-    assert len(sample) >= 2
+    exhaustive(s, **SEARCH)
+    sample = sampled(memo, 3) + sampled(ROOT / ".cache" / "runs", 2)
+    assert len(sample) >= 3
     for path in sample:
         out = subprocess.run([sys.executable, "-c", RECOMPUTE, str(path)], capture_output=True,
                              text=True, env={"PATH": "", "PYTHONHASHSEED": "0"}, cwd=ROOT)
