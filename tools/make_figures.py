@@ -25,7 +25,6 @@ import os
 import re
 import shutil
 import signal
-import subprocess
 import sys
 import time
 from contextlib import contextmanager
@@ -101,8 +100,7 @@ def execute(notebook: Path, executed: Path, output: Path, log: Path) -> None:
     except papermill.PapermillExecutionError as error:
         raise CellFailed(str(error)) from None
     coalesce(executed)
-    subprocess.run([Path(sys.executable).parent / "nbstripout", "--keep-output",
-                    "--keep-count", "--extra-keys", NBSTRIPOUT_KEYS, executed], check=True)
+    strip(executed)
 
 
 def coalesce(path: Path) -> None:
@@ -113,6 +111,22 @@ def coalesce(path: Path) -> None:
     nb = nbformat.read(path, as_version=4)
     nb, _ = CoalesceStreamsPreprocessor().preprocess(nb, {})
     nbformat.write(nb, path)
+
+
+def strip(path: Path) -> None:
+    """nbstripout's command line on the notebook `path`, run in this process: nbformat is
+    loaded here already, and loading it is most of what a separate nbstripout costs."""
+    from nbstripout import main
+
+    argv = sys.argv
+    sys.argv = ["nbstripout", "--keep-output", "--keep-count", "--extra-keys", NBSTRIPOUT_KEYS,
+                str(path)]
+    try:
+        main()
+    except SystemExit as error:
+        raise RuntimeError(f"nbstripout could not strip {path} (exit status {error.code})")
+    finally:
+        sys.argv = argv
 
 
 def superseded(written: set[str], present: set[str]) -> set[str]:
