@@ -659,14 +659,8 @@ def observe(strides, team, tasks_radix, cell_bits, cfg, boats, clocks, ints, flo
                 w, word, filled = w + 1, 0, 0
     else:
         tasks = tasks_left(cfg, boats, clocks, floats, b)
-    key[0] = _index(strides, ints, tasks)
-
-
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _index(strides, ints, tasks):
-    """The deciding boat's row index: its boat, event, tasks and N_q times `strides`."""
-    return (ints[I_BOAT] * strides[0] + ints[I_EVENT] * strides[1] + tasks * strides[2]
-            + ints[I_NQ] * strides[3])
+    key[0] = (b * strides[0] + ints[I_EVENT] * strides[1] + tasks * strides[2]
+              + ints[I_NQ] * strides[3])
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -840,13 +834,12 @@ def run(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, table, spec,
         while True:  # not `while advance(...)`, which Python compiles into two calls
             if not advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
                 break
+            observe(strides, team, tasks_radix, cell_bits, cfg, boats, clocks, ints, floats,
+                    key)
+            row = key[0]
             if rule.ties == BY_VALUE:  # a fixed policy
-                row = _index(strides, ints, tasks_left(cfg, boats, clocks, floats, ints[I_BOAT]))
                 action = joining(Q[row, JOIN], rng_agent)
             else:
-                observe(strides, team, tasks_radix, cell_bits, cfg, boats, clocks, ints, floats,
-                        key)
-                row = key[0]
                 if sparse:
                     i, row = find(slots, key)
                     if row < 0 and learn:
