@@ -35,7 +35,7 @@ interval (it excludes 0); a size threshold ("within 10 %") is read off the point
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -548,15 +548,14 @@ def headline_sensitivity(readings: Iterable[str], factors: dict[str, Iterable],
     reading, ratio, mean, ci_low, ci_high. A study (its table kept by `cache.stored`)."""
     readings = [_check_choice(f"readings[{i}]", r, READINGS) for i, r in enumerate(readings)]
     _require(len(readings) > 0, "readings", f"a non-empty list of {READINGS}", readings)
+    # one_at_a_time checks every input now and runs each setting only when it is read.
+    settings = {r: one_at_a_time(Scenario(reading=r), {"reading": [r], **factors}
+                                 if isinstance(factors, Mapping) else factors,
+                                 episodes, seeds, test_episodes) for r in readings}
 
     def compute():
-        rows = []
-        for reading in readings:
-            for factor, value, runs in one_at_a_time(Scenario(reading=reading),
-                                                     {"reading": [reading], **factors},
-                                                     episodes, seeds, test_episodes):
-                rows.append(headline(runs).assign(reading=reading, factor=factor,
-                                                  value=factor_label(value)))
+        rows = [headline(runs).assign(reading=reading, factor=factor, value=factor_label(value))
+                for reading, runs_of in settings.items() for factor, value, runs in runs_of]
         columns = ["factor", "value", "reading", "ratio", "mean", "ci_low", "ci_high"]
         return {"headlines": pd.concat(rows, ignore_index=True)[columns]}
 
