@@ -1,11 +1,11 @@
 """Results kept on disk and found again by what produced them.
 
 Two stores. `remembered` keeps the results of single runs (`train` and `evaluate`, per
-seed, and the searches of `balking.search`) in the folder `$BALKING_CACHE`, if that is set (`make figures` and `make test` set
-it to `.cache/runs` in the repository, which git ignores; only the runs of the current
-source are kept), so that a run made again with the same arguments on the same code is
-read back instead: `make test` re-executes the notebooks that `make figures` just ran
-without simulating again. The runs of a study computing its tables are not kept: the
+seed, and the searches of `balking.search`) in the folder `$BALKING_CACHE`, if that is
+set (`make figures` and `make test` set it to `.cache/runs` in the repository, which git
+ignores; only the runs of the current source are kept), so that a run made again with
+the same arguments on the same code is read back instead: `make test` re-executes the
+notebooks that `make figures` just ran without simulating again. The runs of a study computing its tables are not kept: the
 study's tables are. `stored` keeps a study's tables in the repository, committed:
 
 A study whose runs take minutes keeps its tables in `data/cache/`, committed with the

@@ -12,10 +12,11 @@ Two classes of deterministic threshold rules (`balking.policies`):
   optimum of the class, not its optimum.
 
 A search's result is kept like a run (`balking.cache.remembered`), found again by its
-arguments on the same code. Every rule is evaluated on the same episodes (the test streams of the same seeds: common
-random numbers), so rules are compared with far less noise than their values have. The
-best of many rules by its sample mean is biased (the winner's curse): `validate`
-evaluates it again on other seeds, for an unbiased mean and a 95 % interval.
+arguments on the same code. Every rule is evaluated on the same episodes (the test
+streams of the same seeds: common random numbers), so rules are compared with far less
+noise than their values have. The best of many rules by its sample mean is biased (the
+winner's curse): `validate` evaluates it again on other seeds, for an unbiased mean and a
+95 % interval.
 
 The objective is one column of the runners' tables: "team_reward" is maximised,
 "idle_time" and "wait_time" are minimised.
@@ -123,7 +124,7 @@ def _record(rows, rule, per_seed):
 
 def _remembered(function: str, arguments: dict, search) -> Found:
     """`search()`, or the `Found` that `cache.remembered` kept for `function` called with
-    `arguments` (checked, the scenario and policies by their repr)."""
+    `arguments` (already checked; a scenario or policy among them counts by its repr)."""
     call = (function, *(repr(v) if isinstance(v, (Scenario, Policy)) else v
                         for v in arguments.values()))
     return cache.remembered(lambda: call, search, keep=lambda found: True,
