@@ -2,6 +2,7 @@
 
 import hashlib
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -17,7 +18,8 @@ VENV = Path(sys.prefix)
 def clone_repository(folder: Path) -> Path:
     """A fresh `git clone` of this checkout's HEAD in `folder`, with `.venv` linking to the
     running venv (excluded from git) and make's venv inputs older than its stamp, so that
-    make in the clone uses this venv as built."""
+    make in the clone uses this venv as built; the clone shares this checkout's compiled
+    kernel (`share_compiled_kernel`)."""
     if not (VENV / ".installed").is_file():
         pytest.skip(f"{VENV} was not built by `make venv`")
     repo = folder / "repo"
@@ -27,7 +29,25 @@ def clone_repository(folder: Path) -> Path:
         exclude.write("/.venv\n")
     for name in ("environment.txt", "pyproject.toml"):
         os.utime(repo / name, (0, 0))
+    share_compiled_kernel(repo / "balking")
     return repo
+
+
+def share_compiled_kernel(package: Path) -> None:
+    """Give the copy of the package in `package` this checkout's numba cache of the
+    compiled kernel, if its kernel's source is the same, so that a test of what a new user
+    runs does not compile again what the checkout has compiled (each of its tests that
+    imports the kernel compiles it from scratch in a fresh checkout). numba keys its cache
+    by the source file's modification time and size, and each function by its bytecode:
+    the copy takes the time of the checkout's file. Without a cache, the copy compiles."""
+    source, copy = ROOT / "balking" / "_kernel.py", package / "_kernel.py"
+    if copy.read_bytes() != source.read_bytes():
+        return
+    (package / "__pycache__").mkdir(exist_ok=True)
+    for path in (source.parent / "__pycache__").glob("_kernel.*.nb[ic]"):
+        shutil.copy2(path, package / "__pycache__")
+    stat = source.stat()
+    os.utime(copy, ns=(stat.st_atime_ns, stat.st_mtime_ns))
 
 
 def git_status(repo: Path, *paths: str) -> str:

@@ -14,6 +14,8 @@ from pathlib import Path
 import pytest
 from packaging.requirements import Requirement
 
+from clones import share_compiled_kernel
+
 ROOT = Path(__file__).resolve().parent.parent
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
 EXTRA_OF_MODULE = {"figures": "figures", "env": "env"}
@@ -94,7 +96,7 @@ def installed(tmp_path_factory):
 
     The build is isolated, as `make venv`'s is: the venv's setuptools cannot build a
     wheel without the `wheel` package, so pip takes setuptools from the registry or its
-    cache."""
+    cache. The copy shares the checkout's compiled kernel (`share_compiled_kernel`)."""
     src, target = tmp_path_factory.mktemp("src"), tmp_path_factory.mktemp("site")
     for name in ("pyproject.toml", "README.md", "LICENSE"):
         shutil.copy(ROOT / name, src)
@@ -103,6 +105,7 @@ def installed(tmp_path_factory):
     pip = subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps",
                           "--target", str(target), str(src)], capture_output=True, text=True)
     assert pip.returncode == 0, pip.stderr
+    share_compiled_kernel(target / "balking")
     return target
 
 
