@@ -5,8 +5,9 @@ seed, and the searches of `balking.search`) in the folder `$BALKING_CACHE`, if t
 set (`make figures` and `make test` set it to `.cache/runs` in the repository, which git
 ignores; only the runs of the current source are kept), so that a run made again with
 the same arguments on the same code is read back instead: `make test` re-executes the
-notebooks that `make figures` just ran without simulating again. The runs of a study computing its tables are not kept: the
-study's tables are. `stored` keeps a study's tables in the repository, committed:
+notebooks that `make figures` just ran without simulating again. The runs of a study
+computing its tables are not kept: the study's tables are. `stored` keeps a study's tables
+in the repository, committed:
 
 A study whose runs take minutes keeps its tables in `data/cache/`, committed with the
 repository, under its name and a digest of everything that produced them: its inputs,

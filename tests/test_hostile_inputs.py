@@ -133,7 +133,8 @@ CASES = [
          match=r"^event_mix must be a tuple of 3 probabilities"),
     case(Scenario, event_mix="abc", match=r"^event_mix must be a tuple of 3 probabilities"),
     # Scenario: the choices.
-    case(Scenario, reading=["literal"], match=r"^reading must be one of \('literal', 'rates', 'mixed', 'times'\)"),
+    case(Scenario, reading=["literal"],
+         match=r"^reading must be one of \('literal', 'rates', 'mixed', 'times'\)"),
     case(Scenario, reading=np.array(["literal"]), match=r"^reading must be one of"),
     case(Scenario, reading=None, match=r"^reading must be one of"),
     case(Scenario, discipline="FIFO", match=r"^discipline must be one of \('fifo', 'sjf'\)"),

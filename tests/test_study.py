@@ -9,7 +9,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from balking import AlwaysJoin, IndependentLearners, Scenario, TeamLearner, evaluate, optimal, study, train
+from balking import (AlwaysJoin, IndependentLearners, Scenario, TeamLearner, evaluate, optimal,
+                     study, train)
 from balking.optimal import policies_value, policy_value, queue_only, solve
 
 QUEUE = queue_only(Scenario())
