@@ -546,6 +546,8 @@ def headline_sensitivity(readings: Iterable[str], factors: dict[str, Iterable],
     """The headline ratios (`headline`) of `one_at_a_time` from the default scenario of
     each reading, the reading itself a factor: columns factor, value (`factor_label`),
     reading, ratio, mean, ci_low, ci_high. A study (its table kept by `cache.stored`)."""
+    listed = isinstance(readings, Iterable) and not isinstance(readings, str)
+    _require(listed, "readings", f"a non-empty list of {READINGS}", readings)
     readings = [_check_choice(f"readings[{i}]", r, READINGS) for i, r in enumerate(readings)]
     _require(len(readings) > 0, "readings", f"a non-empty list of {READINGS}", readings)
     # one_at_a_time checks every input now and runs each setting only when it is read.

@@ -401,6 +401,9 @@ def test_the_headline_sensitivity_is_the_headline_of_each_setting_kept_and_read_
     assert headline_sensitivity(["literal"], factors, 30, 2, 3).equals(table)
     with pytest.raises(ValueError, match=r"readings\[1\] must be one of"):
         headline_sensitivity(["literal", "both"], factors, 30, 2, 3)
+    for readings in (5, "literal", []):
+        with pytest.raises(ValueError, match=r"^readings must be a non-empty list of"):
+            headline_sensitivity(readings, factors, 30, 2, 3)
     with pytest.raises(TypeError, match="factors must be a dict"):
         headline_sensitivity(["literal"], 5, 30, 2, 3)
     with pytest.raises(ValueError, match="task_time must be a non-empty sequence"):
