@@ -36,10 +36,10 @@ def clone_repository(folder: Path) -> Path:
 def share_compiled_kernel(package: Path) -> None:
     """Give the copy of the package in `package` this checkout's numba cache of the
     compiled kernel, if its kernel's source is the same, so that a test of what a new user
-    runs does not compile again what the checkout has compiled (each of its tests that
-    imports the kernel compiles it from scratch in a fresh checkout). numba keys its cache
-    by the source file's modification time and size, and each function by its bytecode:
-    the copy takes the time of the checkout's file. Without a cache, the copy compiles."""
+    runs does not compile again what the checkout has compiled (in a fresh checkout, the
+    first test to need the kernel compiles it from scratch). numba keys its cache by the
+    source file's modification time and size, and each function by its bytecode: the copy
+    takes the time of the checkout's file. With no cache to share, the copy compiles."""
     source, copy = ROOT / "balking" / "_kernel.py", package / "_kernel.py"
     if copy.read_bytes() != source.read_bytes():
         return
