@@ -108,15 +108,17 @@ def moving_average(curves: np.ndarray, window: int) -> np.ndarray:
 
 def smoothed(frame: pd.DataFrame, metric: str = "team_reward", window: int = 50,
              by: str | list[str] = "policy") -> pd.DataFrame:
-    """The rows of `frame` sorted by `by`, seed and episode, with a column `smoothed`:
-    `metric` smoothed by `moving_average` of `window` episodes within each seed (the
-    per-seed curves that `learning_curve` averages)."""
+    """The rows of `frame` sorted by `by`, seed and episode, in the columns `by`, seed,
+    episode and `metric`, with a column `smoothed`: `metric` smoothed by `moving_average`
+    of `window` episodes within each seed (the per-seed curves that `learning_curve`
+    averages)."""
     window = _check_int("window", window, 1)
     by = _columns("by", by)
     _require(isinstance(metric, str), "metric", "a column name", metric)
-    _check_frame(frame, [*by, "seed", "episode"])
+    keys = [*by, "seed", "episode"]
+    _check_frame(frame, keys)
     _numeric(frame, [metric], "metric")
-    smooth = frame.sort_values([*by, "seed", "episode"]).copy()
+    smooth = frame[list(dict.fromkeys([*keys, metric]))].sort_values(keys)
     smooth["smoothed"] = (smooth.groupby([*by, "seed"], sort=False)[metric]
                           .transform(lambda s: moving_average(s.to_numpy(float), window)))
     return smooth

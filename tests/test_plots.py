@@ -101,6 +101,7 @@ def test_smoothed_is_each_seeds_moving_average(learning):
     assert one["smoothed"].iloc[10] == pytest.approx(raw[8:13].mean())
     assert one["smoothed"].iloc[0] == pytest.approx(raw[:3].mean())
     assert len(smooth) == len(learning)
+    assert list(smooth.columns) == ["policy", "seed", "episode", "team_reward", "smoothed"]
 
 
 def test_bars_draw_only_the_values_in_order(ax, per_seed):
