@@ -4,13 +4,13 @@ import numpy as np
 import pytest
 
 
-LONGEST_FIRST = ("tests/test_readme_commands.py", "tests/test_make_figures.py",
-                 "tests/test_notebook_parameters.py", "tests/test_install.py",
-                 "notebooks/02_learning_phase.ipynb", "notebooks/05_claims.ipynb",
-                 "notebooks/06_sensitivity.ipynb", "tests/test_explore.py",
-                 "notebooks/07_environments.ipynb", "tests/test_study.py",
-                 "notebooks/09_learning_study.ipynb", "tests/test_figures.py",
-                 "tests/test_memo.py")
+LONGEST_FIRST = ("tests/test_make_figures.py", "tests/test_readme_commands.py",
+                 "tests/test_notebook_parameters.py", "notebooks/06_sensitivity.ipynb",
+                 "notebooks/05_claims.ipynb", "tests/test_explore.py",
+                 "notebooks/02_learning_phase.ipynb", "tests/test_study.py",
+                 "notebooks/07_environments.ipynb", "notebooks/09_learning_study.ipynb",
+                 "tests/test_memo.py", "tests/test_figures.py", "tests/test_simulator.py",
+                 "notebooks/01_naor_analysis.ipynb")
 """The modules that take longest, in that order, run before the others (which keep their
 order): xdist (`make test`: --dist loadscope --no-loadscope-reorder) hands out whole
 modules in this order, so that the short ones fill in beside the long ones at the end."""
