@@ -6,11 +6,17 @@ import ast
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
+from queue import Empty
 
 import nbformat
 import papermill
 import pytest
+from jupyter_client.asynchronous import AsyncKernelClient
+from jupyter_client.channels import AsyncZMQSocketChannel
+from jupyter_client.manager import AsyncKernelManager
+from traitlets import Type
 
 from balking import (AlwaysJoin, IndependentLearners, Scenario, evaluate, mm1k,
                      naor_thresholds, train)
@@ -23,6 +29,38 @@ CELL_TIMEOUT = 30
 """Seconds a cell of the explorer may take headless: a few on a loaded machine, the kernel
 compiled beforehand (`compiled`)."""
 ATTEMPTS = 3
+SLICE = 0.5
+"""Seconds the kernel's client waits on its shell socket at a time (`SlicedChannel`)."""
+
+
+class SlicedChannel(AsyncZMQSocketChannel):
+    """A shell channel that waits for a message SLICE seconds at a time, up to its timeout,
+    looking at the socket afresh each time. Waiting once for the whole timeout, nbclient
+    sometimes does not wake when the reply comes and waits the timeout out
+    (jupyter/nbclient#312, open): here about one run in eight of the explorer on a loaded
+    machine, at the cell that displays its widgets, then went on with the reply."""
+
+    async def get_msg(self, timeout=None):
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            left = SLICE if deadline is None else min(SLICE, max(0.0, deadline - time.monotonic()))
+            try:
+                return await super().get_msg(timeout=left)
+            except Empty:
+                if deadline is not None and time.monotonic() >= deadline:
+                    raise
+
+
+class SlicedClient(AsyncKernelClient):
+    shell_channel_class = Type(SlicedChannel)
+
+
+class SlicedManager(AsyncKernelManager):
+    """A kernel manager whose clients wait on the shell channel in slices."""
+
+    def client(self, **kwargs):
+        self.client_factory = SlicedClient
+        return super().client(**kwargs)
 
 
 @pytest.fixture(scope="module")
@@ -35,16 +73,15 @@ def compiled():
 
 
 def run_explorer(parameters: dict, path: Path):
-    """The explorer executed by papermill into `path`, once more if a cell never returned.
-
-    Executing cells that display widgets sometimes blocks in nbclient, the kernel idle and
-    no reply coming (jupyter/nbclient#312, open); the notebook is then run again in a
-    fresh kernel, and a timeout in each of `ATTEMPTS` runs fails the test."""
+    """The explorer executed by papermill into `path` (its kernel's client waiting in
+    slices, `SlicedChannel`), once more if a cell timed out: a timeout in each of
+    `ATTEMPTS` runs, each in a fresh kernel, fails the test."""
     for attempt in range(1, ATTEMPTS + 1):
         try:
             return papermill.execute_notebook(
                 EXPLORER, path, parameters=parameters, kernel_name="python3", cwd=NOTEBOOKS,
-                progress_bar=False, execution_timeout=CELL_TIMEOUT)
+                progress_bar=False, execution_timeout=CELL_TIMEOUT,
+                kernel_manager_class=SlicedManager)
         except TimeoutError:
             if attempt == ATTEMPTS:
                 raise
