@@ -25,10 +25,9 @@ NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 EXPLORER = NOTEBOOKS / "explore.ipynb"
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
-CELL_TIMEOUT = 30
-"""Seconds a cell of the explorer may take headless: a few on a loaded machine, the kernel
-compiled beforehand (`compiled`)."""
-ATTEMPTS = 3
+CELL_TIMEOUT = 60
+"""Seconds a cell of the explorer may take headless: a few normally, some 20 more where it
+compiles the kernel on a loaded machine."""
 SLICE = 0.5
 """Seconds the kernel's client waits on its shell socket at a time (`SlicedChannel`)."""
 
@@ -63,28 +62,12 @@ class SlicedManager(AsyncKernelManager):
         return super().client(**kwargs)
 
 
-@pytest.fixture(scope="module")
-def compiled():
-    """The compiled kernel in numba's cache, where the explorer's kernels load it from, so
-    that no cell of theirs compiles (some 20 s on a loaded machine) and a cell that never
-    returns is told from a slow one sooner."""
-    train(Scenario(), IndependentLearners(observe_queue=True), 1, seeds=[0])
-    evaluate(Scenario(), AlwaysJoin(), 1, seeds=[0])
-
-
 def run_explorer(parameters: dict, path: Path):
-    """The explorer executed by papermill into `path` (its kernel's client waiting in
-    slices, `SlicedChannel`), once more if a cell timed out: a timeout in each of
-    `ATTEMPTS` runs, each in a fresh kernel, fails the test."""
-    for attempt in range(1, ATTEMPTS + 1):
-        try:
-            return papermill.execute_notebook(
-                EXPLORER, path, parameters=parameters, kernel_name="python3", cwd=NOTEBOOKS,
-                progress_bar=False, execution_timeout=CELL_TIMEOUT,
-                kernel_manager_class=SlicedManager)
-        except TimeoutError:
-            if attempt == ATTEMPTS:
-                raise
+    """The explorer executed by papermill into `path`, its kernel's client waiting in
+    slices (`SlicedChannel`)."""
+    return papermill.execute_notebook(
+        EXPLORER, path, parameters=parameters, kernel_name="python3", cwd=NOTEBOOKS,
+        progress_bar=False, execution_timeout=CELL_TIMEOUT, kernel_manager_class=SlicedManager)
 
 
 def widget_outputs(nb) -> list[dict]:
@@ -114,7 +97,7 @@ def test_nbval_does_not_collect_the_explorer():
 
 @pytest.mark.parametrize("parameters", [{}, {"reading": "rates", "n_boats": 3, "lam": 0.4}],
                          ids=["defaults", "rates-3-boats"])
-def test_the_explorer_shows_the_package_numbers(parameters, tmp_path, monkeypatch, compiled):
+def test_the_explorer_shows_the_package_numbers(parameters, tmp_path, monkeypatch):
     monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path / "out"))
     monkeypatch.setenv("BALKING_PROGRESS", "0")
     nb = run_explorer(parameters, tmp_path / "explore.ipynb")
