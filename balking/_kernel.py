@@ -691,35 +691,30 @@ def _probe(slots, key):
         i = (i + 1) & mask
 
 
-def grown(table: Table, q_init: float, rows: int) -> Table:
-    """A sparse table like `table` with room for `rows` rows, doubling its size as often
-    as needed (`sparse_rows`)."""
-    capacity = table.Q.shape[0]
-    while capacity < rows:
-        capacity *= 2
-    return sparse_rows(table.Q, table.N, table.keys, int(table.size[0]), q_init, capacity)
-
-
-def sparse_rows(Q, N, keys, n: int, q_init: float, capacity: int) -> Table:
-    """A sparse table of `capacity` rows whose first n are those of Q, N and keys (the
-    others free), its keys hashed into new slots in the order of their rows. Its arrays are
-    numpy's, which the operating system may back with huge pages: touching a large table's
-    memory for the first time then costs far fewer page faults than in arrays allocated
-    by compiled code."""
-    width = keys.shape[1]
-    Q2 = np.full((capacity, 2), float(q_init))
-    N2 = np.zeros((capacity, 2), np.int64)
-    keys2 = np.zeros((capacity, width), np.int64)
-    Q2[:n], N2[:n], keys2[:n] = Q[:n], N[:n], keys[:n]
-    slots = np.full((2 * capacity, width + 1), -1, np.int64)
-    _rehash(slots, keys2, n)
-    return Table(Q2, N2, keys2, slots, np.array([n], np.int64))
-
-
 @njit(cache=True, nogil=True, error_model="numpy")
-def _rehash(slots, keys, n):
-    for r in range(n):
-        _put(slots, _probe(slots, keys[r]), keys[r], r)
+def grown(table, q_init, rows):
+    """A sparse table like `table` with room for `rows` rows (doubling its size as often
+    as needed), its keys rehashed. It takes the table itself, not views of its arrays, so
+    that the old table lives until it is copied."""
+    Q, N, keys, slots, size = table
+    old, new = Q.shape[0], Q.shape[0]
+    while new < rows:
+        new *= 2
+    width = keys.shape[1]
+    Q2 = np.full((new, 2), q_init)
+    N2 = np.zeros((new, 2), np.int64)
+    keys2 = np.zeros((new, width), np.int64)
+    slots2 = np.full((2 * new, width + 1), -1, np.int64)
+    # Loops rather than slice assignments, whose broadcast checks take seconds to compile.
+    for r in range(old):
+        for a in range(2):
+            Q2[r, a] = Q[r, a]
+            N2[r, a] = N[r, a]
+        for j in range(width):
+            keys2[r, j] = keys[r, j]
+    for r in range(size[0]):
+        _put(slots2, _probe(slots2, keys2[r]), keys2[r], r)
+    return Table(Q2, N2, keys2, slots2, size.copy())
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -814,9 +809,8 @@ def run(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, table, spec,
     mu), metrics into out[e], under a Q-learner acting on `table` (epsilon-greedy and
     learning if `learn`, else greedy) or a fixed policy (`rule` FIXED, P(Join) in the
     table's Join column). `first` numbers the first episode (for the exploration
-    schedule), `key` holds a state's key. Returns the number of episodes run: fewer when
-    a learning sparse table has no room for every state the next episode may add (the
-    caller then grows it, `grown`, and runs the rest)."""
+    schedule), `key` holds a state's key. Returns the table (a new one if a sparse table
+    grew)."""
     cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = unpack(env, sim)
     strides, team, tasks_radix, cell_bits = spec
     strides = borrowed(strides)
@@ -830,7 +824,9 @@ def run(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, table, spec,
     for e in range(phase.shape[0]):
         epsilon = rule.epsilon / (1.0 + rule.decay * (first + e)) if learn else 0.0
         if sparse and learn and size[0] + cfg[EPISODE_EVENTS] > Q.shape[0]:
-            return e  # so that no decision waits for room
+            # Room for every state the episode may add, so that no decision waits.
+            table = grown(table, rule.q_init, size[0] + cfg[EPISODE_EVENTS])
+            Q, N, keys, slots, size = _borrowed_table(table)
         start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng_env, phase[e],
               factors[e, 0], factors[e, 1])
         for slot in range(n_slots):
@@ -872,4 +868,4 @@ def run(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, table, spec,
                 if pend_row[slot] >= 0:
                     update(Q, N, pend_row[slot], pend_action[slot], pend_reward[slot], rule)
         metrics(cfg, boats, clocks, ints, floats, out[e])
-    return phase.shape[0]
+    return table

@@ -205,8 +205,8 @@ def _cell_bits(radices: dict[str, int]) -> int:
 class KeptArrays:
     """A table's arrays as `balking.cache.remembered` keeps them (`.arrays`): a sparse
     table is pickled as its rows in use, with integers in the narrowest type that holds
-    them, and rebuilt on loading (its hash slots by `balking._kernel.sparse_rows`) into
-    arrays equal to those kept; a dense table is pickled as it is."""
+    them, and rebuilt on loading (its hash slots by `balking._kernel.grown`) into arrays
+    equal to those kept; a dense table is pickled as it is."""
 
     def __init__(self, arrays: _kernel.Table):
         self.arrays = arrays
@@ -247,7 +247,14 @@ def _narrow(a: np.ndarray) -> np.ndarray:
 
 def _rebuilt(Q, N, keys, rows: int, fill: float) -> KeptArrays:
     """The sparse table that `KeptArrays._packed` gave these rows of."""
-    return KeptArrays(_kernel.sparse_rows(Q, N, keys, Q.shape[0], fill, rows))
+    n = Q.shape[0]
+    full = (np.full((rows, 2), fill), np.zeros((rows, 2), np.int64),
+            np.zeros((rows, keys.shape[1]), np.int64))
+    for whole, part in zip(full, (Q, N, keys)):
+        whole[:n] = part
+    slots = np.zeros((0, keys.shape[1] + 1), np.int64)
+    table = _kernel.Table(*full, slots, np.array([n], np.int64))
+    return KeptArrays(_kernel.grown(table, fill, rows))
 
 
 def _column_order(name: str):

@@ -159,14 +159,9 @@ def _run(env, table, spec, rule, phase, factors, rngs, learn: bool, first: int, 
     sim = _kernel.new_sim(env)
     out = np.empty((len(phase), len(_kernel.METRICS)))
     key = np.zeros(table.keys.shape[1], np.int64)
-    room = int(env.cfg[_kernel.EPISODE_EVENTS])
     for start, stop in _chunks(len(phase), env, tick):
-        while start < stop:
-            start += _kernel.run(env, sim, phase[start:stop], factors[start:stop], *rngs[:3],
-                                 table, spec, rule, learn, first + start, key,
-                                 out[start:stop])
-            if start < stop:
-                table = _kernel.grown(table, rule.q_init, int(table.size[0]) + room)
+        table = _kernel.run(env, sim, phase[start:stop], factors[start:stop], *rngs[:3], table,
+                            spec, rule, learn, first + start, key, out[start:stop])
     return out, table
 
 
