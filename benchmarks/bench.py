@@ -6,7 +6,8 @@ warm-up that compiles or loads the cached kernel:
 
 - one core: the minimal loop (below), IL-O, IL-U and TL training, FIFO and IL-O test
   phase, in nanoseconds per decision and as a fraction of the minimal loop's speed;
-- scaling: IL-O and TL training and FIFO with 5, 20, 50 and 500 boats (6 tasks each);
+- scaling: IL-O and TL training and FIFO with 5, 20, 50 and 500 boats (6 tasks each), on
+  as many decisions for each fleet (400 000 at most);
 - the step-by-step environments (PettingZoo with its usual wrappers, Gymnasium);
 - the fixed cost of a call, and the paper's whole workload on every core.
 
@@ -98,7 +99,7 @@ def scaling(repeat: int) -> None:
     first = None
     for n in (5, 20, 50, 500):
         s = b.Scenario(n_boats=n, n_locations=6 * n, episode_events=4 * n)
-        episodes = max(4, 20_000 // n)
+        episodes = max(4, 100_000 // n)
         rows = []
         for run in (lambda: b.train(s, b.IndependentLearners(observe_queue=True), episodes,
                                     seeds=[0]),
