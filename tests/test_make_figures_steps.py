@@ -2,6 +2,7 @@
 and merging the outputs of one stream."""
 
 import importlib.util
+import sys
 
 import nbformat
 
@@ -40,3 +41,19 @@ def test_consecutive_outputs_of_one_stream_become_one(tmp_path):
     outputs = nbformat.read(path, as_version=4).cells[0].outputs
     assert [(o.name, o.text) for o in outputs] == [("stdout", "a\nb\n"), ("stderr", "c\n"),
                                                    ("stdout", "d\n")]
+
+
+def test_stripping_drops_the_volatile_keys_and_leaves_the_standard_streams_open(tmp_path):
+    cell = nbformat.v4.new_code_cell("print(1)", execution_count=1)
+    cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text="1\n")]
+    cell.metadata["papermill"] = {"duration": 0.5}
+    nb = nbformat.v4.new_notebook(cells=[cell], metadata={"papermill": {"duration": 1.0}})
+    path = tmp_path / "nb.ipynb"
+    nbformat.write(nb, path)
+    make_figures.strip(path)
+    stripped = nbformat.read(path, as_version=4)
+    assert "papermill" not in stripped.metadata
+    assert "papermill" not in stripped.cells[0].metadata
+    assert stripped.cells[0].execution_count == 1 and stripped.cells[0].outputs == cell.outputs
+    assert not sys.stdout.buffer.closed and not sys.stdin.closed
+    print("stdout still takes writes")

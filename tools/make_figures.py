@@ -20,6 +20,7 @@ It writes nothing when there is nothing to mend.
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 import re
@@ -115,18 +116,21 @@ def coalesce(path: Path) -> None:
 
 def strip(path: Path) -> None:
     """nbstripout's command line on the notebook `path`, run in this process: nbformat is
-    loaded here already, and loading it is most of what a separate nbstripout costs."""
+    loaded here already, and loading it is most of what a separate nbstripout costs. It
+    wraps the buffers of stdin and stdout in text streams that close them when dropped,
+    so it gets stand-ins, which it does not use when it strips a file in place."""
     from nbstripout import main
 
-    argv = sys.argv
+    saved = sys.argv, sys.stdin, sys.stdout
     sys.argv = ["nbstripout", "--keep-output", "--keep-count", "--extra-keys", NBSTRIPOUT_KEYS,
                 str(path)]
+    sys.stdin = sys.stdout = io.TextIOWrapper(io.BytesIO())
     try:
         main()
     except SystemExit as error:
         raise RuntimeError(f"nbstripout could not strip {path} (exit status {error.code})")
     finally:
-        sys.argv = argv
+        sys.argv, sys.stdin, sys.stdout = saved
 
 
 def superseded(written: set[str], present: set[str]) -> set[str]:
