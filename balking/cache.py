@@ -38,6 +38,7 @@ import platform
 import shutil
 import tempfile
 import threading
+import zlib
 from collections.abc import Callable
 from pathlib import Path
 
@@ -201,17 +202,22 @@ def remembered(call: Callable[[], tuple], compute: Callable[[], object],
     if folder is None:
         return compute()
     text = json.dumps([list(call()), versions()], default=repr)
-    path = folder / f"{hashlib.sha256(text.encode()).hexdigest()}.pkl"
+    path = folder / f"{hashlib.sha256(text.encode()).hexdigest()}.pkl.z"
     if path.is_file():
-        with path.open("rb") as f:
-            return pickle.load(f)["value"]
+        return read_kept(path)["value"]
     value = compute()
     if keep(value) and not _STUDIES[0]:
         if not folder.is_dir():
             folder.mkdir(parents=True, exist_ok=True)
             _prune(folder)
-        _write(path, pickle.dumps({"spec": spec, "value": value}))
+        # zlib's fastest level: about a third of the size, for little of the run's time.
+        _write(path, zlib.compress(pickle.dumps({"spec": spec, "value": value}), 1))
     return value
+
+
+def read_kept(path: Path) -> dict:
+    """A run kept by `remembered`: {"spec": how to run it again or None, "value": it}."""
+    return pickle.loads(zlib.decompress(Path(path).read_bytes()))
 
 
 def run_again(spec: dict):
@@ -230,5 +236,5 @@ def run_again(spec: dict):
     raise ValueError(f"spec kind must be 'train', 'evaluate' or 'search', got {kind!r}")
 
 
-__all__ = ["stored", "remembered", "run_again", "memo_folder", "digest", "source_digest",
-           "versions"]
+__all__ = ["stored", "remembered", "read_kept", "run_again", "memo_folder", "digest",
+           "source_digest", "versions"]

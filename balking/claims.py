@@ -129,15 +129,18 @@ def bootstrap(values, statistic: Callable[[np.ndarray], np.ndarray],
         raise TypeError(f"statistic must be a function, got {type(statistic).__name__}")
     _check_int("n_resamples", n_resamples, 100)
     _check_int("seed", seed, 0)
-    _check_memory(8 * n_resamples * (3 * n + values.shape[1]),
+    _check_memory(8 * n_resamples * (n + 2 * values.shape[1]),
                   f"n_resamples = {n_resamples} resamples of {n} seeds")
     rng = np.random.default_rng(seed)
-    counts = np.zeros((n_resamples, n))
     rows = rng.integers(0, n, size=(n_resamples, n))
-    np.add.at(counts, (np.arange(n_resamples)[:, None], rows), 1.0)
     point = float(_apply(statistic, values.mean(axis=0, keepdims=True))[0])
+    # Each resample's sums added up draw by draw, not as a matrix product: the BLAS kernel
+    # a CPU selects rounds a product its own way, and this gives every machine the same bits.
+    sums = np.zeros((n_resamples, values.shape[1]))
+    for j in range(n):
+        sums += values[rows[:, j]]
     with np.errstate(divide="ignore", invalid="ignore"):
-        boot = _apply(statistic, counts @ values / n)
+        boot = _apply(statistic, sums / n)
     tail = 50 * (1 - LEVEL)
     low, high = np.nanpercentile(boot, [tail, 100 - tail])
     return point, float(low), float(high)
@@ -391,9 +394,10 @@ def c7(runs: Runs) -> Claim:
 
 
 def _slope(m):
-    """Least-squares slope along the last axis, per 1000 episodes."""
+    """Least-squares slope along the last axis, per 1000 episodes (summed, not as a matrix
+    product, for the same bits under every BLAS kernel: see `bootstrap`)."""
     x = np.arange(m.shape[-1]) - (m.shape[-1] - 1) / 2
-    return 1000 * (m @ x) / (x @ x)
+    return 1000 * (m * x).sum(axis=-1) / (x * x).sum()
 
 
 def c8(runs: Runs) -> Claim:

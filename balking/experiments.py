@@ -295,7 +295,8 @@ def long_training(scenario: Scenario, learner: str = "TL",
     episodes is that of a run of n episodes. Seeds are trained a few at a time (as many as
     cores) and dropped after their last test, to bound memory. Returns the learning curve
     in blocks of `block` episodes (columns model, seed, block_start, team_reward,
-    idle_time) and the test phase after each checkpoint (column `trained_episodes`).
+    idle_time) and the test phase after each checkpoint (column `trained_episodes`). A
+    study: its two tables are kept by `cache.stored` ("long-training").
     """
     as_schedule(scenario)  # a Scenario or a Schedule, else TypeError
     _check_choice("learner", learner, tuple(LEARNERS))
@@ -303,8 +304,11 @@ def long_training(scenario: Scenario, learner: str = "TL",
     seeds, block = _seeds(seeds), _count("block", block)
     test_episodes = _count("test_episodes", test_episodes)
     args = (scenario, learner, checkpoints, seeds, test_episodes, block)
-    return cache.remembered(lambda: ("long_training", repr(scenario), *args[1:]),
-                            lambda: _long_training(*args), keep=lambda value: True)
+    inputs = dict(scenario=repr(scenario), learner=learner, checkpoints=checkpoints,
+                  seeds=seeds, test_episodes=test_episodes, block=block)
+    tables = cache.stored("long-training", inputs,
+                          lambda: dict(zip(("curve", "tests"), _long_training(*args))))
+    return tables["curve"], tables["tests"]
 
 
 def _long_training(scenario, learner, checkpoints, seeds, test_episodes, block):

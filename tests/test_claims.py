@@ -1,5 +1,10 @@
 """Tests of the claims' rules and intervals on synthetic runs with known answers (no training)."""
 
+import os
+import platform
+import subprocess
+import sys
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -330,6 +335,31 @@ def test_bootstrap_resamples_seeds_jointly():
     point, low, high = bootstrap(np.column_stack([x + 1.0, x]), lambda m: m[:, 0] - m[:, 1])
     assert point == pytest.approx(1.0) and low == pytest.approx(1.0)
     assert high == pytest.approx(1.0)
+
+
+BOOTSTRAP_BITS = """
+import numpy as np
+from balking.claims import _slope, bootstrap
+values = np.random.default_rng(1).normal(size=(30, 2)) * 37.3
+print(bootstrap(values, lambda m: m[:, 0] / m[:, 1]))
+print(bootstrap(values.T.copy(), _slope))
+"""
+
+
+@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"),
+                    reason="OpenBLAS's kernels are chosen by name on x86-64 only")
+def test_bootstrap_gives_the_same_bits_under_every_blas_kernel():
+    """The interval does not depend on the matrix-product kernel OpenBLAS selects for the
+    CPU (as a matrix product of resample counts and values did, in the last bits)."""
+    outputs = set()
+    for kernel in ("Sandybridge", "Haswell", "SkylakeX", "Zen"):
+        out = subprocess.run([sys.executable, "-c", BOOTSTRAP_BITS], capture_output=True,
+                             text=True, env={**os.environ, "OPENBLAS_CORETYPE": kernel})
+        if out.returncode < 0:  # the CPU lacks the kernel's instructions
+            continue
+        assert out.returncode == 0, out.stderr
+        outputs.add(out.stdout)
+    assert len(outputs) == 1
 
 
 def test_bootstrap_interval_of_a_ratio_covers_the_truth_95_percent_of_the_time():

@@ -5,8 +5,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from balking import IndependentLearners, Scenario, train
-from balking.experiments import noise_test, per_seed
+from balking import IndependentLearners, Scenario, TeamLearner, evaluate, experiments, train
+from balking.experiments import long_training, noise_test, per_seed
 from balking.stats import paired_change, summary
 
 
@@ -96,3 +96,37 @@ def test_noise_test_reads_the_level_as_noise_scale_says():
         np.testing.assert_allclose(b.to_numpy(), 3**0.5 * a.to_numpy(), rtol=1e-9)
         assert (b.abs() > 0.5).any() and (a.abs() <= 0.5).all()
     assert (stdev[stdev.noise == 0.0].lam == 0.25).all()
+
+
+def test_long_training_tests_each_checkpoint_as_a_run_of_that_length_and_is_kept(
+        tmp_path, monkeypatch):
+    monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path))
+    s, seeds = Scenario(), [0, 1, 2]
+    curve, tests = long_training(s, "TL", checkpoints=[8, 3], seeds=seeds, test_episodes=2,
+                                 block=2)
+    for n in (3, 8):
+        trained = TeamLearner()
+        train(s, trained, n, seeds)
+        expected = evaluate(s, trained, 2).drop(columns="policy")
+        got = tests[tests.trained_episodes == n].reset_index(drop=True)
+        assert (got.model == "TL").all()
+        pd.testing.assert_frame_equal(got[list(expected.columns)], expected,
+                                      check_exact=True, check_dtype=False)
+    # The blocks of 2 episodes of one run of 8, the block cut by the checkpoint at 3 whole.
+    one_run = train(s, TeamLearner(), 8, seeds).assign(block_start=lambda f: f.episode // 2 * 2)
+    blocks = one_run.groupby(["seed", "block_start"])[["team_reward", "idle_time"]].mean()
+    assert list(zip(curve.seed, curve.block_start)) == list(blocks.index)
+    assert curve.team_reward.to_numpy() == pytest.approx(blocks.team_reward.to_numpy(),
+                                                         rel=1e-12)
+    assert curve.idle_time.to_numpy() == pytest.approx(blocks.idle_time.to_numpy(), rel=1e-12)
+    kept = sorted(p.name for p in (tmp_path / "data" / "cache").iterdir())
+    key = kept[0].split("-")[2]
+    assert kept == [f"long-training-{key}{end}"
+                    for end in ("-curve.csv.gz", "-tests.csv.gz", ".json")]
+
+    def never(*args):
+        raise AssertionError("the kept tables should have been read")
+
+    monkeypatch.setattr(experiments, "_long_training", never)
+    again = long_training(s, "TL", [3, 8], seeds, 2, 2)
+    assert again[0].equals(curve) and again[1].equals(tests)

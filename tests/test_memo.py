@@ -14,6 +14,7 @@ import pytest
 
 from balking import (AlwaysJoin, IndependentLearners, NaorPolicy, Scenario, TeamLearner,
                      _kernel, cache, evaluate, train)
+from balking.cache import read_kept
 from balking.figures import ROOT
 from balking.learners import KeptArrays
 from balking.search import coordinate_ascent, exhaustive
@@ -44,10 +45,10 @@ def test_a_remembered_run_is_the_run(memo, monkeypatch, factory):
     plain_learner, plain = runs(factory)
     monkeypatch.setenv("BALKING_CACHE", str(memo))
     first_learner, first = runs(factory)
-    kept = sorted(memo.glob("*/*.pkl"))
+    kept = sorted(memo.glob("*/*.pkl.z"))
     assert len(kept) == 4 + 2 + 1  # per seed: two trainings, a test; Naor's test
     again_learner, again = runs(factory)
-    assert sorted(memo.glob("*/*.pkl")) == kept
+    assert sorted(memo.glob("*/*.pkl.z")) == kept
     for a, b, c in zip(plain, first, again):
         assert_same(a, b)
         assert_same(a, c)
@@ -74,9 +75,9 @@ def test_a_remembered_search_is_the_search(memo, monkeypatch):
         for a, b in ((plain, found), (plain_ascent, ascent)):
             assert (a.policy, a.value) == (b.policy, b.value)
             assert_same(a.evaluated, b.evaluated)
-        assert len(list(memo.glob("*/*.pkl"))) == 2
+        assert len(list(memo.glob("*/*.pkl.z"))) == 2
     exhaustive(s, **{**SEARCH, "levels": [-1, 3]})
-    assert len(list(memo.glob("*/*.pkl"))) == 3
+    assert len(list(memo.glob("*/*.pkl.z"))) == 3
 
 
 def test_a_team_table_is_kept_as_its_rows_in_use_and_read_back_the_same():
@@ -106,16 +107,16 @@ def test_the_runs_of_a_study_computing_its_tables_are_not_kept(memo, monkeypatch
         return {"fifo": evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])}
 
     cache.stored("memo-study", {}, compute)
-    assert not list(memo.glob("*/*.pkl"))
+    assert not list(memo.glob("*/*.pkl.z"))
     evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
-    assert len(list(memo.glob("*/*.pkl"))) == 1
+    assert len(list(memo.glob("*/*.pkl.z"))) == 1
 
 
 def test_a_training_with_a_large_table_is_not_kept(memo, monkeypatch):
     monkeypatch.setattr("balking.runners.MEMO_TABLE_BYTES", 0)
     train(Scenario(), TeamLearner(), 20, seeds=[0])
     evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
-    assert len(list(memo.glob("*/*.pkl"))) == 1
+    assert len(list(memo.glob("*/*.pkl.z"))) == 1
 
 
 def test_runs_of_another_source_are_dropped(memo, monkeypatch):
@@ -134,15 +135,14 @@ def test_another_argument_is_another_run(memo):
     evaluate(Scenario(mu=0.3), AlwaysJoin(), 10, seeds=[0])
     train(s, IndependentLearners(alpha=0.2), 10, seeds=[0])
     train(s, IndependentLearners(alpha=0.3), 10, seeds=[0])
-    assert len(list(memo.glob("*/*.pkl"))) == 6
+    assert len(list(memo.glob("*/*.pkl.z"))) == 6
 
 
 RECOMPUTE = """
-import pickle, sys
+import sys
 import pandas as pd
-from balking.cache import run_again
-with open(sys.argv[1], "rb") as f:
-    kept = pickle.load(f)
+from balking.cache import read_kept, run_again
+kept = read_kept(sys.argv[1])
 fresh, kind = run_again(kept["spec"]), kept["spec"]["kind"]
 value = kept["value"][0] if kind == "train" else kept["value"]
 if kind == "search":
@@ -153,19 +153,20 @@ print("same")
 """
 
 
-SMALL_RUN = 2**18
-"""Largest kept run (bytes of its file) the sampling test recomputes: a few seconds' run."""
+SMALL_RUN = 2**17
+"""Largest kept run (bytes of its compressed file) the sampling test recomputes: a few
+seconds' run."""
 
 
 def sampled(folder, k: int) -> list:
     """Up to `k` runs kept in `folder` with how to run them again (a spec) and no larger
     than `SMALL_RUN`, drawn at random (seeded)."""
-    entries = sorted(p for p in folder.glob("*/*.pkl") if p.stat().st_size <= SMALL_RUN)
+    entries = sorted(p for p in folder.glob("*/*.pkl.z") if p.stat().st_size <= SMALL_RUN)
     out = []
     for path in random.Random(0).sample(entries, len(entries)):
         if len(out) == k:
             break
-        if pickle.loads(path.read_bytes())["spec"] is not None:
+        if read_kept(path)["spec"] is not None:
             out.append(path)
     return out
 
