@@ -4,8 +4,10 @@ Run with `make bench` (or `.venv/bin/python benchmarks/bench.py`). Everything ru
 one process, side by side, each measurement repeated in turns and its best kept, after a
 warm-up that compiles or loads the cached kernel:
 
-- one core: the minimal loop (below), IL-O, IL-U and TL training, FIFO and IL-O test
-  phase, in nanoseconds per decision and as a fraction of the minimal loop's speed;
+- one core: the minimal loop (below), the test phase of FIFO in a loop specialized to
+  it (`specialized.py`, checked equal to the kernel), IL-O, IL-U and TL training, FIFO
+  and IL-O test phase, in nanoseconds per decision and as a fraction of the minimal
+  loop's speed;
 - scaling: IL-O and TL training and FIFO with 5, 20, 50 and 500 boats (6 tasks each), on
   as many decisions for each fleet (400 000 at most);
 - the step-by-step environments (PettingZoo with its usual wrappers, Gymnasium);
@@ -27,6 +29,7 @@ import numpy as np
 from numba import njit
 
 import balking as b
+import specialized
 from balking.env import TeamEnv, env
 
 
@@ -59,7 +62,10 @@ def best(run, repeat: int) -> float:
 
 
 def decisions_of(run) -> int:
-    return int(run()["decisions"].sum())
+    out = run()
+    if isinstance(out, np.ndarray):  # the specialized loop's metrics
+        return int(out[:, b.METRICS.index("decisions")].sum())
+    return int(out["decisions"].sum())
 
 
 def one_core(episodes: int, repeat: int) -> None:
@@ -69,8 +75,10 @@ def one_core(episodes: int, repeat: int) -> None:
     trained = b.IndependentLearners(observe_queue=True)
     b.train(s, trained, 4000, seeds=[0])
     fifo = replace(s, discipline="fifo")
-    runs = {f"train {name}": (lambda make=make: b.train(s, make(), episodes, seeds=[0]))
-            for name, make in learners.items()}
+    specialized.check(fifo, 1000, 0)
+    runs = {"FIFO specialized": lambda: specialized.run(fifo, episodes, 0)}
+    runs.update({f"train {name}": (lambda make=make: b.train(s, make(), episodes, seeds=[0]))
+                 for name, make in learners.items()})
     runs["test FIFO"] = lambda: b.evaluate(fifo, b.AlwaysJoin(), episodes, seeds=[0])
     runs["test IL-O"] = lambda: b.evaluate(s, trained, episodes, seeds=[0])
     counts = {name: decisions_of(run) for name, run in runs.items()}
@@ -86,10 +94,12 @@ def one_core(episodes: int, repeat: int) -> None:
             times[name].append(best(run, 1))
     limit = min(times["minimal loop"]) / n_minimal
     print(f"one core, {episodes} episodes of the paper's scenario, best of {repeat}:")
-    print(f"  {'run':14s} {'ns/decision':>12s} {'million/s':>10s} {'of the limit':>13s}")
+    print(f"  {'run':16s} {'ns/decision':>12s} {'million/s':>10s} {'of the limit':>13s}")
     for name, ts in times.items():
         per = min(ts) / (n_minimal if name == "minimal loop" else counts[name])
-        print(f"  {name:14s} {per * 1e9:12.1f} {1e-6 / per:10.2f} {limit / per:13.2f}")
+        print(f"  {name:16s} {per * 1e9:12.1f} {1e-6 / per:10.2f} {limit / per:13.2f}")
+    print("  (FIFO specialized: the same metrics as test FIFO, from a loop compiled for that "
+          "one configuration with its scalars in registers)")
 
 
 def scaling(repeat: int) -> None:
