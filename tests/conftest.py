@@ -5,12 +5,13 @@ import pytest
 
 
 LONGEST_FIRST = ("tests/test_make_figures.py", "tests/test_readme_commands.py",
-                 "tests/test_notebook_parameters.py", "notebooks/06_sensitivity.ipynb",
-                 "notebooks/05_claims.ipynb", "tests/test_explore.py",
-                 "notebooks/02_learning_phase.ipynb", "tests/test_study.py",
-                 "notebooks/07_environments.ipynb", "notebooks/09_learning_study.ipynb",
-                 "tests/test_memo.py", "tests/test_figures.py", "tests/test_simulator.py",
-                 "notebooks/01_naor_analysis.ipynb")
+                 "tests/test_notebook_parameters.py", "tests/test_claims.py",
+                 "tests/test_explore.py", "notebooks/06_sensitivity.ipynb",
+                 "notebooks/05_claims.ipynb", "notebooks/07_environments.ipynb",
+                 "notebooks/09_learning_study.ipynb", "notebooks/02_learning_phase.ipynb",
+                 "tests/test_figures.py", "tests/test_memo.py", "tests/test_study.py",
+                 "notebooks/03_test_phase.ipynb", "notebooks/01_naor_analysis.ipynb",
+                 "notebooks/08_landscape.ipynb", "tests/test_simulator.py")
 """The modules that take longest, in that order, run before the others (which keep their
 order): xdist (`make test`: --dist loadscope --no-loadscope-reorder) hands out whole
 modules in this order, so that the short ones fill in beside the long ones at the end."""
