@@ -657,7 +657,7 @@ def observe(strides, team, tasks_radix, cell_bits, cfg, boats, clocks, ints, flo
             if filled == per_word or j == last:
                 key[w] = word
                 w, word, filled = w + 1, 0, 0
-    else:
+    elif strides[2] != 0:  # a policy blind to the tasks left does not count them
         tasks = tasks_left(cfg, boats, clocks, floats, b)
     key[0] = (b * strides[0] + ints[I_EVENT] * strides[1] + tasks * strides[2]
               + ints[I_NQ] * strides[3])

@@ -139,8 +139,9 @@ def bootstrap(values, statistic: Callable[[np.ndarray], np.ndarray],
     sums = np.zeros((n_resamples, values.shape[1]))
     for j in range(n):
         sums += values[rows[:, j]]
+    sums /= n
     with np.errstate(divide="ignore", invalid="ignore"):
-        boot = _apply(statistic, sums / n)
+        boot = _apply(statistic, sums)
     tail = 50 * (1 - LEVEL)
     low, high = np.nanpercentile(boot, [tail, 100 - tail])
     return point, float(low), float(high)

@@ -174,11 +174,15 @@ def _run_learner(env, learner: QLearner, table, phase, factors, rngs, learn: boo
 
 def _run_fixed(env, join, phase, factors, rngs, tick):
     """A fixed policy's episodes, join = P(Join) by [event, tasks, N_q] (`policy_array`), as
-    a dense table of those states with P(Join) in its Join column (`_kernel.FIXED`)."""
+    a dense table of those states with P(Join) in its Join column (`_kernel.FIXED`); the
+    table of a policy that ignores the tasks left has no tasks, so that the loop does not
+    count them."""
     _, T, K = join.shape
+    by_tasks = not (join == join[:, :1]).all()
+    join = join if by_tasks else join[:, :1]
     table = _kernel.dense_table(join.size, 1, 0.0)
     table.Q[:, _kernel.JOIN] = join.reshape(-1)
-    spec = _kernel.Spec(np.array([0, T * K, K, 1], np.int64), 0, T, 0)
+    spec = _kernel.Spec(np.array([0, join.shape[1] * K, K * by_tasks, 1], np.int64), 0, T, 0)
     return _run(env, table, spec, _kernel.FIXED, phase, factors, rngs, False, 0, tick)[0]
 
 
