@@ -13,7 +13,8 @@ import pandas as pd
 import pytest
 
 from balking import (METRICS, AlwaysBalk, AlwaysJoin, IndependentLearners, NaorPolicy, Policy,
-                     RandomPolicy, Scenario, TeamLearner, evaluate, train)
+                     RandomPolicy, Scenario, TeamLearner, _kernel, evaluate, runners, train)
+from balking.streams import streams
 
 assert_same = functools.partial(pd.testing.assert_frame_equal, check_exact=True)
 """Frames equal to the last bit (pandas compares floats to 1e-5 by default)."""
@@ -352,6 +353,22 @@ def test_a_table_by_event_tasks_and_queue_is_read_as_such():
     f = evaluate(Scenario(), BadTable(table), 200, seeds=[0])
     joined_early = evaluate(Scenario(), AlwaysJoin(), 200, seeds=[0])
     assert 0 < f.joins.sum() < joined_early.joins.sum()
+
+
+def test_a_policy_blind_to_the_tasks_gives_what_its_table_by_tasks_gives():
+    """Such a policy runs on a table without the tasks, and the loop does not count the
+    deciding boat's tasks; its numbers are those of the same table by (event, tasks, N_q)."""
+    s = Scenario()
+    join = np.random.default_rng(3).uniform(0.2, 0.9, (3, 6))  # the agent's draws matter
+    got = evaluate(s, BadTable(join), 200, seeds=[4])
+    by_tasks = np.ascontiguousarray(np.broadcast_to(join[:, None, :], (3, 7, 6)))
+    table = _kernel.dense_table(by_tasks.size, 1, 0.0)
+    table.Q[:, _kernel.JOIN] = by_tasks.reshape(-1)
+    spec = _kernel.Spec(np.array([0, 7 * 6, 6, 1], np.int64), 0, 7, 0)
+    out, _ = runners._run(runners.environment(runners.as_schedule(s)), table, spec,
+                          _kernel.FIXED, np.zeros(200, np.int64), np.ones((200, 2)),
+                          streams(4, "test"), False, 0, lambda n: None)
+    assert np.array_equal(got[list(METRICS)].to_numpy(float), out)
 
 
 def test_a_change_beyond_the_run_is_refused():
