@@ -98,8 +98,8 @@ def one_core(episodes: int, repeat: int) -> None:
     for name, ts in times.items():
         per = min(ts) / (n_minimal if name == "minimal loop" else counts[name])
         print(f"  {name:16s} {per * 1e9:12.1f} {1e-6 / per:10.2f} {limit / per:13.2f}")
-    print("  (FIFO specialized: the same metrics as test FIFO, from a loop compiled for that "
-          "one configuration with its scalars in registers)")
+    print("  (FIFO specialized: the same metrics as test FIFO, from a loop written for that "
+          "one configuration, its scalars in local variables)")
 
 
 def scaling(repeat: int) -> None:

@@ -1,4 +1,4 @@
-"""The model's dynamics for one configuration, in a loop with its scalars in registers.
+"""The model's dynamics for one configuration, its scalars in local variables.
 
 `always_join` simulates the test phase of `balking.AlwaysJoin` under FIFO, the events of
 the team's stream striking working boats (`event_process="autonomy"`) and N_q counting
