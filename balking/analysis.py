@@ -115,8 +115,9 @@ class MM1K:
 
     @property
     def L(self) -> float:
-        """Mean number in the system."""
-        return float(np.dot(np.arange(self.K + 1), self.pi))
+        """Mean number in the system (a sum, not `np.dot`, whose BLAS kernel rounds as the
+        CPU it selects for does)."""
+        return float((np.arange(self.K + 1) * self.pi).sum())
 
     @property
     def Lq(self) -> float:

@@ -16,6 +16,7 @@ from balking.analysis import (
     social_threshold,
     welfare,
 )
+from blas import outputs_under_kernels, x86_only
 
 QUEUES = [
     (0.25, 0.27, 5),
@@ -279,3 +280,19 @@ def test_curves_reject_bad_capacity(func, bad):
 def test_thresholds_reject_bad_tolerance(call, bad):
     with pytest.raises(ValueError, match=r"^rtol must"):
         call(bad)
+
+
+MM1K_BITS = """
+from balking.analysis import mm1k
+for K in (1, 5, 17, 31, 35, 38, 39, 333, 4097):
+    for lam, mu in ((0.25, 0.27), (1.3, 0.7), (0.5, 0.5001)):
+        q = mm1k(lam, mu, K)
+        print(repr(q.L), repr(q.Lq), repr(q.W))
+"""
+
+
+@x86_only
+def test_mm1k_gives_the_same_bits_under_every_blas_kernel():
+    """L does not depend on the kernel OpenBLAS selects for the CPU (as a dot product of
+    the states and their probabilities did, in the last bits)."""
+    assert len(outputs_under_kernels(MM1K_BITS)) == 1

@@ -1,10 +1,5 @@
 """Tests of the claims' rules and intervals on synthetic runs with known answers (no training)."""
 
-import os
-import platform
-import subprocess
-import sys
-
 import numpy as np
 import pandas as pd
 import pytest
@@ -16,6 +11,7 @@ from balking.claims import (CLAIMS, COLUMNS, HEADLINES, VERDICTS, bootstrap, c1,
 from balking.figures import ROOT
 from balking.experiments import Runs, e1_mix, one_at_a_time, per_seed
 from balking.stats import moving_average
+from blas import outputs_under_kernels, x86_only
 
 SEEDS = 20
 EPISODES = 4000
@@ -346,20 +342,11 @@ print(bootstrap(values.T.copy(), _slope))
 """
 
 
-@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"),
-                    reason="OpenBLAS's kernels are chosen by name on x86-64 only")
+@x86_only
 def test_bootstrap_gives_the_same_bits_under_every_blas_kernel():
     """The interval does not depend on the matrix-product kernel OpenBLAS selects for the
     CPU (as a matrix product of resample counts and values did, in the last bits)."""
-    outputs = set()
-    for kernel in ("Sandybridge", "Haswell"):
-        out = subprocess.run([sys.executable, "-c", BOOTSTRAP_BITS], capture_output=True,
-                             text=True, env={**os.environ, "OPENBLAS_CORETYPE": kernel})
-        if out.returncode < 0:  # the CPU lacks the kernel's instructions
-            continue
-        assert out.returncode == 0, out.stderr
-        outputs.add(out.stdout)
-    assert len(outputs) == 1
+    assert len(outputs_under_kernels(BOOTSTRAP_BITS)) == 1
 
 
 def test_bootstrap_interval_of_a_ratio_covers_the_truth_95_percent_of_the_time():
