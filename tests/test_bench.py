@@ -1,5 +1,5 @@
-"""The benchmark's specialized loop simulates exactly what the kernel does, so that its
-speed bounds the kernel's on the same work (benchmarks/specialized.py)."""
+"""The benchmark's specialized loop simulates exactly what the kernel does, so that the
+two speeds are those of the same work (benchmarks/specialized.py)."""
 
 import sys
 from pathlib import Path
