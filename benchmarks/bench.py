@@ -62,10 +62,7 @@ def best(run, repeat: int) -> float:
 
 
 def decisions_of(run) -> int:
-    out = run()
-    if isinstance(out, np.ndarray):  # the specialized loop's metrics
-        return int(out[:, b.METRICS.index("decisions")].sum())
-    return int(out["decisions"].sum())
+    return int(run()["decisions"].sum())
 
 
 def one_core(episodes: int, repeat: int) -> None:

@@ -14,6 +14,7 @@ what such a loop gains on the dynamics alone."""
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 from numba import njit
 
 import balking as b
@@ -159,7 +160,7 @@ def always_join(lam, mu, task_time, r_join, tasks, rng, out, draws, boats, clock
         metrics[9], metrics[10], metrics[11] = t, max_system, tasks_done
 
 
-def run(scenario: b.Scenario, episodes: int, seed: int) -> np.ndarray:
+def run(scenario: b.Scenario, episodes: int, seed: int) -> pd.DataFrame:
     """The metrics of `episodes` test episodes of seed `seed`, one row each."""
     if (scenario.discipline, scenario.event_process, scenario.nq_counts) != (
             "fifo", "autonomy", "system") or scenario.episode_events > k.PAGE:
@@ -174,11 +175,11 @@ def run(scenario: b.Scenario, episodes: int, seed: int) -> np.ndarray:
                 env.cfg[k.TASKS0:], streams(seed, "test").environment, out, sim.draws,
                 sim.boats, sim.clocks, sim.queue[:, k.Q_BOAT].copy(),
                 sim.qtimes[:, k.Q_LENGTH].copy(), sim.qtimes[:, k.Q_ARRIVAL].copy())
-    return out
+    return pd.DataFrame(out, columns=k.METRICS)
 
 
 def check(scenario: b.Scenario, episodes: int, seed: int) -> None:
     """Raise unless `run` gives exactly the metrics of `balking.evaluate`."""
     kernel = b.evaluate(scenario, b.AlwaysJoin(), episodes, seeds=[seed])[list(k.METRICS)]
-    if not np.array_equal(run(scenario, episodes, seed), kernel.to_numpy(float)):
+    if not np.array_equal(run(scenario, episodes, seed).to_numpy(), kernel.to_numpy(float)):
         raise AssertionError("the specialized loop and the kernel disagree")

@@ -28,6 +28,11 @@ def memo(tmp_path, monkeypatch):
     return tmp_path
 
 
+def kept_runs(folder) -> list:
+    """The runs kept in a cache folder (`cache.remembered`'s files), in order."""
+    return sorted(folder.glob("*/*.pkl.z"))
+
+
 def runs(learner_factory):
     s = Scenario()
     learner = learner_factory()
@@ -45,10 +50,10 @@ def test_a_remembered_run_is_the_run(memo, monkeypatch, factory):
     plain_learner, plain = runs(factory)
     monkeypatch.setenv("BALKING_CACHE", str(memo))
     first_learner, first = runs(factory)
-    kept = sorted(memo.glob("*/*.pkl.z"))
+    kept = kept_runs(memo)
     assert len(kept) == 4 + 2 + 1  # per seed: two trainings, a test; Naor's test
     again_learner, again = runs(factory)
-    assert sorted(memo.glob("*/*.pkl.z")) == kept
+    assert kept_runs(memo) == kept
     for a, b, c in zip(plain, first, again):
         assert_same(a, b)
         assert_same(a, c)
@@ -75,9 +80,9 @@ def test_a_remembered_search_is_the_search(memo, monkeypatch):
         for a, b in ((plain, found), (plain_ascent, ascent)):
             assert (a.policy, a.value) == (b.policy, b.value)
             assert_same(a.evaluated, b.evaluated)
-        assert len(list(memo.glob("*/*.pkl.z"))) == 2
+        assert len(kept_runs(memo)) == 2
     exhaustive(s, **{**SEARCH, "levels": [-1, 3]})
-    assert len(list(memo.glob("*/*.pkl.z"))) == 3
+    assert len(kept_runs(memo)) == 3
 
 
 def test_a_team_table_is_kept_as_its_rows_in_use_and_read_back_the_same():
@@ -107,16 +112,16 @@ def test_the_runs_of_a_study_computing_its_tables_are_not_kept(memo, monkeypatch
         return {"fifo": evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])}
 
     cache.stored("memo-study", {}, compute)
-    assert not list(memo.glob("*/*.pkl.z"))
+    assert not kept_runs(memo)
     evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
-    assert len(list(memo.glob("*/*.pkl.z"))) == 1
+    assert len(kept_runs(memo)) == 1
 
 
 def test_a_training_with_a_large_table_is_not_kept(memo, monkeypatch):
     monkeypatch.setattr("balking.runners.MEMO_TABLE_BYTES", 0)
     train(Scenario(), TeamLearner(), 20, seeds=[0])
     evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
-    assert len(list(memo.glob("*/*.pkl.z"))) == 1
+    assert len(kept_runs(memo)) == 1
 
 
 def test_runs_of_another_source_are_dropped(memo, monkeypatch):
@@ -135,7 +140,7 @@ def test_another_argument_is_another_run(memo):
     evaluate(Scenario(mu=0.3), AlwaysJoin(), 10, seeds=[0])
     train(s, IndependentLearners(alpha=0.2), 10, seeds=[0])
     train(s, IndependentLearners(alpha=0.3), 10, seeds=[0])
-    assert len(list(memo.glob("*/*.pkl.z"))) == 6
+    assert len(kept_runs(memo)) == 6
 
 
 RECOMPUTE = """
@@ -161,7 +166,7 @@ seconds' run."""
 def sampled(folder, k: int) -> list:
     """Up to `k` runs kept in `folder` with how to run them again (a spec) and no larger
     than `SMALL_RUN`, drawn at random (seeded)."""
-    entries = sorted(p for p in folder.glob("*/*.pkl.z") if p.stat().st_size <= SMALL_RUN)
+    entries = [p for p in kept_runs(folder) if p.stat().st_size <= SMALL_RUN]
     out = []
     for path in random.Random(0).sample(entries, len(entries)):
         if len(out) == k:
