@@ -27,7 +27,7 @@ export PYTHONHASHSEED := 0
 VENV_PY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/.installed
 
-# Runs kept by balking.cache.remembered: `make figures` fills it, `make test` reads it, so
+# Runs kept by balking.store.cache.remembered: `make figures` fills it, `make test` reads it, so
 # that nbval re-executes the notebooks without simulating again (git ignores .cache/).
 RUNS_CACHE := $(CURDIR)/.cache/runs
 
@@ -120,7 +120,7 @@ distclean: clean ## clean, and also remove the virtualenv (.venv/)
 # Force a rerun with `rm -rf notebooks/.stamps`.
 NOTEBOOKS := $(sort $(wildcard notebooks/[0-9][0-9]_*.ipynb))
 NOTEBOOK_STAMPS := $(patsubst notebooks/%.ipynb,notebooks/.stamps/%,$(NOTEBOOKS))
-PACKAGE_SOURCES := $(wildcard balking/*.py)
+PACKAGE_SOURCES := $(shell find balking -name "*.py" -not -path "*/__pycache__/*")
 
 FIGURE_JOBS ?= 2
 

@@ -3,7 +3,7 @@
 `always_join` simulates the test phase of `balking.AlwaysJoin` under FIFO, the events of
 the team's stream striking working boats (`event_process="autonomy"`) and N_q counting
 the requests in the system, for episodes whose decisions fit in their first page of
-draws. It makes the kernel's draws (`balking._kernel`) in the same order and keeps the
+draws. It makes the kernel's draws (`balking.model.kernel`) in the same order and keeps the
 working boats in the same heap, so that it gives the same metrics to the last bit
 (`check` compares them). It differs in being written for this one configuration, and in
 keeping the clock, the queue's counters and the episode's sums in local variables, where
@@ -18,9 +18,9 @@ import pandas as pd
 from numba import njit
 
 import balking as b
-from balking import _kernel as k
-from balking.runners import as_schedule, environment
-from balking.streams import streams
+from balking.model import kernel as k
+from balking.simulation.runners import as_schedule, environment
+from balking.model.streams import streams
 
 HEAP, HEAP_POS, ALIVE, ALIVE_POS, PENDING = k.HEAP, k.HEAP_POS, k.ALIVE, k.ALIVE_POS, k.PENDING
 RETIRE, DONE, SINCE, TOTAL, CUM0 = k.RETIRE, k.DONE, k.SINCE, k.TOTAL, k.CUM0

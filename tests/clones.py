@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from balking.figures import ROOT
+from balking.store.paths import ROOT
 
 VENV = Path(sys.prefix)
 """The virtual environment running the tests (make's VENV in a clone)."""
@@ -40,12 +40,12 @@ def share_compiled_kernel(package: Path) -> None:
     first test to need the kernel compiles it from scratch). numba keys its cache by the
     source file's modification time and size, and each function by its bytecode: the copy
     takes the time of the checkout's file. With no cache to share, the copy compiles."""
-    source, copy = ROOT / "balking" / "_kernel.py", package / "_kernel.py"
+    source, copy = ROOT / "balking" / "model" / "kernel.py", package / "model" / "kernel.py"
     if copy.read_bytes() != source.read_bytes():
         return
-    (package / "__pycache__").mkdir(exist_ok=True)
-    for path in (source.parent / "__pycache__").glob("_kernel.*.nb[ic]"):
-        shutil.copy2(path, package / "__pycache__")
+    (copy.parent / "__pycache__").mkdir(exist_ok=True)
+    for path in (source.parent / "__pycache__").glob("kernel.*.nb[ic]"):
+        shutil.copy2(path, copy.parent / "__pycache__")
     stat = source.stat()
     os.utime(copy, ns=(stat.st_atime_ns, stat.st_mtime_ns))
 

@@ -1,4 +1,4 @@
-"""Tests of balking.analysis against an independent generator solve of M/M/1/K."""
+"""Tests of balking.exact.naor against an independent generator solve of M/M/1/K."""
 
 import itertools
 import math
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.linalg import solve_banded
 
-from balking.analysis import (
+from balking.exact.naor import (
     MM1K,
     mm1k,
     naor_threshold,
@@ -283,7 +283,7 @@ def test_thresholds_reject_bad_tolerance(call, bad):
 
 
 MM1K_BITS = """
-from balking.analysis import mm1k
+from balking.exact.naor import mm1k
 for K in (1, 5, 17, 31, 35, 38, 39, 333, 4097):
     for lam, mu in ((0.25, 0.27), (1.3, 0.7), (0.5, 0.5001)):
         q = mm1k(lam, mu, K)

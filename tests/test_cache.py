@@ -1,4 +1,4 @@
-"""balking.cache: tables kept under the digest of what produced them."""
+"""balking.store.cache: tables kept under the digest of what produced them."""
 
 import time
 
@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from balking import cache
+from balking.store import cache
 
 
 @pytest.fixture
@@ -47,20 +47,45 @@ def test_other_inputs_or_code_are_another_digest(output, monkeypatch, tmp_path_f
     assert cache.digest("study", {"seeds": 4}) != base
     assert cache.digest("other", {"seeds": 3}) != base
     copy = tmp_path_factory.mktemp("package")
-    for path in cache.PACKAGE.glob("*.py"):
-        (copy / path.name).write_bytes(path.read_bytes())
+    for path in cache.PACKAGE.rglob("*.py"):
+        target = copy / path.relative_to(cache.PACKAGE)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_bytes(path.read_bytes())
     monkeypatch.setattr(cache, "PACKAGE", copy)
     assert cache.digest("study", {"seeds": 3}) == base
-    (copy / "scenario.py").write_text((copy / "scenario.py").read_text() + "\n# edited\n")
+    scenario = copy / "model" / "scenario.py"
+    scenario.write_text(scenario.read_text() + "\n# edited\n")
     assert cache.digest("study", {"seeds": 3}) == base  # a comment changes no result
-    source = (copy / "scenario.py").read_text()
-    (copy / "scenario.py").write_text(source.replace('"""The scenario:', '"""A scenario:', 1))
+    source = scenario.read_text()
+    scenario.write_text(source.replace('"""The scenario:', '"""A scenario:', 1))
     assert cache.digest("study", {"seeds": 3}) == base  # nor does a docstring
-    (copy / "figures.py").write_text((copy / "figures.py").read_text() + "\nX = 1\n")
+    figures = copy / "report" / "figures.py"
+    figures.write_text(figures.read_text() + "\nX = 1\n")
     assert cache.digest("study", {"seeds": 3}) == base  # nor a plotting module
-    (copy / "scenario.py").write_text(source + "\nX = 1\n")
+    scenario.write_text(source + "\nX = 1\n")
     assert cache.digest("study", {"seeds": 3}) != base
 
+
+def test_every_computing_module_at_any_depth_is_in_the_digest(monkeypatch, tmp_path):
+    """A module in a subpackage, or in a subpackage of one, counts: adding one or editing
+    its code moves the digest (a digest blind to it would read stale tables as current)."""
+    for path in cache.PACKAGE.rglob("*.py"):
+        target = tmp_path / path.relative_to(cache.PACKAGE)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_bytes(path.read_bytes())
+    monkeypatch.setattr(cache, "PACKAGE", tmp_path)
+    listed = {p.relative_to(tmp_path).as_posix() for p in cache.source_files()}
+    every = {p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*.py")}
+    left_out = {p for p in every if p.split("/")[0] not in cache.NOT_COMPUTING}
+    assert listed == left_out and "model/kernel.py" in listed and "studies/claims.py" in listed
+    base = cache.source_digest()
+    deep = tmp_path / "studies" / "deeper" / "module.py"
+    deep.parent.mkdir()
+    deep.write_text("X = 1\n")
+    assert cache.source_digest() != base
+    with_deep = cache.source_digest()
+    deep.write_text("X = 2\n")
+    assert cache.source_digest() != with_deep
 
 def test_the_same_tables_give_the_same_bytes(tmp_path, monkeypatch):
     contents = []

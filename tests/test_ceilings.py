@@ -1,4 +1,4 @@
-"""balking.ceilings: the rules searched and added to a test phase, the exact bounds of the
+"""balking.studies.ceilings: the rules searched and added to a test phase, the exact bounds of the
 queue-only problem, against known answers."""
 
 import itertools
@@ -11,11 +11,11 @@ import pytest
 
 from balking import (AlwaysJoin, NaorPolicy, Scenario, TaskThresholdPolicy, ThresholdPolicy,
                      evaluate)
-from balking.ceilings import (best_rules, exact, exact_claims, rule_name, search_levels,
+from balking.studies.ceilings import (best_rules, exact, exact_claims, rule_name, search_levels,
                               with_best_rules)
-from balking.claims import c1
-from balking.experiments import Runs, _tagged
-from balking.optimal import policy_value, queue_only, solve
+from balking.studies.claims import c1
+from balking.studies.experiments import Runs, tagged
+from balking.exact.optimal import policy_value, queue_only, solve
 
 
 def test_search_levels():
@@ -42,7 +42,7 @@ def test_free_balks_are_the_least_idle_rules():
 
 
 def fifo_runs(s, seeds=(0, 1, 2), episodes=8):
-    test = _tagged(evaluate(s, AlwaysJoin(), episodes, list(seeds)), "FIFO")
+    test = tagged(evaluate(s, AlwaysJoin(), episodes, list(seeds)), "FIFO")
     return Runs(s, None, test)
 
 

@@ -5,12 +5,12 @@ import pandas as pd
 import pytest
 
 from balking import Scenario
-from balking.claims import (CLAIMS, COLUMNS, HEADLINES, VERDICTS, bootstrap, c1, c2, c3, c4,
+from balking.studies.claims import (CLAIMS, COLUMNS, HEADLINES, VERDICTS, bootstrap, c1, c2, c3, c4,
                             c5, c6, c7, c8, c9, c10, c11, claims_table, convergence_episode,
                             headline, headline_sensitivity, size_verdict)
-from balking.figures import ROOT
-from balking.experiments import Runs, e1_mix, one_at_a_time, per_seed
-from balking.stats import moving_average
+from balking.store.paths import ROOT
+from balking.studies.experiments import Runs, e1_mix, one_at_a_time, per_seed
+from balking.studies.stats import moving_average
 from blas import outputs_under_kernels, x86_only
 
 SEEDS = 20
@@ -335,7 +335,7 @@ def test_bootstrap_resamples_seeds_jointly():
 
 BOOTSTRAP_BITS = """
 import numpy as np
-from balking.claims import _slope, bootstrap
+from balking.studies.claims import _slope, bootstrap
 values = np.random.default_rng(1).normal(size=(30, 2)) * 37.3
 print(bootstrap(values, lambda m: m[:, 0] / m[:, 1]))
 print(bootstrap(values.T.copy(), _slope))

@@ -5,9 +5,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from balking import IndependentLearners, Scenario, TeamLearner, evaluate, experiments, train
-from balking.experiments import long_training, noise_test, per_seed
-from balking.stats import paired_change, summary
+from balking import IndependentLearners, Scenario, TeamLearner, evaluate, train
+from balking.studies import experiments
+from balking.studies.experiments import long_training, noise_test, per_seed
+from balking.studies.stats import paired_change, summary
 
 
 def learning_frame(lengths, seeds=3):

@@ -9,8 +9,8 @@ import matplotlib.pyplot as plt
 import pandas as pd
 import pytest
 
-from balking import figures
-from balking.figures import ROOT
+from balking.report import figures
+from balking.store.paths import ROOT
 
 
 def files(folder: Path) -> list[str]:
@@ -74,7 +74,7 @@ SAVE_MANY = """
 import sys
 import matplotlib.pyplot as plt
 import pandas as pd
-from balking.figures import save
+from balking.report.figures import save
 for i in range(15):
     fig, ax = plt.subplots()
     ax.plot([0, 1], [i, int(sys.argv[1])])

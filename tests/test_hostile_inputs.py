@@ -16,20 +16,20 @@ import numpy as np
 import pandas as pd
 import pytest
 
-import balking.validation
+import balking.model.checks
 from balking import (AlwaysBalk, AlwaysJoin, IndependentLearners, NaorPolicy, Policy,
                      QLearner, QTable, RandomPolicy, Scenario, Schedule, TeamLearner,
                      ThresholdPolicy, evaluate, mm1k, naor_threshold, naor_thresholds,
                      revenue_threshold, social_threshold, train)
-from balking.analysis import MM1K, REAL_RANGE, revenue, welfare
-from balking.claims import bootstrap, claims_table, convergence_episode, headline
-from balking.experiments import (e1_mix, long_training, mix_change, noise_test,
+from balking.exact.naor import MM1K, REAL_RANGE, revenue, welfare
+from balking.studies.claims import bootstrap, claims_table, convergence_episode, headline
+from balking.studies.experiments import (e1_mix, long_training, mix_change, noise_test,
                                  one_at_a_time, paper_runs, per_seed, rate_change,
                                  test_phase)
-from balking.learners import UntrainedSeedError
-from balking.optimal import policy_value, queue_only, solve
-from balking.scenario import RATE_RANGE, REWARD_LIMIT, SIZE_LIMITS
-from balking.stats import learning_curve, moving_average, paired_change, summary
+from balking.agents.learners import UntrainedSeedError
+from balking.exact.optimal import policy_value, queue_only, solve
+from balking.model.scenario import RATE_RANGE, REWARD_LIMIT, SIZE_LIMITS
+from balking.studies.stats import learning_curve, moving_average, paired_change, summary
 
 S = Scenario()
 SCHEDULE = S.changed(5, mu=0.3)
@@ -402,7 +402,7 @@ CASES = [
     case(convergence_episode, "abc", match=r"^curves must be an array of learning curves"),
     case(claims_table, {"literal": 5}, exc=TypeError,
          match=r"^runs_by_reading must be a dict of Runs by reading"),
-    case(headline, None, exc=TypeError, match=r"^runs must be Runs \(see balking.experiments\)"),
+    case(headline, None, exc=TypeError, match=r"^runs must be Runs \(see balking.studies.experiments\)"),
 ]
 
 
@@ -607,14 +607,14 @@ def peak_bytes(call):
     lambda: solve(queue_only(Scenario(n_boats=10, n_locations=10, episode_events=1000))),
 ])
 def test_a_call_over_the_memory_limit_is_refused_before_allocating(monkeypatch, call):
-    monkeypatch.setattr(balking.validation, "MEMORY_LIMIT", 2**20)
+    monkeypatch.setattr(balking.model.checks, "MEMORY_LIMIT", 2**20)
     error, peak = peak_bytes(call)
     assert re.search(r"would need [\d.]+ MiB of memory, more than MEMORY_LIMIT = 1 MiB", str(error))
     assert peak < 2**19
 
 
 def test_the_memory_limit_is_exact(monkeypatch):
-    monkeypatch.setattr(balking.validation, "MEMORY_LIMIT", 4 * 8 * 101)  # K = 100 fits
+    monkeypatch.setattr(balking.model.checks, "MEMORY_LIMIT", 4 * 8 * 101)  # K = 100 fits
     assert mm1k(0.25, 0.27, 100).pi.shape == (101,)
     with pytest.raises(ValueError, match=r"^K = 101 \(4 arrays of K \+ 1 floats\) would need "
                                          r"3.19 KiB of memory, more than MEMORY_LIMIT = 3.16 KiB"):

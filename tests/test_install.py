@@ -18,9 +18,10 @@ from clones import share_compiled_kernel
 
 ROOT = Path(__file__).resolve().parent.parent
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-EXTRA_OF_MODULE = {"figures": "figures", "env": "env"}
+EXTRA_OF_MODULE = {"report/figures.py": "figures", "env/__init__.py": "env",
+                   "env/environments.py": "env"}
 """The modules that need an optional extra; every other module needs the base only."""
-OPTIONAL = ("matplotlib", "seaborn", "ipywidgets", "gymnasium", "pettingzoo", "balking.figures",
+OPTIONAL = ("matplotlib", "seaborn", "ipywidgets", "gymnasium", "pettingzoo", "balking.report.figures",
             "balking.env")
 """What `import balking` and the README's example must not load."""
 NUMBA_CACHE = (".nbi", ".nbc")
@@ -70,9 +71,16 @@ def listing(folder: Path) -> dict[str, tuple[int, int]]:
             for p in folder.rglob("*") if p.is_file() and p.suffix not in NUMBA_CACHE}
 
 
-@pytest.mark.parametrize("module", sorted((ROOT / "balking").glob("*.py")), ids=lambda p: p.name)
+MODULES = sorted((ROOT / "balking").rglob("*.py"))
+
+
+def module_id(path: Path) -> str:
+    return path.relative_to(ROOT / "balking").as_posix()
+
+
+@pytest.mark.parametrize("module", MODULES, ids=module_id)
 def test_each_module_imports_only_what_its_requirements_declare(module):
-    extra = EXTRA_OF_MODULE.get(module.stem)
+    extra = EXTRA_OF_MODULE.get(module_id(module))
     declared = names(PYPROJECT["dependencies"])
     if extra:
         declared |= names(PYPROJECT["optional-dependencies"][extra])

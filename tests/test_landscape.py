@@ -1,11 +1,11 @@
-"""balking.landscape on small runs: its rows, its bounds and its refusals."""
+"""balking.studies.landscape on small runs: its rows, its bounds and its refusals."""
 
 import numpy as np
 import pytest
 
 from balking import Scenario
-from balking.claims import VERDICTS
-from balking.landscape import learner_choices, learner_runs, landscape
+from balking.studies.claims import VERDICTS
+from balking.studies.landscape import learner_choices, learner_runs, landscape
 
 SMALL = dict(episodes=100, seeds=3, test_episodes=4, search_seeds=[50, 51], search_episodes=4)
 

@@ -12,7 +12,7 @@ import pytest
 
 from balking import (IndependentLearners, QLearner, QTable, Scenario, TeamLearner, evaluate,
                      train)
-from balking.learners import _radices
+from balking.agents.learners import state_radices
 
 assert_same = functools.partial(pd.testing.assert_frame_equal, check_exact=True)
 """Frames equal to the last bit (pandas compares floats to 1e-5 by default)."""
@@ -333,13 +333,13 @@ def test_tl_keys_every_fleet_exactly(n_boats, tasks, episodes, words):
 def test_a_sparse_table_learns_the_same_whatever_its_first_size(which, monkeypatch):
     """The hash table grows as it fills: starting it with 1 row or with room for every
     state gives the same learning, row for row."""
-    from balking import _kernel
+    from balking.model import kernel as _kernel
 
     def run(first_rows):
         monkeypatch.setattr(_kernel, "FIRST_ROWS", first_rows)
         learner = LEARNERS[which]()
         if which == "shared-queue":
-            learner.tables[0] = QTable(learner.features, _radices(Scenario()),
+            learner.tables[0] = QTable(learner.features, state_radices(Scenario()),
                                        _kernel.sparse_table(1, 0.0))
         frame = train(Scenario(), learner, 300, seeds=[0])
         return frame, learner.tables[0]

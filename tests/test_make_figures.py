@@ -19,7 +19,7 @@ import pytest
 
 from clones import VENV, clone_repository, git_status, snapshot, user_environment
 
-TINY = """from balking.notebook import record_defaults
+TINY = """from balking.report.notebook import record_defaults
 
 label: str = "{label}"  # the label of the figure and its table
 fail: bool = {fail}  # raise after saving
@@ -32,7 +32,7 @@ SAVE = """import time
 import matplotlib.pyplot as plt
 import pandas as pd
 
-from balking.figures import save
+from balking.report.figures import save
 
 fig, ax = plt.subplots()
 ax.plot([0, 1], [0, 1])

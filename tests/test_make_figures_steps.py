@@ -6,7 +6,7 @@ import sys
 
 import nbformat
 
-from balking.figures import ROOT
+from balking.store.paths import ROOT
 
 spec = importlib.util.spec_from_file_location("make_figures", ROOT / "tools" / "make_figures.py")
 make_figures = importlib.util.module_from_spec(spec)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from balking.figures import ROOT
+from balking.store.paths import ROOT
 from clones import user_environment
 
 THIS_PYTHON = os.path.realpath(sys._base_executable)

@@ -1,4 +1,4 @@
-"""balking.cache.remembered: runs read back from $BALKING_CACHE are the runs computed."""
+"""balking.store.cache.remembered: runs read back from $BALKING_CACHE are the runs computed."""
 
 import copy
 import dataclasses
@@ -13,11 +13,13 @@ import pandas as pd
 import pytest
 
 from balking import (AlwaysJoin, IndependentLearners, NaorPolicy, Scenario, TeamLearner,
-                     _kernel, cache, evaluate, train)
-from balking.cache import read_kept
-from balking.figures import ROOT
-from balking.learners import KeptArrays
-from balking.search import coordinate_ascent, exhaustive
+                     evaluate, train)
+from balking.model import kernel as _kernel
+from balking.store import cache
+from balking.store.cache import read_kept
+from balking.store.paths import ROOT
+from balking.agents.learners import KeptArrays
+from balking.studies.search import coordinate_ascent, exhaustive
 
 assert_same = functools.partial(pd.testing.assert_frame_equal, check_exact=True)
 
@@ -118,7 +120,7 @@ def test_the_runs_of_a_study_computing_its_tables_are_not_kept(memo, monkeypatch
 
 
 def test_a_training_with_a_large_table_is_not_kept(memo, monkeypatch):
-    monkeypatch.setattr("balking.runners.MEMO_TABLE_BYTES", 0)
+    monkeypatch.setattr("balking.simulation.runners.MEMO_TABLE_BYTES", 0)
     train(Scenario(), TeamLearner(), 20, seeds=[0])
     evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
     assert len(kept_runs(memo)) == 1
@@ -127,7 +129,7 @@ def test_a_training_with_a_large_table_is_not_kept(memo, monkeypatch):
 def test_runs_of_another_source_are_dropped(memo, monkeypatch):
     evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
     old = sorted(memo.iterdir())
-    monkeypatch.setattr("balking.cache.source_digest", lambda: "f" * 64)
+    monkeypatch.setattr("balking.store.cache.source_digest", lambda: "f" * 64)
     evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
     assert [p.name for p in memo.iterdir()] == ["f" * 16] and old[0].name != "f" * 16
 
@@ -146,7 +148,8 @@ def test_another_argument_is_another_run(memo):
 RECOMPUTE = """
 import sys
 import pandas as pd
-from balking.cache import read_kept, run_again
+from balking.store.cache import read_kept
+from balking.studies.rerun import run_again
 kept = read_kept(sys.argv[1])
 fresh, kind = run_again(kept["spec"]), kept["spec"]["kind"]
 value = kept["value"][0] if kind == "train" else kept["value"]

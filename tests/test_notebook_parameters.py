@@ -1,6 +1,6 @@
 """The notebooks' parameters: what papermill sees, and the checks that stop a bad run.
 
-The rules of `balking.notebook` are tested directly; then every notebook runs with a bad
+The rules of `balking.report.notebook` are tested directly; then every notebook runs with a bad
 value of each of its parameters (several at once where they are independent) and must stop
 in the cell after its parameters, naming each one, before writing anything: under papermill
 in a kernel for a notebook's first run of bad values, and its cells as papermill
@@ -19,8 +19,8 @@ import pytest
 from papermill.parameterize import parameterize_notebook
 
 from balking import Scenario
-from balking.figures import ROOT
-from balking.notebook import (check, check_parameters, each, field, integer, real,
+from balking.store.paths import ROOT
+from balking.report.notebook import (check, check_parameters, each, field, integer, real,
                               record_defaults)
 
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))

@@ -1,6 +1,6 @@
 """Every number in the numbered notebooks' markdown cells stands in their outputs.
 
-The commentary that quotes results is written by code cells (`balking.notebook.prose`), so
+The commentary that quotes results is written by code cells (`balking.report.notebook.prose`), so
 nbval compares it with a fresh run. A number left in a plain markdown cell must be one the
 notebook's outputs show, or one of the paper's constants in `PAPER`, so that a result that
 changes cannot leave a stale number in the prose.
@@ -12,7 +12,7 @@ import re
 import nbformat
 import pytest
 
-from balking.figures import ROOT
+from balking.store.paths import ROOT
 
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 

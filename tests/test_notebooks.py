@@ -11,7 +11,7 @@ import re
 import nbformat
 import pytest
 
-from balking.figures import ROOT
+from balking.store.paths import ROOT
 
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 SAVED = re.compile(r"\bsave\(\s*\w+\s*,\s*[\"']([^\"']+)[\"']")

@@ -1,4 +1,4 @@
-"""Tests of balking.optimal: against the simulator, a brute force over all deterministic
+"""Tests of balking.exact.optimal: against the simulator, a brute force over all deterministic
 Markov policies with an independent evaluator, every fixed policy and the learners."""
 
 import itertools
@@ -10,7 +10,7 @@ import pytest
 
 from balking import (AlwaysBalk, AlwaysJoin, IndependentLearners, NaorPolicy, RandomPolicy,
                      Scenario, TeamLearner, evaluate, train)
-from balking.optimal import policy_value, queue_only, solve
+from balking.exact.optimal import policy_value, queue_only, solve
 
 VARIANTS = [(reading, nq) for reading in ("literal", "rates") for nq in ("system", "queue")]
 OBJECTIVES = {"team_reward": 1.0, "idle_time": -1.0, "wait_time": -1.0}

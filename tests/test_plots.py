@@ -1,6 +1,6 @@
-"""The seaborn plots of balking.figures draw what the tables beside them hold: bars and
+"""The seaborn plots of balking.report.figures draw what the tables beside them hold: bars and
 lines at the mean over seeds, error bars and bands at +-1 standard error of the mean, as
-`balking.stats` computes them without seaborn."""
+`balking.studies.stats` computes them without seaborn."""
 
 import matplotlib
 import numpy as np
@@ -11,8 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from balking import IndependentLearners, Scenario, train  # noqa: E402
-from balking.figures import PALETTE, bars, mean_line  # noqa: E402
-from balking.stats import learning_curve, smoothed, summary  # noqa: E402
+from balking.report.figures import PALETTE, bars, mean_line  # noqa: E402
+from balking.studies.stats import learning_curve, smoothed, summary  # noqa: E402
 
 MODELS = ["FIFO", "SJF", "IL-O", "Naor", "always-balk"]
 

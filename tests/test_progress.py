@@ -3,7 +3,7 @@
 import pytest
 
 from balking import AlwaysJoin, Scenario, evaluate
-from balking.runners import _show_progress
+from balking.simulation.runners import _show_progress
 
 
 @pytest.fixture(autouse=True)

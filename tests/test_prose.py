@@ -1,9 +1,9 @@
-"""The prose helpers of balking.notebook: numbers formatted as the commentary quotes them,
+"""The prose helpers of balking.report.notebook: numbers formatted as the commentary quotes them,
 comparisons worded from their signs, the run named by its parameters."""
 
 import pytest
 
-from balking.notebook import (differs, interval, number, percent, pm, prose, record_defaults,
+from balking.report.notebook import (differs, interval, number, percent, pm, prose, record_defaults,
                               run_parameters, versus)
 
 

@@ -5,8 +5,8 @@ import importlib.util
 import pandas as pd
 import pytest
 
-from balking.claims import VERDICTS
-from balking.figures import ROOT
+from balking.studies.claims import VERDICTS
+from balking.store.paths import ROOT
 
 spec = importlib.util.spec_from_file_location("readme", ROOT / "tools" / "readme.py")
 readme = importlib.util.module_from_spec(spec)

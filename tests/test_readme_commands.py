@@ -4,7 +4,7 @@ leave `git status` clean, and a notebook that fails leaves figures/ and data/ al
 import re
 import subprocess
 
-from balking.figures import ROOT
+from balking.store.paths import ROOT
 from clones import clone_repository, git_status, snapshot, user_environment
 
 

@@ -13,8 +13,10 @@ import pandas as pd
 import pytest
 
 from balking import (METRICS, AlwaysBalk, AlwaysJoin, IndependentLearners, NaorPolicy, Policy,
-                     RandomPolicy, Scenario, TeamLearner, _kernel, evaluate, runners, train)
-from balking.streams import streams
+                     RandomPolicy, Scenario, TeamLearner, evaluate, train)
+from balking.model import kernel as _kernel
+from balking.simulation import runners
+from balking.model.streams import streams
 
 assert_same = functools.partial(pd.testing.assert_frame_equal, check_exact=True)
 """Frames equal to the last bit (pandas compares floats to 1e-5 by default)."""
@@ -365,7 +367,7 @@ def test_a_policy_blind_to_the_tasks_gives_what_its_table_by_tasks_gives():
     table = _kernel.dense_table(by_tasks.size, 1, 0.0)
     table.Q[:, _kernel.JOIN] = by_tasks.reshape(-1)
     spec = _kernel.Spec(np.array([0, 7 * 6, 6, 1], np.int64), 0, 7, 0)
-    out, _ = runners._run(runners.environment(runners.as_schedule(s)), table, spec,
+    out, _ = runners._run(_kernel.environment(s), table, spec,
                           _kernel.FIXED, np.zeros(200, np.int64), np.ones((200, 2)),
                           streams(4, "test"), False, 0, lambda n: None)
     assert np.array_equal(got[list(METRICS)].to_numpy(float), out)

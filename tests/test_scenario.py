@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from balking import NaorPolicy, Scenario, Schedule, ThresholdPolicy, naor_thresholds
-from balking.scenario import READING_TERMS
+from balking.model.scenario import READING_TERMS
 
 
 def test_defaults_are_the_papers():

@@ -1,4 +1,4 @@
-"""balking.search: the scorer is evaluate, the searches find known answers, the
+"""balking.studies.search: the scorer is evaluate, the searches find known answers, the
 validation uses other seeds, bad input."""
 
 import itertools
@@ -9,7 +9,7 @@ import pytest
 
 from balking import (AlwaysBalk, AlwaysJoin, NaorPolicy, Scenario, TaskThresholdPolicy,
                      ThresholdPolicy, evaluate)
-from balking.search import coordinate_ascent, exhaustive, score, validate
+from balking.studies.search import coordinate_ascent, exhaustive, score, validate
 
 
 @pytest.mark.parametrize("objective", ["team_reward", "idle_time", "wait_time"])

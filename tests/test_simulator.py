@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from balking import (AlwaysBalk, AlwaysJoin, IndependentLearners, QLearner, RandomPolicy,
                      Scenario, TeamLearner, ThresholdPolicy, evaluate, mm1k, train)
-from balking.scenario import READING_TERMS
+from balking.model.scenario import READING_TERMS
 
 LONG = 200_000
 """Decisions of one long episode: its time averages have relative errors ~0.3 %."""

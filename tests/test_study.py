@@ -1,4 +1,4 @@
-"""balking.study and balking.optimal.policies_value: the batch evaluation against
+"""balking.studies.learning and balking.exact.optimal.policies_value: the batch evaluation against
 policy_value, the representational bests against the optimum and the threshold rules,
 no learner above the optimum, the runs' bookkeeping, bad input."""
 
@@ -9,9 +9,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from balking import (AlwaysJoin, IndependentLearners, Scenario, TeamLearner, evaluate, optimal,
-                     study, train)
-from balking.optimal import policies_value, policy_value, queue_only, solve
+from balking import (AlwaysJoin, IndependentLearners, Scenario, TeamLearner, evaluate, train)
+from balking.exact import optimal
+from balking.studies import learning as study
+from balking.exact.optimal import policies_value, policy_value, queue_only, solve
 
 QUEUE = queue_only(Scenario())
 SMALL = queue_only(Scenario(n_boats=3, n_locations=3, lam=0.4, mu=0.5, episode_events=6))
@@ -305,7 +306,7 @@ def test_a_scenario_of_another_shape_is_refused_by_the_queue_only_check():
 def test_the_committed_study_stays_below_the_exact_optimum():
     """Every row of data/learning-study.csv on the queue-only problem (the notebook's own
     run, 20 seeds) is at most 3 standard errors above the exact optimum."""
-    from balking.figures import ROOT
+    from balking.store.paths import ROOT
     table = pd.read_csv(ROOT / "data" / "learning-study.csv")
     queue = table[table.problem == "queue-only"]
     assert len(queue) >= 12 * 3 and set(queue.learner) == {"TL", "IL-U", "IL-O"}

@@ -35,7 +35,7 @@ ROOT = Path(__file__).resolve().parent.parent
 OUTPUT_FOLDERS = ("figures", "data")
 NBSTRIPOUT_KEYS = "metadata.papermill cell.metadata.papermill cell.metadata.execution"
 CACHED = re.compile(r"data/cache/(?P<study>.+)-(?P<digest>[0-9a-f]{16})(-[^/]+)?\.(csv\.gz|json)")
-"""A table of data/cache/ (`balking.cache.stored`): its study's name and digest."""
+"""A table of data/cache/ (`balking.store.cache.stored`): its study's name and digest."""
 
 
 def sha256(path: Path) -> str:

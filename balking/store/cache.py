@@ -1,7 +1,7 @@
 """Results kept on disk and found again by what produced them.
 
 Two stores. `remembered` keeps the results of single runs (`train` and `evaluate`, per
-seed, and the searches of `balking.search`) in the folder `$BALKING_CACHE`, if that is
+seed, and the searches of `balking.studies.search`) in the folder `$BALKING_CACHE`, if that is
 set (`make figures` and `make test` set it to `.cache/runs` in the repository, which git
 ignores; only the runs of the current source are kept), so that a run made again with
 the same arguments on the same code is read back instead: `make test` re-executes the
@@ -18,7 +18,7 @@ digest, so that a table computed by other code is never read. Floats are written
 all their digits, so a table read back equals the table computed; the files are gzip'd
 CSV with a fixed timestamp, so the same tables give the same bytes.
 
-Tables are read from the output folder (`balking.figures.output_root()`) or, in a
+Tables are read from the output folder (`balking.store.paths.output_root()`) or, in a
 checkout, from the repository's `data/cache/`, and always written to the output folder:
 `make figures` moves them into the repository with the notebook's other outputs and drops
 those no run used any more.
@@ -44,24 +44,43 @@ from pathlib import Path
 
 import pandas as pd
 
-PACKAGE = Path(__file__).resolve().parent
+from .paths import ROOT, output_root
+
+PACKAGE = Path(__file__).resolve().parents[1]
 FOLDER = Path("data") / "cache"
 LIBRARIES = ("numpy", "numba", "scipy", "pandas")
 
 
-NOT_COMPUTING = ("env.py", "figures.py", "notebook.py")
-"""Modules that compute no result kept here (step-by-step drivers, plots, notebook checks)."""
+NOT_COMPUTING = ("env", "report")
+"""Subpackages that compute no result kept here (step-by-step drivers, plots, notebook
+helpers); every other module of the package, at any depth, is in the source digest."""
+
+
+def source_files() -> list[Path]:
+    """The package's modules that compute: every `.py` file under `balking/`, at any
+    depth, but those of the subpackages in `NOT_COMPUTING`, in the order of their paths."""
+    found = []
+    for folder, subfolders, files in os.walk(PACKAGE):
+        here = Path(folder)
+        if here == PACKAGE:
+            subfolders[:] = [s for s in subfolders if s not in NOT_COMPUTING]
+        subfolders[:] = [s for s in subfolders if s != "__pycache__"]
+        found += [here / f for f in files if f.endswith(".py")]
+    return sorted(found, key=lambda p: p.relative_to(PACKAGE).as_posix())
 
 
 def source_digest() -> str:
-    """sha256 of the code of the package's modules that compute (`NOT_COMPUTING` left
-    out), file by file in name order: of their syntax trees without docstrings, so that
-    an edit of a comment or a docstring keeps the kept results."""
-    with os.scandir(PACKAGE) as entries:  # one stat a file: this runs for every kept run
-        files = tuple(sorted((e.path, e.stat().st_mtime_ns, e.stat().st_size) for e in entries
-                             if e.name.endswith(".py") and e.name not in NOT_COMPUTING))
+    """sha256 of the code of the package's modules that compute (`source_files`), file by
+    file in the order of their paths: of their relative paths and syntax trees without
+    docstrings, so that an edit of a comment or a docstring keeps the kept results."""
+    files = tuple((p.relative_to(PACKAGE).as_posix(), p, *_stamp(p)) for p in source_files())
     with _PARSING:
         return _digest_of(files)
+
+
+def _stamp(path: Path) -> tuple[int, int]:
+    status = path.stat()
+    return status.st_mtime_ns, status.st_size
 
 
 _PARSING = threading.Lock()
@@ -73,9 +92,9 @@ _PARSING = threading.Lock()
 @functools.lru_cache(maxsize=8)
 def _digest_of(files: tuple) -> str:
     h = hashlib.sha256()
-    for path, _, _ in files:
-        h.update(Path(path).name.encode())
-        h.update(_code(Path(path).read_text()).encode())
+    for name, path, _, _ in files:
+        h.update(name.encode())
+        h.update(_code(path.read_text()).encode())
     return h.hexdigest()
 
 
@@ -112,7 +131,6 @@ def digest(name: str, inputs: dict) -> str:
 
 
 def _folders() -> list[Path]:
-    from .figures import ROOT, output_root
     return [output_root() / FOLDER, ROOT / FOLDER]
 
 
@@ -196,7 +214,7 @@ def remembered(call: Callable[[], tuple], compute: Callable[[], object],
     run wholly: what it does and every input; a function, so that nothing is spent on it
     when no cache is set) on this source and these versions. A new value is kept if
     `keep(value)` and no study is computing its tables (`stored`); `spec`, if given, is
-    how to run it again (`run_again(spec)`), kept beside it so that a cached value can be
+    how to run it again (`balking.studies.rerun.run_again(spec)`), kept beside it so that a cached value can be
     checked."""
     folder = memo_folder()
     if folder is None:
@@ -220,21 +238,5 @@ def read_kept(path: Path) -> dict:
     return pickle.loads(zlib.decompress(Path(path).read_bytes()))
 
 
-def run_again(spec: dict):
-    """Run again what a kept value's `spec` describes (see `remembered`)."""
-    from . import runners
-    kind = spec["kind"]
-    if kind == "train":
-        learner = spec["learner"]
-        return runners.train(spec["scenario"], learner, spec["episodes"], [spec["seed"]])
-    if kind == "evaluate":
-        return runners.evaluate(spec["scenario"], spec["policy"], spec["episodes"],
-                                [spec["seed"]], spec["noise"], spec["noise_scale"])
-    if kind == "search":
-        from . import search
-        return getattr(search, spec["function"])(**spec["arguments"])
-    raise ValueError(f"spec kind must be 'train', 'evaluate' or 'search', got {kind!r}")
-
-
-__all__ = ["stored", "remembered", "read_kept", "run_again", "memo_folder", "digest",
+__all__ = ["source_files", "stored", "remembered", "read_kept", "memo_folder", "digest",
            "source_digest", "versions"]

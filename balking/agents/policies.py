@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .analysis import naor_threshold
-from .scenario import Scenario, _check_scenario
-from .validation import _as_tuple, _check_real, _is_int, _require
+from ..exact.naor import naor_threshold
+from ..model.scenario import Scenario, check_scenario
+from ..model.checks import as_tuple, check_real, is_int, require
 
 
 class Policy(ABC):
@@ -36,7 +36,7 @@ class Policy(ABC):
 
 def _shape(scenario: Scenario) -> tuple[int, int]:
     """(n_events, capacity + 1), the shape of `scenario`'s join table by event and N_q."""
-    _check_scenario(scenario)
+    check_scenario(scenario)
     return scenario.n_events, scenario.capacity + 1
 
 
@@ -68,7 +68,7 @@ class RandomPolicy(Policy):
     name = "random"
 
     def __post_init__(self):
-        _check_real("p_join", self.p_join, 0.0, 1.0, what="a probability")
+        check_real("p_join", self.p_join, 0.0, 1.0, what="a probability")
 
     def join_table(self, scenario):
         return np.full(_shape(scenario), self.p_join)
@@ -83,8 +83,8 @@ class ThresholdPolicy(Policy):
 
     def __post_init__(self):
         allowed = "a tuple of integers, one per event type"
-        thresholds = _as_tuple("thresholds", self.thresholds, allowed)
-        _require(len(thresholds) >= 1 and all(_is_int(k) for k in thresholds), "thresholds",
+        thresholds = as_tuple("thresholds", self.thresholds, allowed)
+        require(len(thresholds) >= 1 and all(is_int(k) for k in thresholds), "thresholds",
                  allowed, self.thresholds)
         object.__setattr__(self, "thresholds", thresholds)
 
@@ -106,10 +106,10 @@ class TaskThresholdPolicy(Policy):
 
     def __post_init__(self):
         allowed = "a tuple of rows of integers, one row per event type"
-        rows = _as_tuple("thresholds", self.thresholds, allowed)
-        rows = tuple(_as_tuple("thresholds", row, allowed) for row in rows)
-        _require(len(rows) >= 1 and len({len(r) for r in rows}) == 1
-                 and all(_is_int(k) for r in rows for k in r), "thresholds",
+        rows = as_tuple("thresholds", self.thresholds, allowed)
+        rows = tuple(as_tuple("thresholds", row, allowed) for row in rows)
+        require(len(rows) >= 1 and len({len(r) for r in rows}) == 1
+                 and all(is_int(k) for r in rows for k in r), "thresholds",
                  f"{allowed}, all of one length", self.thresholds)
         object.__setattr__(self, "thresholds", rows)
 
@@ -133,7 +133,7 @@ def naor_thresholds(scenario: Scenario) -> tuple[int, ...]:
     that weighs only its own decision's reward. A type with R < 0 is never joined (-1);
     with R = 0 joining pays (ties with balking) only at N_q = 0.
     """
-    _check_scenario(scenario)
+    check_scenario(scenario)
     out = []
     for p in scenario.p_fail:
         R = scenario.reward_join(0) - (p * scenario.reward_fail(0) + (1 - p) * scenario.R_T)

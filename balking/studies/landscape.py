@@ -3,17 +3,17 @@
 `landscape` crosses the reward's reading, the event process, the repair factor, what N_q
 counts (`Scenario` fields) and whether C1 and C3 compare the idle or the waiting time;
 at each combination it trains IL-U and IL-O, runs them beside FIFO and the best rules
-found for each objective (`balking.ceilings.with_best_rules`), and measures C1-C3 with
-their ceilings and verdicts (`balking.claims`). On each scenario's queue-only version
+found for each objective (`balking.studies.ceilings.with_best_rules`), and measures C1-C3 with
+their ceilings and verdicts (`balking.studies.claims`). On each scenario's queue-only version
 (where the event process allows it) it also solves each objective exactly
-(`balking.ceilings.exact`): how far the best threshold rule stays below the optimum
+(`balking.studies.ceilings.exact`): how far the best threshold rule stays below the optimum
 there, in the claim's points, bounds what the searched ceilings may miss.
 
 `learner_choices` measures, at the default scenario, the choices of the learners and of
 the noise that the landscape holds fixed: how ties are broken, the successor s' of Eq. 2,
 and what a noise level means.
 
-Both return tidy frames, one row per measured claim; `balking.cache.stored` keeps them.
+Both return tidy frames, one row per measured claim; `balking.store.cache.stored` keeps them.
 """
 
 from __future__ import annotations
@@ -27,13 +27,13 @@ import pandas as pd
 
 from .ceilings import SEARCH_EPISODES, SEARCH_SEEDS, SIZE_CLAIMS, best_rules, exact, with_best_rules
 from .claims import SIZE_METRICS, c1, c2, c3, c10
-from .experiments import Runs, _items, _tagged, noise_test, per_seed
-from .learners import IndependentLearners
-from .optimal import SOLVED_PROCESSES
-from .policies import AlwaysJoin
-from .runners import NOISE_SCALES, _seeds, evaluate, train
-from .scenario import EVENT_PROCESSES, NQ_CONVENTIONS, RATE_RANGE, READING_TERMS, Scenario
-from .validation import _check_choice, _check_int, _check_real
+from .experiments import Runs, items_of, tagged, noise_test, per_seed
+from ..agents.learners import IndependentLearners
+from ..exact.optimal import SOLVED_PROCESSES
+from ..agents.policies import AlwaysJoin
+from ..simulation.runners import NOISE_SCALES, seed_list, evaluate, train
+from ..model.scenario import EVENT_PROCESSES, NQ_CONVENTIONS, RATE_RANGE, READING_TERMS, Scenario
+from ..model.checks import check_choice, check_int, check_real
 
 REPAIR_FACTORS = (1.0, 2.0, 4.0)
 """The repair factors of the landscape: no longer than a service, the default, twice it."""
@@ -49,13 +49,13 @@ def learner_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable
                  test_episodes: int = 30, **settings) -> Runs:
     """IL-U and IL-O (with the learner `settings`, e.g. ties="join") trained on `scenario`
     and tested beside FIFO without balking: the runs of the size claims."""
-    seeds = _seeds(seeds)
+    seeds = seed_list(seeds)
     learners = {}
-    test = [_tagged(evaluate(scenario, AlwaysJoin(), test_episodes, seeds), "FIFO")]
+    test = [tagged(evaluate(scenario, AlwaysJoin(), test_episodes, seeds), "FIFO")]
     for name, observe in (("IL-U", False), ("IL-O", True)):
         learner = IndependentLearners(observe_queue=observe, **settings)
         train(scenario, learner, episodes, seeds)
-        test.append(_tagged(evaluate(scenario, learner, test_episodes), name))
+        test.append(tagged(evaluate(scenario, learner, test_episodes), name))
         learners[name] = learner
     return Runs(scenario, pd.DataFrame(), pd.concat(test, ignore_index=True), learners)
 
@@ -81,7 +81,7 @@ def _claim_rows(runs: Runs, metric: str, gaps: dict, where: dict) -> list[dict]:
 
 
 def _choices(name, values, allowed) -> list:
-    return _items(name, values, lambda n, v: _check_choice(n, v, allowed))
+    return items_of(name, values, lambda n, v: check_choice(n, v, allowed))
 
 
 def landscape(readings: Iterable[str] = tuple(READING_TERMS),
@@ -98,14 +98,14 @@ def landscape(readings: Iterable[str] = tuple(READING_TERMS),
     where it is not solved), "exact": `exact` of each scenario, with its choices}."""
     readings = _choices("readings", readings, tuple(READING_TERMS))
     processes = _choices("event_processes", event_processes, EVENT_PROCESSES)
-    repairs = _items("repair_factors", repair_factors, lambda n, v: _check_real(
+    repairs = items_of("repair_factors", repair_factors, lambda n, v: check_real(
         n, v, *RATE_RANGE, what="a repair factor"))
     counts = _choices("nq_counts", nq_counts, NQ_CONVENTIONS)
     metrics = _choices("metrics", metrics, SIZE_METRICS)
     for name, value in (("episodes", episodes), ("test_episodes", test_episodes),
                         ("search_episodes", search_episodes)):
-        _check_int(name, value, 1)
-    seeds, search_seeds = _seeds(seeds), _seeds(search_seeds)
+        check_int(name, value, 1)
+    seeds, search_seeds = seed_list(seeds), seed_list(search_seeds)
     shared = sorted(set(seeds) & set(search_seeds))
     if shared:
         raise ValueError(f"search_seeds must differ from seeds; both hold {shared}")
@@ -138,7 +138,7 @@ def learner_choices(readings: Iterable[str] = ("literal", "rates"), episodes: in
     `LEARNER_CHOICES`, and C10 with the default IL-O under `noise` read as each of
     `NOISE_SCALES`. One row per (reading, choice, value, claim)."""
     readings = _choices("readings", readings, tuple(READING_TERMS))
-    _check_real("noise", noise, 0.0, 3 ** -0.5, what="a noise level", open_low=True,
+    check_real("noise", noise, 0.0, 3 ** -0.5, what="a noise level", open_low=True,
                 open_high=True)
     rows = []
     for reading in readings:

@@ -1,6 +1,6 @@
 """The best fixed policy of a class, found by search on common random numbers.
 
-Two classes of deterministic threshold rules (`balking.policies`):
+Two classes of deterministic threshold rules (`balking.agents.policies`):
 
 - `ThresholdPolicy`: join an event of type j iff N_q <= n_j, n_j in -1 .. capacity - 1
   (-1: never join); (capacity + 1)^n_events rules (216 in the paper's scenario), all of
@@ -11,7 +11,7 @@ Two classes of deterministic threshold rules (`balking.policies`):
   others fixed, sweep after sweep, until a sweep changes nothing. The result is a local
   optimum of the class, not its optimum.
 
-A search's result is kept like a run (`balking.cache.remembered`), found again by its
+A search's result is kept like a run (`balking.store.cache.remembered`), found again by its
 arguments on the same code. Every rule is evaluated on the same episodes (the test
 streams of the same seeds: common random numbers), so rules are compared with far less
 noise than their values have. The best of many rules by its sample mean is biased (the
@@ -34,15 +34,16 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from . import _kernel, cache
-from .policies import Policy, TaskThresholdPolicy, ThresholdPolicy
-from .runners import _run_fixed, _seeds, environment, policy_array
-from .scenario import Scenario, _check_scenario
-from .streams import streams
-from .validation import _check_choice, _check_int, _is_int
+from ..exact.optimal import OBJECTIVES
+from ..model import kernel
 
-OBJECTIVES = {"team_reward": 1.0, "idle_time": -1.0, "wait_time": -1.0}
-"""The objectives and their sense: +1 maximised, -1 minimised."""
+from ..store import cache
+from ..agents.policies import Policy, TaskThresholdPolicy, ThresholdPolicy
+from ..model.kernel import environment
+from ..simulation.runners import policy_array, run_fixed, seed_list
+from ..model.scenario import Scenario, check_scenario
+from ..model.streams import streams
+from ..model.checks import check_choice, check_int, is_int
 
 
 @dataclass(frozen=True)
@@ -63,7 +64,7 @@ class Scorer:
 
     def __init__(self, scenario: Scenario, objective: str, seeds: list[int], episodes: int):
         self.scenario, self.episodes = scenario, episodes
-        self.column = _kernel.METRICS.index(objective)
+        self.column = kernel.METRICS.index(objective)
         self.env = environment(scenario)
         self.phase = np.zeros(episodes, np.int64)
         self.factors = np.ones((episodes, 2))
@@ -75,7 +76,7 @@ class Scorer:
         """Seed k's episodes from its streams' start (a thread runs one seed at a time)."""
         for g, state in zip(self.streams[k], self.starts[k]):
             g.bit_generator.state = state
-        out = _run_fixed(self.env, join, self.phase, self.factors, self.streams[k],
+        out = run_fixed(self.env, join, self.phase, self.factors, self.streams[k],
                          lambda n: None)
         return out[:, self.column].mean()
 
@@ -100,9 +101,9 @@ def score(scenario: Scenario, policy: Policy, objective: str, seeds: list[int],
 
 
 def _check(scenario, objective, episodes):
-    _check_scenario(scenario)
-    _check_choice("objective", objective, tuple(OBJECTIVES))
-    return _check_int("episodes", episodes, 1)
+    check_scenario(scenario)
+    check_choice("objective", objective, tuple(OBJECTIVES))
+    return check_int("episodes", episodes, 1)
 
 
 def _levels(scenario, levels) -> list[int]:
@@ -110,7 +111,7 @@ def _levels(scenario, levels) -> list[int]:
     if levels is None:
         return list(range(-1, scenario.capacity))
     out = list(levels) if isinstance(levels, Iterable) and not isinstance(levels, str) else []
-    if not out or not all(_is_int(k) and -1 <= k < scenario.capacity for k in out):
+    if not out or not all(is_int(k) and -1 <= k < scenario.capacity for k in out):
         raise ValueError(f"levels must be None or integers in -1 .. {scenario.capacity - 1} "
                          f"(the scenario's capacity - 1), got {levels!r}")
     return sorted({int(k) for k in out})
@@ -136,7 +137,7 @@ def exhaustive(scenario: Scenario, objective: str = "team_reward",
                levels: Iterable[int] | None = None) -> Found:
     """Every `ThresholdPolicy` of `scenario` (with thresholds in `levels`, by default
     all), the best by `objective`."""
-    episodes, seeds = _check(scenario, objective, episodes), _seeds(seeds)
+    episodes, seeds = _check(scenario, objective, episodes), seed_list(seeds)
     levels = _levels(scenario, levels)
 
     def search():
@@ -162,8 +163,8 @@ def coordinate_ascent(scenario: Scenario, start: ThresholdPolicy,
     improved one threshold n_{j,t} at a time (t = 1 .. max tasks: a boat with no task
     left never decides; each set to the best of `levels`, by default every threshold)
     until a sweep improves nothing or `max_sweeps` sweeps."""
-    episodes, seeds = _check(scenario, objective, episodes), _seeds(seeds)
-    max_sweeps = _check_int("max_sweeps", max_sweeps, 1)
+    episodes, seeds = _check(scenario, objective, episodes), seed_list(seeds)
+    max_sweeps = check_int("max_sweeps", max_sweeps, 1)
     levels = _levels(scenario, levels)
     if not isinstance(start, ThresholdPolicy):
         raise TypeError(f"start must be a ThresholdPolicy, got {type(start).__name__}")
@@ -217,12 +218,12 @@ def validate(scenario: Scenario, policy: Policy, objective: str = "team_reward",
              ) -> tuple[float, float, float]:
     """The policy's mean objective per episode on other seeds than the search's, with a
     95 % t interval over seeds: (mean, low, high)."""
-    episodes, seeds = _check(scenario, objective, episodes), _seeds(seeds)
+    episodes, seeds = _check(scenario, objective, episodes), seed_list(seeds)
     per_seed = score(scenario, policy, objective, seeds, episodes)
     half = (stats.t.ppf(0.975, len(per_seed) - 1) * per_seed.std(ddof=1)
             / np.sqrt(len(per_seed)))
     return float(per_seed.mean()), float(per_seed.mean() - half), float(per_seed.mean() + half)
 
 
-__all__ = ["OBJECTIVES", "Found", "Scorer", "score", "exhaustive", "coordinate_ascent",
+__all__ = ["Found", "Scorer", "score", "exhaustive", "coordinate_ascent",
            "validate"]

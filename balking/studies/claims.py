@@ -20,11 +20,11 @@ Ceilings. The ceiling of a size claim is the best value of its statistic that an
 of the test phase reaches, the claim's reference fixed (C1: the least idle time's
 decrease against FIFO's, C2: the best team reward's gain over IL-U's, C3: the least idle
 time's decrease against IL-U's): the learners, the fixed policies and whatever else the
-runs' test phase holds (`balking.ceilings.with_best_rules` adds the best threshold rules
+runs' test phase holds (`balking.studies.ceilings.with_best_rules` adds the best threshold rules
 found by search), except those run under another operator (`CEILING_EXCLUDED`). The
 policy is chosen by its point estimate, then its interval is bootstrapped like the
 claim's. It is a lower bound of the best any policy could do: how far below the optimum
-it may stay is measured on the queue-only problem (`balking.ceilings.exact`).
+it may stay is measured on the queue-only problem (`balking.studies.ceilings.exact`).
 
 Statistics: the seeds are the independent replications. Each seed's episodes are averaged
 first (`per_seed`); an interval is a percentile bootstrap over seeds (`bootstrap`): the
@@ -41,12 +41,12 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
-from . import cache
+from ..store import cache
 from .experiments import Runs, one_at_a_time, per_seed
-from .scenario import READINGS, Scenario
+from ..model.scenario import READINGS, Scenario
 from .stats import moving_average
-from .validation import (_as_floats, _check_choice, _check_int, _check_memory, _check_real,
-                         _require)
+from ..model.checks import (as_floats, check_choice, check_int, check_memory, check_real,
+                         require)
 
 VERDICTS = ("reproduced", "direction only", "out of reach", "not reproduced", "not applicable")
 
@@ -118,8 +118,8 @@ def bootstrap(values, statistic: Callable[[np.ndarray], np.ndarray],
     `statistic` maps an array of column means, shape (B, k), to B values. Returns
     (statistic of the sample means, low, high) at the level `LEVEL`.
     """
-    values = _as_floats("values", values, "an array of numbers")
-    _require(values.ndim in (1, 2) and np.isfinite(values).all(), "values",
+    values = as_floats("values", values, "an array of numbers")
+    require(values.ndim in (1, 2) and np.isfinite(values).all(), "values",
              "a finite 1-D or 2-D array (a row per seed)", values)
     values = values[:, None] if values.ndim == 1 else values
     n = values.shape[0]
@@ -127,9 +127,9 @@ def bootstrap(values, statistic: Callable[[np.ndarray], np.ndarray],
         raise ValueError(f"values must hold at least 2 seeds (rows), got {n}")
     if not callable(statistic):
         raise TypeError(f"statistic must be a function, got {type(statistic).__name__}")
-    _check_int("n_resamples", n_resamples, 100)
-    _check_int("seed", seed, 0)
-    _check_memory(8 * n_resamples * (n + 2 * values.shape[1]),
+    check_int("n_resamples", n_resamples, 100)
+    check_int("seed", seed, 0)
+    check_memory(8 * n_resamples * (n + 2 * values.shape[1]),
                   f"n_resamples = {n_resamples} resamples of {n} seeds")
     rng = np.random.default_rng(seed)
     rows = rng.integers(0, n, size=(n_resamples, n))
@@ -164,12 +164,12 @@ def _curves(frame: pd.DataFrame, metric: str = "team_reward") -> np.ndarray:
     return frame.pivot(index="seed", columns="episode", values=metric).to_numpy()
 
 
-def _decrease(m):
+def percent_decrease(m):
     """100 (1 - a / b): how much lower, in %, the first column is than the second."""
     return 100 * (1 - m[:, 0] / m[:, 1])
 
 
-def _gain(m):
+def percent_gain(m):
     """100 (a - b) / |b|: how much higher, in %, the first column is than the second."""
     return 100 * (m[:, 0] - m[:, 1]) / np.abs(m[:, 1])
 
@@ -233,7 +233,7 @@ TIME_WORDS = {"idle_time": "idle time", "wait_time": "waiting time (service excl
 
 
 def _time_metric(metric: str) -> str:
-    return _check_choice("metric", metric, SIZE_METRICS)
+    return check_choice("metric", metric, SIZE_METRICS)
 
 
 def c1(runs: Runs, metric: str = "idle_time") -> Claim:
@@ -246,7 +246,7 @@ def c1(runs: Runs, metric: str = "idle_time") -> Claim:
     0; else "not reproduced".
     """
     _time_metric(metric)
-    return _size_claim("C1", 68.0, runs, "FIFO", metric, _decrease,
+    return _size_claim("C1", 68.0, runs, "FIFO", metric, percent_decrease,
                        f"% decrease of the test-phase {TIME_WORDS[metric]} per episode "
                        "(time units), IL-O vs FIFO")
 
@@ -257,7 +257,7 @@ def c2(runs: Runs) -> Claim:
     Ceiling: the best team reward of the test phase's policies, 100 (R_best - R_ILU) /
     |R_ILU|. Rule: as C1 with 56 %.
     """
-    return _size_claim("C2", 56.0, runs, "IL-U", "team_reward", _gain,
+    return _size_claim("C2", 56.0, runs, "IL-U", "team_reward", percent_gain,
                        "% gain of the test-phase team reward per episode, IL-O vs IL-U")
 
 
@@ -273,9 +273,9 @@ def c3(runs: Runs, metric: str = "idle_time") -> Claim:
     _time_metric(metric)
     note = f"% decrease of the test-phase {TIME_WORDS[metric]} per episode, IL-O vs IL-U"
     if metric == "idle_time":
-        wait = bootstrap(_wide(runs.test, ["IL-O", "IL-U"], "wait_time"), _decrease)
+        wait = bootstrap(_wide(runs.test, ["IL-O", "IL-U"], "wait_time"), percent_decrease)
         note += f"; of the waiting time (service excluded): {_fmt(*wait, 1)} %"
-    return _size_claim("C3", 40.0, runs, "IL-U", metric, _decrease, note)
+    return _size_claim("C3", 40.0, runs, "IL-U", metric, percent_decrease, note)
 
 
 def c4(runs: Runs) -> Claim:
@@ -307,11 +307,11 @@ def convergence_episode(curves: np.ndarray, window: int = 100, head: int = 100,
     """First episode at which the moving average of each curve (last axis) has made
     `share` of its total rise, from the mean of the first `head` episodes to the mean of
     the last `tail` (a fall for a falling curve); the curve's length if it never does."""
-    curves = np.atleast_2d(_as_floats("curves", curves, "an array of learning curves"))
-    _require(curves.ndim == 2 and curves.shape[1] >= 1, "curves",
+    curves = np.atleast_2d(as_floats("curves", curves, "an array of learning curves"))
+    require(curves.ndim == 2 and curves.shape[1] >= 1, "curves",
              "a 1-D or 2-D array of learning curves (episodes on the last axis)", curves)
-    head, tail = _check_int("head", head, 1), _check_int("tail", tail, 1)
-    _check_real("share", share, 0.0, 1.0, what="a share of the rise", open_low=True)
+    head, tail = check_int("head", head, 1), check_int("tail", tail, 1)
+    check_real("share", share, 0.0, 1.0, what="a share of the rise", open_low=True)
     return _crossing(moving_average(curves, window), curves[:, :head].mean(axis=1),
                      curves[:, -tail:].mean(axis=1), share)
 
@@ -471,7 +471,7 @@ def c10(runs: Runs) -> Claim:
     frame = _present(runs.noise, "noise")
     a = frame.noise.max()
     ilo = frame[frame.model == "IL-O"]
-    reward = bootstrap(_wide(ilo, [a, 0.0], "team_reward", by="noise"), _gain)
+    reward = bootstrap(_wide(ilo, [a, 0.0], "team_reward", by="noise"), percent_gain)
     idle = bootstrap(_wide(frame[frame.noise == a], ["IL-O", "FIFO"], "idle_time"), _diff)
     met = int(abs(reward[0]) <= 10) + int(idle[2] < 0)
     return Claim("C10", np.nan, *reward, _all_verdict(met, 2),
@@ -519,11 +519,11 @@ def claims_table(runs_by_reading: dict[str, Runs]) -> pd.DataFrame:
 
 
 HEADLINES = {
-    "idle IL-O vs FIFO": (["IL-O", "FIFO"], "idle_time", _decrease),
-    "reward IL-O vs IL-U": (["IL-O", "IL-U"], "team_reward", _gain),
-    "idle IL-O vs IL-U": (["IL-O", "IL-U"], "idle_time", _decrease),
-    "reward IL-O vs TL": (["IL-O", "TL"], "team_reward", _gain),
-    "idle IL-O vs TL": (["IL-O", "TL"], "idle_time", _decrease),
+    "idle IL-O vs FIFO": (["IL-O", "FIFO"], "idle_time", percent_decrease),
+    "reward IL-O vs IL-U": (["IL-O", "IL-U"], "team_reward", percent_gain),
+    "idle IL-O vs IL-U": (["IL-O", "IL-U"], "idle_time", percent_decrease),
+    "reward IL-O vs TL": (["IL-O", "TL"], "team_reward", percent_gain),
+    "idle IL-O vs TL": (["IL-O", "TL"], "idle_time", percent_decrease),
 }
 """The headline ratios, in %, positive when IL-O is better: an idle time's decrease
 100 (1 - I_ILO / I_other), a reward's gain 100 (R_ILO - R_other) / |R_other|."""
@@ -532,7 +532,7 @@ HEADLINES = {
 def headline(runs: Runs) -> pd.DataFrame:
     """The headline ratios of a test phase: columns ratio, mean, ci_low, ci_high (%)."""
     if not isinstance(runs, Runs):
-        raise TypeError(f"runs must be Runs (see balking.experiments), got {type(runs).__name__}")
+        raise TypeError(f"runs must be Runs (see balking.studies.experiments), got {type(runs).__name__}")
     rows = []
     for name, (models, metric, statistic) in HEADLINES.items():
         point, low, high = bootstrap(_wide(runs.test, models, metric), statistic)
@@ -552,9 +552,9 @@ def headline_sensitivity(readings: Iterable[str], factors: dict[str, Iterable],
     each reading, the reading itself a factor: columns factor, value (`factor_label`),
     reading, ratio, mean, ci_low, ci_high. A study (its table kept by `cache.stored`)."""
     listed = isinstance(readings, Iterable) and not isinstance(readings, str)
-    _require(listed, "readings", f"a non-empty list of {READINGS}", readings)
-    readings = [_check_choice(f"readings[{i}]", r, READINGS) for i, r in enumerate(readings)]
-    _require(len(readings) > 0, "readings", f"a non-empty list of {READINGS}", readings)
+    require(listed, "readings", f"a non-empty list of {READINGS}", readings)
+    readings = [check_choice(f"readings[{i}]", r, READINGS) for i, r in enumerate(readings)]
+    require(len(readings) > 0, "readings", f"a non-empty list of {READINGS}", readings)
     # one_at_a_time checks every input now and runs each setting only when it is read.
     settings = {r: one_at_a_time(Scenario(reading=r), {"reading": [r], **factors}
                                  if isinstance(factors, Mapping) else factors,

@@ -16,7 +16,7 @@ that depend on other, already checked, parameters (`check(params, last=integer(1
 episodes))`).
 
 A rule is a function `rule(name, value)` that raises `ValueError` naming `name`:
-`integer` and `real` (the range checks of `balking.validation`), `field` (a `Scenario`
+`integer` and `real` (the range checks of `balking.model.checks`), `field` (a `Scenario`
 field's own check) and `each` (every item of a list).
 
 The commentary that quotes results is written by code, so that it says what this run
@@ -33,8 +33,8 @@ import re
 import textwrap
 from collections.abc import Callable, Iterable
 
-from .scenario import Scenario
-from .validation import _check_int, _check_real, _is_int, _is_real
+from ..model.scenario import Scenario
+from ..model.checks import check_int, check_real, is_int, is_real
 
 Rule = Callable[[str, object], None]
 
@@ -56,9 +56,9 @@ def record_defaults(namespace: dict) -> None:
 def _type_error(name: str, default, value) -> str | None:
     """Why `value` cannot replace `default` (an int may replace a float), or None."""
     if isinstance(default, float):
-        ok = _is_real(value)
+        ok = is_real(value)
     elif isinstance(default, int) and not isinstance(default, bool):
-        ok = _is_int(value)
+        ok = is_int(value)
     else:
         ok = isinstance(value, type(default))
     if ok:
@@ -120,14 +120,14 @@ def check(params: dict, **rules: Rule) -> None:
 
 def integer(low: int, high: int | None = None) -> Rule:
     """An integer (not a bool) in [low, high] (no upper bound if `high` is None)."""
-    return lambda name, value: _check_int(name, value, low, high)
+    return lambda name, value: check_int(name, value, low, high)
 
 
 def real(low: float, high: float = math.inf, *, open_low: bool = False,
          open_high: bool = False) -> Rule:
     """A real number (an int is accepted, NaN is not) in [low, high], each bound excluded
     if `open_low` or `open_high`."""
-    return lambda name, value: _check_real(name, value, low, high, open_low=open_low,
+    return lambda name, value: check_real(name, value, low, high, open_low=open_low,
                                            open_high=open_high)
 
 

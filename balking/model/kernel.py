@@ -78,12 +78,16 @@ Learning
 References: the paper (Raeissi & Farinelli), and Naor (1969) for the queue.
 """
 
+from __future__ import annotations
+
 from collections import namedtuple
 
 import numpy as np
 from numba import njit
 from numba.core import cgutils
 from numba.extending import intrinsic
+
+from .scenario import Scenario, Schedule, as_schedule
 
 AUTONOMY, WAITING, FAILED = 0, 1, 2
 """Boat status codes; a request's kind is WAITING (a join's) or FAILED (a repair)."""
@@ -139,6 +143,39 @@ METRICS = ("team_reward", "idle_time", "wait_time", "service_time", "joins", "ba
            "failures", "decisions", "mean_queue", "mission_time", "max_in_system",
            "tasks_done")
 """Columns of an episode's metrics (`metrics`)."""
+
+
+PROCESSES = {"autonomy": AUTONOMY_ONLY, "per-boat": PER_BOAT, "any-boat": ANY_BOAT}
+"""The code of each of the scenario's event processes."""
+
+
+def environment(schedule: Scenario | Schedule) -> Env:
+    """The compiled model of a scenario or schedule: its settings packed into `Env`.
+
+    Parameters
+    ----------
+    schedule : Scenario or Schedule
+        The scenario, or a schedule of scenarios by episode.
+
+    Returns
+    -------
+    Env
+        `cfg` (the settings `N_BOATS` .. `N_EVENTS` and each boat's tasks from `TASKS0`)
+        and `par` (one row per phase, in the columns named by `columns`).
+    """
+    schedule = as_schedule(schedule)
+    base = schedule.base
+    cfg = np.zeros(TASKS0 + base.n_boats, np.int64)
+    cfg[:TASKS0] = (base.n_boats, base.episode_events, base.discipline == "sjf",
+                    base.nq_counts == "system", PROCESSES[base.event_process],
+                    base.capacity, max(base.tasks), base.n_events)
+    cfg[TASKS0:] = base.tasks
+    n_q = np.arange(base.capacity + 1)
+    par = np.array([np.concatenate((
+        [s.lam, s.mu, s.task_time, s.repair_factor, s.R_T], np.cumsum(s.event_mix),
+        s.p_fail, s.reward_join(n_q), s.reward_fail(n_q))) for _, s in schedule.phases])
+    par[:, MIX + base.n_events - 1] = 1.0
+    return Env(cfg, par)
 
 
 def columns(cfg) -> dict[str, int]:

@@ -1,8 +1,8 @@
 """The simulator as environments: PettingZoo's agent-environment cycle and a Gymnasium
 view of the team.
 
-Both step the compiled dynamics of `balking._kernel` (`reset`, `step`) that `train` and
-`evaluate` run, on the test-phase streams of a seed (`balking.streams`): episode e after
+Both step the compiled dynamics of `balking.model.kernel` (`reset`, `step`) that `train` and
+`evaluate` run, on the test-phase streams of a seed (`balking.model.streams`): episode e after
 `reset(seed=s)` is episode e of `evaluate(scenario, policy, seeds=[s])`.
 
 `env(scenario)` (the bare class: `raw_env`) is the multi-agent view, exactly the
@@ -19,10 +19,10 @@ from gymnasium import spaces
 from pettingzoo import AECEnv
 from pettingzoo.utils import wrappers
 
-from . import _kernel
-from .runners import environment
-from .scenario import Scenario
-from .streams import streams
+from ..model import kernel
+from ..model.kernel import environment
+from ..model.scenario import Scenario
+from ..model.streams import streams
 
 STATUS_NAMES = ("A", "W", "F")
 
@@ -43,7 +43,7 @@ class _Episode:
                             f"{type(scenario).__name__}")
         self.scenario = scenario
         self.model = environment(scenario)
-        self.sim = _kernel.new_sim(self.model)
+        self.sim = kernel.new_sim(self.model)
         self.rngs = None
         self._tasks = np.zeros(scenario.n_boats, np.int64)
 
@@ -54,54 +54,54 @@ class _Episode:
             if seed is None:
                 seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
             self.rngs = streams(int(seed), "test")
-        return _kernel.reset(*self.model, *self.sim, self.rngs.environment, 0, 1.0, 1.0)
+        return kernel.reset(*self.model, *self.sim, self.rngs.environment, 0, 1.0, 1.0)
 
     def act(self, action) -> tuple[float, bool]:
         """The deciding boat's action: the reward and whether another decision follows."""
         if not (isinstance(action, (int, np.integer)) and not isinstance(action, bool)
                 and action in (0, 1)):
             raise ValueError(f"action must be 0 (join) or 1 (balk), got {action!r}")
-        reward, more = _kernel.step(*self.model, *self.sim, int(action))
-        if more == _kernel.NEW_PAGE:
-            more = _kernel.resume(*self.model, *self.sim, self.rngs.overflow)
+        reward, more = kernel.step(*self.model, *self.sim, int(action))
+        if more == kernel.NEW_PAGE:
+            more = kernel.resume(*self.model, *self.sim, self.rngs.overflow)
         return float(reward), bool(more)
 
     @property
     def boat(self) -> int:
-        return int(self.sim.ints[_kernel.I_BOAT])
+        return int(self.sim.ints[kernel.I_BOAT])
 
     @property
     def event(self) -> int:
-        return int(self.sim.ints[_kernel.I_EVENT])
+        return int(self.sim.ints[kernel.I_EVENT])
 
     def tasks(self) -> np.ndarray:
         """Each boat's tasks left now."""
         model, sim = self.model, self.sim
-        _kernel.every_tasks_left(model.cfg, sim.boats, sim.clocks, sim.floats, self._tasks)
+        kernel.every_tasks_left(model.cfg, sim.boats, sim.clocks, sim.floats, self._tasks)
         return self._tasks
 
     def n_q(self) -> int:
         """The queue size a boat sees now (as `Scenario.nq_counts` says)."""
         i = self.sim.ints
-        return int(i[_kernel.I_QUEUED] + (i[_kernel.I_BUSY] if self.scenario.nq_counts
+        return int(i[kernel.I_QUEUED] + (i[kernel.I_BUSY] if self.scenario.nq_counts
                                           == "system" else 0))
 
     def metrics(self) -> dict[str, float]:
-        out = np.empty(len(_kernel.METRICS))
+        out = np.empty(len(kernel.METRICS))
         sim = self.sim
-        _kernel.metrics(self.model.cfg, sim.boats, sim.clocks, sim.ints, sim.floats, out)
-        return dict(zip(_kernel.METRICS, out.tolist()))
+        kernel.metrics(self.model.cfg, sim.boats, sim.clocks, sim.ints, sim.floats, out)
+        return dict(zip(kernel.METRICS, out.tolist()))
 
     def text(self) -> str:
         """The state as text: time, decisions, each boat, the operator's queue."""
         boats, i, f = self.sim.boats, self.sim.ints, self.sim.floats
-        cells = " ".join(f"{b}:{STATUS_NAMES[boats[b, _kernel.STATUS]]}{tasks}"
+        cells = " ".join(f"{b}:{STATUS_NAMES[boats[b, kernel.STATUS]]}{tasks}"
                          for b, tasks in enumerate(self.tasks()))
-        served = f"boat {i[_kernel.I_S_BOAT]}" if i[_kernel.I_BUSY] else "nobody"
-        return (f"t = {f[_kernel.F_T]:.2f}, decision {i[_kernel.I_DECISIONS]} of "
+        served = f"boat {i[kernel.I_S_BOAT]}" if i[kernel.I_BUSY] else "nobody"
+        return (f"t = {f[kernel.F_T]:.2f}, decision {i[kernel.I_DECISIONS]} of "
                 f"{self.scenario.episode_events}; boats (status, tasks left) {cells}; "
-                f"operator serving {served}, {i[_kernel.I_QUEUED]} waiting; "
-                f"team reward {f[_kernel.F_REWARD]:.3f}")
+                f"operator serving {served}, {i[kernel.I_QUEUED]} waiting; "
+                f"team reward {f[kernel.F_REWARD]:.3f}")
 
 
 class raw_env(AECEnv):
@@ -242,7 +242,7 @@ class TeamEnv(gymnasium.Env):
         boats = episode.sim.boats
         head = ([episode.scenario.n_boats, episode.scenario.n_events] if self._over
                 else [episode.boat, episode.event])
-        cells = np.column_stack((boats[:, _kernel.STATUS], episode.tasks())).ravel()
+        cells = np.column_stack((boats[:, kernel.STATUS], episode.tasks())).ravel()
         return np.concatenate((np.array(head, dtype=np.int64), cells))
 
     def reset(self, *, seed=None, options=None):

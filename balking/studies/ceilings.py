@@ -1,12 +1,12 @@
 """How far the model lets the size claims C1-C3 go: the best rules found, and exact bounds.
 
-A size claim's ceiling (`balking.claims.ceiling`) is the best value of its statistic over
+A size claim's ceiling (`balking.studies.claims.ceiling`) is the best value of its statistic over
 the policies of a test phase. `with_best_rules` adds to a test phase the best rules of two
 classes for each objective (team reward for C2, idle or waiting time for C1 and C3):
 
-- thresholds per event type (`ThresholdPolicy`): every rule, by `balking.search.exhaustive`;
+- thresholds per event type (`ThresholdPolicy`): every rule, by `balking.studies.search.exhaustive`;
 - thresholds per event type and tasks left (`TaskThresholdPolicy`): coordinate ascent
-  from the best rule of the first class (`balking.search.coordinate_ascent`), a local
+  from the best rule of the first class (`balking.studies.search.coordinate_ascent`), a local
   optimum of its class;
 
 both searched on their own seeds (`SEARCH_SEEDS`), then run on the test phase's seeds and
@@ -16,7 +16,7 @@ holds up to `episode_events` requests; the thresholds tried are then -1 .. n_boa
 "always" (`search_levels`).
 
 The classes may stay below the optimum. `exact` measures by how much on the queue-only
-version of a scenario (`balking.optimal.queue_only`), where the optimum of each objective
+version of a scenario (`balking.exact.optimal.queue_only`), where the optimum of each objective
 is known exactly: the exact optimum, the best threshold rule (exactly evaluated) and FIFO.
 `exact_claims` gives the size claims' exact ceilings there beside the learners' values.
 """
@@ -30,14 +30,14 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
-from .claims import SIZE_METRICS, _decrease, _gain, bootstrap, c1, c2, c3
-from .experiments import Runs, _tagged, per_seed
-from .optimal import policy_value, queue_only, solve
-from .policies import AlwaysJoin, Policy, TaskThresholdPolicy, ThresholdPolicy
-from .runners import _seeds, evaluate
-from .scenario import Scenario, _check_scenario
+from .claims import SIZE_METRICS, percent_decrease, percent_gain, bootstrap, c1, c2, c3
+from .experiments import Runs, tagged, per_seed
+from ..exact.optimal import policy_value, queue_only, solve
+from ..agents.policies import AlwaysJoin, Policy, TaskThresholdPolicy, ThresholdPolicy
+from ..simulation.runners import seed_list, evaluate
+from ..model.scenario import Scenario, check_scenario
 from .search import OBJECTIVES, coordinate_ascent, exhaustive
-from .validation import _check_choice
+from ..model.checks import check_choice
 
 SEARCH_SEEDS = range(1000, 1010)
 """The seeds of the searches: none of the test phases' (0 .. seeds - 1 < 1000)."""
@@ -47,8 +47,8 @@ SEARCH_EPISODES = 40
 METRICS = tuple(OBJECTIVES)
 """team_reward, idle_time, wait_time: the exact values' columns."""
 
-SIZE_CLAIMS = {"C1": (68.0, "FIFO", _decrease), "C2": (56.0, "IL-U", _gain),
-               "C3": (40.0, "IL-U", _decrease)}
+SIZE_CLAIMS = {"C1": (68.0, "FIFO", percent_decrease), "C2": (56.0, "IL-U", percent_gain),
+               "C3": (40.0, "IL-U", percent_decrease)}
 """Per size claim: the paper's figure, the reference model and the statistic."""
 
 
@@ -89,7 +89,7 @@ def best_rules(scenario: Scenario, objective: str, seeds: int | Iterable[int] = 
 def _test_shape(runs: Runs) -> tuple[list[int], int]:
     """The seeds and episodes per seed of a test phase."""
     if not isinstance(runs, Runs):
-        raise TypeError(f"runs must be Runs (see balking.experiments), got "
+        raise TypeError(f"runs must be Runs (see balking.studies.experiments), got "
                         f"{type(runs).__name__}")
     return sorted(int(s) for s in runs.test.seed.unique()), int(runs.test.episode.max()) + 1
 
@@ -101,9 +101,9 @@ def with_best_rules(runs: Runs, objectives: Iterable[str] = ("team_reward", "idl
     """`runs` with the best rules for each of `objectives` (searched on `seeds`, which must
     differ from the test phase's) and any other `rules`, run in its test phase under
     `runs.scenario`: one model each, named by `rule_name`."""
-    objectives = [_check_choice("objectives", o, METRICS) for o in objectives]
+    objectives = [check_choice("objectives", o, METRICS) for o in objectives]
     test_seeds, test_episodes = _test_shape(runs)
-    seeds = _seeds(seeds)
+    seeds = seed_list(seeds)
     shared = sorted(set(seeds) & set(test_seeds))
     if shared:
         raise ValueError(f"seeds must differ from the test phase's seeds; both hold {shared}")
@@ -111,7 +111,7 @@ def with_best_rules(runs: Runs, objectives: Iterable[str] = ("team_reward", "idl
     for objective in objectives:
         found += best_rules(runs.scenario, objective, seeds, episodes)
     named = {rule_name(p): p for p in found}
-    frames = [_tagged(evaluate(runs.scenario, p, test_episodes, test_seeds), name)
+    frames = [tagged(evaluate(runs.scenario, p, test_episodes, test_seeds), name)
               for name, p in named.items() if name not in set(runs.test.model)]
     return replace(runs, test=pd.concat([runs.test, *frames], ignore_index=True))
 
@@ -120,7 +120,7 @@ def exact(scenario: Scenario) -> pd.DataFrame:
     """On `queue_only(scenario)`, exactly: per objective, the optimal policy's and the best
     threshold rule's expected team reward, idle and waiting time of an episode; and
     FIFO's (objective "none"). Columns objective, policy, rule, and the three metrics."""
-    problem = queue_only(_check_scenario(scenario))
+    problem = queue_only(check_scenario(scenario))
     every = itertools.product(range(-1, problem.n_boats), repeat=problem.n_events)
     values = {rule: policy_value(problem, ThresholdPolicy(rule).join_table(problem), METRICS)
               for rule in every}
@@ -153,7 +153,7 @@ def exact_claims(runs: Runs, table: pd.DataFrame, metric: str = "idle_time") -> 
     best threshold rule's; C1's reference is FIFO's exact value, C2's and C3's IL-U's
     per-seed values, so that only they make the ceilings' intervals. `metric`: C1's and
     C3's idle or waiting time."""
-    _check_choice("metric", metric, SIZE_METRICS)
+    check_choice("metric", metric, SIZE_METRICS)
     _test_shape(runs)
     measured = {"C1": c1(runs, metric), "C2": c2(runs), "C3": c3(runs, metric)}
     fifo = float(table.loc[table.policy == "FIFO", metric].iloc[0])

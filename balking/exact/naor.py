@@ -8,7 +8,7 @@ revenue-maximising policies all reduce to a choice of K.
 
 Inputs are checked: R, C, lam and mu must lie in `REAL_RANGE`, capacities be integers
 >= 0, and a distribution or a search that would need more memory than
-`balking.validation.MEMORY_LIMIT` is refused before anything is allocated.
+`balking.model.checks.MEMORY_LIMIT` is refused before anything is allocated.
 
 References
 ----------
@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .validation import _check_int, _check_memory, _check_real, _int_text
+from ..model.checks import check_int, check_memory, check_real, int_text
 
 __all__ = [
     "REAL_RANGE",
@@ -51,18 +51,18 @@ _FLOAT = 8
 
 def _check_positive(name: str, value) -> float:
     """`value` as a float, or ValueError unless it is a real number in `REAL_RANGE`."""
-    return _check_real(name, value, *REAL_RANGE, what="a finite real number")
+    return check_real(name, value, *REAL_RANGE, what="a finite real number")
 
 
 def _check_rtol(value) -> float:
     """A relative tolerance in [0, 1): 1 or more would make every value a tie."""
-    return _check_real("rtol", value, 0.0, 1.0, what="a relative tolerance", open_high=True)
+    return check_real("rtol", value, 0.0, 1.0, what="a relative tolerance", open_high=True)
 
 
 def _check_capacities(name: str, value) -> np.ndarray:
     """Return ``value`` as an int64 array, or raise ValueError unless all are integers >= 0."""
     if isinstance(value, numbers.Integral):
-        return np.asarray(_check_int(name, value, 0), dtype=np.int64)
+        return np.asarray(check_int(name, value, 0), dtype=np.int64)
     array = np.asarray(value)
     if array.size and (array.dtype.kind not in "iu" or array.min() < 0
                        or array.max() > np.iinfo(np.int64).max):
@@ -72,7 +72,7 @@ def _check_capacities(name: str, value) -> np.ndarray:
 
 def _check_states(what: str, K: int, arrays: int) -> None:
     """Refuse, before allocating, `arrays` working arrays of K + 1 floats beyond the limit."""
-    _check_memory(arrays * _FLOAT * (K + 1), f"{what} ({arrays} arrays of K + 1 floats)")
+    check_memory(arrays * _FLOAT * (K + 1), f"{what} ({arrays} arrays of K + 1 floats)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,8 +97,8 @@ class MM1K:
     def __post_init__(self):
         lam = _check_positive("lam", self.lam)
         mu = _check_positive("mu", self.mu)
-        K = _check_int("K", self.K, 0)
-        _check_states(f"K = {_int_text(K)}", K, 4)
+        K = check_int("K", self.K, 0)
+        _check_states(f"K = {int_text(K)}", K, 4)
         log_weights = np.arange(K + 1) * (math.log(lam) - math.log(mu))
         weights = np.exp(log_weights - log_weights.max())
         pi = weights / weights.sum()
@@ -218,7 +218,7 @@ def _on_curve(curve, R, C, lam, mu, K):
     lam, mu = _check_positive("lam", lam), _check_positive("mu", mu)
     ks = _check_capacities("K", K)
     K_max = int(ks.max()) if ks.size else 0
-    _check_states(f"K up to {_int_text(K_max)}", K_max, _CURVE_ARRAYS)
+    _check_states(f"K up to {int_text(K_max)}", K_max, _CURVE_ARRAYS)
     values = curve(R, C, lam, mu, K_max)[ks]
     return float(values) if values.ndim == 0 else values
 
@@ -253,7 +253,7 @@ def _search(R, C, lam, mu, rtol) -> tuple[float, float, float, float, float, int
     lam, mu = _check_positive("lam", lam), _check_positive("mu", mu)
     rtol = _check_rtol(rtol)
     K_max = naor_threshold(R, C, mu) + 1
-    _check_states(f"R * mu / C = {R * mu / C:.3g}, searched up to K = {_int_text(K_max)},",
+    _check_states(f"R * mu / C = {R * mu / C:.3g}, searched up to K = {int_text(K_max)},",
                   K_max, _CURVE_ARRAYS)
     return R, C, lam, mu, rtol, K_max
 

@@ -27,8 +27,7 @@ import numpy as np
 import pandas as pd
 import seaborn as sns
 
-ROOT = Path(__file__).resolve().parent.parent
-"""The folder holding `balking/` (the repository root of a checkout)."""
+from ..store.paths import ROOT, output_root
 
 PALETTE = {"TL": "#0072B2", "IL-U": "#E69F00", "IL-O": "#009E73", "FIFO": "#D55E00",
            "SJF": "#CC79A7", "Naor": "#56B4E9", "always-balk": "#999999",
@@ -38,11 +37,6 @@ PALETTE = {"TL": "#0072B2", "IL-U": "#E69F00", "IL-O": "#009E73", "FIFO": "#D55E
 _METADATA = {"png": {"Software": None}, "pdf": {"CreationDate": None, "Producer": None},
              "svg": {"Date": None}}
 
-
-def output_root() -> Path:
-    """Where figures/ and data/ are written: `$BALKING_OUTPUT`, else ./balking-output."""
-    folder = os.environ.get("BALKING_OUTPUT")
-    return Path(folder) if folder else Path.cwd() / "balking-output"
 
 
 def style() -> None:

@@ -2,7 +2,7 @@
 
 `train` runs the learning phase of a learner, `evaluate` the test phase of a trained
 learner or a fixed policy. Both return one row per (seed, episode). Seed `s` drives the
-streams of `balking.streams`: one set for training, one for testing, the environment's
+streams of `balking.model.streams`: one set for training, one for testing, the environment's
 apart from the agent's, so that on one seed every policy meets the same environment.
 Seeds run in threads (the compiled loops release the GIL), on every core.
 """
@@ -18,12 +18,14 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pandas as pd
 
-from . import _kernel, cache
-from .learners import KeptArrays, QLearner, _radices
-from .policies import Policy
-from .scenario import SCHEDULABLE, Scenario, Schedule, _is_int, _is_real, as_schedule
-from .validation import _check_memory
-from .streams import streams
+from ..model import kernel
+from ..model.kernel import environment
+from ..store import cache
+from ..agents.learners import KeptArrays, QLearner, state_radices
+from ..agents.policies import Policy
+from ..model.scenario import SCHEDULABLE, Scenario, Schedule, is_int, is_real, as_schedule
+from ..model.checks import check_memory
+from ..model.streams import streams
 
 CHUNK = 50_000
 """Decisions (episodes times `episode_events`) a thread simulates at most, but for one
@@ -33,7 +35,7 @@ depend on it; each call costs some 30 microseconds of the arguments' checks)."""
 COUNTS = ("joins", "balks", "failures", "decisions", "max_in_system", "tasks_done")
 
 MEMO_TABLE_BYTES = 2**23
-"""A training run is kept by `balking.cache.remembered` only if its table, as kept
+"""A training run is kept by `balking.store.cache.remembered` only if its table, as kept
 (`KeptArrays`: a sparse table's rows in use), is no larger: the independent learners'
 are, and the team learner's up to some 16 000 episodes (about 1.5 MiB after 4000)."""
 
@@ -41,20 +43,17 @@ NOISE_SCALES = ("half-width", "stdev")
 """What a noise level a means: the half-width of the uniform factor 1 + U(-a, a), or its
 standard deviation (a half-width of a sqrt(3))."""
 
-PROCESSES = {"autonomy": _kernel.AUTONOMY_ONLY, "per-boat": _kernel.PER_BOAT,
-             "any-boat": _kernel.ANY_BOAT}
-
-_FRAME_BYTES = 8 * (5 + len(_kernel.METRICS))
+_FRAME_BYTES = 8 * (5 + len(kernel.METRICS))
 """Bytes of one row of a runner's table."""
 
 
-def _seeds(seeds) -> list[int]:
-    if _is_int(seeds):
+def seed_list(seeds) -> list[int]:
+    if is_int(seeds):
         if seeds < 1:
             raise ValueError(f"seeds must be a count >= 1 or a list of seeds, got {seeds}")
         return list(range(int(seeds)))
     out = list(seeds) if isinstance(seeds, Iterable) and not isinstance(seeds, str) else []
-    if (not out or not all(_is_int(s) and s >= 0 for s in out)
+    if (not out or not all(is_int(s) and s >= 0 for s in out)
             or len(set(out)) != len(out)):
         raise ValueError(f"seeds must be a count >= 1 or distinct non-negative integers, "
                          f"got {seeds!r}")
@@ -62,7 +61,7 @@ def _seeds(seeds) -> list[int]:
 
 
 def _episodes(episodes) -> int:
-    if not _is_int(episodes) or episodes < 1:
+    if not is_int(episodes) or episodes < 1:
         raise ValueError(f"episodes must be an integer >= 1, got {episodes!r}")
     return int(episodes)
 
@@ -90,23 +89,6 @@ def _show_progress(progress: bool | None) -> bool:
     return progress
 
 
-def environment(schedule: Scenario | Schedule) -> _kernel.Env:
-    """The compiled model of a scenario or schedule: one row of parameters per phase."""
-    schedule = as_schedule(schedule)
-    base = schedule.base
-    cfg = np.zeros(_kernel.TASKS0 + base.n_boats, np.int64)
-    cfg[:_kernel.TASKS0] = (base.n_boats, base.episode_events, base.discipline == "sjf",
-                          base.nq_counts == "system", PROCESSES[base.event_process],
-                          base.capacity, max(base.tasks), base.n_events)
-    cfg[_kernel.TASKS0:] = base.tasks
-    n_q = np.arange(base.capacity + 1)
-    par = np.array([np.concatenate((
-        [s.lam, s.mu, s.task_time, s.repair_factor, s.R_T], np.cumsum(s.event_mix),
-        s.p_fail, s.reward_join(n_q), s.reward_fail(n_q))) for _, s in schedule.phases])
-    par[:, _kernel.MIX + base.n_events - 1] = 1.0
-    return _kernel.Env(cfg, par)
-
-
 def _phase_of(schedule: Schedule, first: int, n: int) -> np.ndarray:
     """The phase in force at each of the episodes first .. first + n - 1."""
     starts = np.array([start for start, _ in schedule.phases])
@@ -122,9 +104,9 @@ def _check_horizon(schedule: Schedule, last: int) -> None:
 
 def _frame(out, env, phase, factors, first: int, seed: int, name: str) -> pd.DataFrame:
     columns = {"policy": name, "seed": seed, "episode": np.arange(first, first + len(out)),
-               "lam": env.par[phase, _kernel.LAM] * factors[:, 0],
-               "mu": env.par[phase, _kernel.MU] * factors[:, 1]}
-    for j, metric in enumerate(_kernel.METRICS):
+               "lam": env.par[phase, kernel.LAM] * factors[:, 0],
+               "mu": env.par[phase, kernel.MU] * factors[:, 1]}
+    for j, metric in enumerate(kernel.METRICS):
         columns[metric] = out[:, j].astype(np.int64) if metric in COUNTS else out[:, j]
     return pd.DataFrame(columns)
 
@@ -146,7 +128,7 @@ def _parallel(one, seeds: list[int], total: int, progress: bool | None, desc: st
 
 
 def _chunks(n: int, env, tick):
-    size = max(1, CHUNK // int(env.cfg[_kernel.EPISODE_EVENTS]))
+    size = max(1, CHUNK // int(env.cfg[kernel.EPISODE_EVENTS]))
     for start in range(0, n, size):
         stop = min(start + size, n)
         yield start, stop
@@ -154,13 +136,13 @@ def _chunks(n: int, env, tick):
 
 
 def _run(env, table, spec, rule, phase, factors, rngs, learn: bool, first: int, tick):
-    """Episodes of a policy (see `_kernel.run`), in chunks; returns their metrics and the
+    """Episodes of a policy (see `kernel.run`), in chunks; returns their metrics and the
     table (a new one if a sparse table grew)."""
-    sim = _kernel.new_sim(env)
-    out = np.empty((len(phase), len(_kernel.METRICS)))
+    sim = kernel.new_sim(env)
+    out = np.empty((len(phase), len(kernel.METRICS)))
     key = np.zeros(table.keys.shape[1], np.int64)
     for start, stop in _chunks(len(phase), env, tick):
-        table = _kernel.run(env, sim, phase[start:stop], factors[start:stop], *rngs[:3], table,
+        table = kernel.run(env, sim, phase[start:stop], factors[start:stop], *rngs[:3], table,
                             spec, rule, learn, first + start, key, out[start:stop])
     return out, table
 
@@ -172,18 +154,18 @@ def _run_learner(env, learner: QLearner, table, phase, factors, rngs, learn: boo
     return out
 
 
-def _run_fixed(env, join, phase, factors, rngs, tick):
+def run_fixed(env, join, phase, factors, rngs, tick):
     """A fixed policy's episodes, join = P(Join) by [event, tasks, N_q] (`policy_array`), as
-    a dense table of those states with P(Join) in its Join column (`_kernel.FIXED`); the
+    a dense table of those states with P(Join) in its Join column (`kernel.FIXED`); the
     table of a policy that ignores the tasks left has no tasks, so that the loop does not
     count them."""
     _, T, K = join.shape
     by_tasks = not (join == join[:, :1]).all()
     join = join if by_tasks else join[:, :1]
-    table = _kernel.dense_table(join.size, 1, 0.0)
-    table.Q[:, _kernel.JOIN] = join.reshape(-1)
-    spec = _kernel.Spec(np.array([0, join.shape[1] * K, K * by_tasks, 1], np.int64), 0, T, 0)
-    return _run(env, table, spec, _kernel.FIXED, phase, factors, rngs, False, 0, tick)[0]
+    table = kernel.dense_table(join.size, 1, 0.0)
+    table.Q[:, kernel.JOIN] = join.reshape(-1)
+    spec = kernel.Spec(np.array([0, join.shape[1] * K, K * by_tasks, 1], np.int64), 0, T, 0)
+    return _run(env, table, spec, kernel.FIXED, phase, factors, rngs, False, 0, tick)[0]
 
 
 def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,
@@ -198,13 +180,13 @@ def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,
     if not isinstance(learner, QLearner):
         raise TypeError(f"learner must be a QLearner, got {type(learner).__name__}")
     schedule = as_schedule(scenario)
-    episodes, seeds = _episodes(episodes), _seeds(seeds)
+    episodes, seeds = _episodes(episodes), seed_list(seeds)
     _check_size(episodes, seeds)
     _check_tables(learner, schedule.base, training=True)
     tables = {seed: learner.table(seed, schedule.base) for seed in seeds}
     for table in tables.values():
         if table.sparse:
-            _check_memory((table.n_rows + schedule.base.episode_events) * table.row_bytes,
+            check_memory((table.n_rows + schedule.base.episode_events) * table.row_bytes,
                           f"{learner.name}'s table, with room for an episode of "
                           f"{schedule.base.episode_events} decisions,")
     _check_horizon(schedule, max(t.episodes for t in tables.values()) + episodes - 1)
@@ -253,8 +235,8 @@ def evaluate(scenario: Scenario | Schedule, policy: Policy | QLearner, episodes:
     """
     if noise_scale not in NOISE_SCALES:
         raise ValueError(f"noise_scale must be one of {NOISE_SCALES}, got {noise_scale!r}")
-    half_width = noise * (3 ** 0.5 if noise_scale == "stdev" else 1.0) if _is_real(noise) else -1
-    if not (_is_real(noise) and noise >= 0 and half_width < 1.0):
+    half_width = noise * (3 ** 0.5 if noise_scale == "stdev" else 1.0) if is_real(noise) else -1
+    if not (is_real(noise) and noise >= 0 and half_width < 1.0):
         bound = "1" if noise_scale == "half-width" else "1/sqrt(3)"
         raise ValueError(f"noise must be in [0, {bound}) with noise_scale={noise_scale!r} "
                          f"(the rates must stay > 0), got {noise!r}")
@@ -263,14 +245,14 @@ def evaluate(scenario: Scenario | Schedule, policy: Policy | QLearner, episodes:
     if isinstance(policy, QLearner):
         if not policy.tables:
             raise ValueError(f"{policy.name} has not been trained: call train() first")
-        seeds = _seeds(sorted(policy.tables) if seeds is None else seeds)
+        seeds = seed_list(sorted(policy.tables) if seeds is None else seeds)
         missing = [s for s in seeds if s not in policy.tables]
         if missing:
             raise ValueError(f"seeds {missing} were not trained; trained seeds are "
                              f"{sorted(policy.tables)}")
         _check_tables(policy, schedule.base)
     elif isinstance(policy, Policy):
-        seeds = _seeds(30 if seeds is None else seeds)
+        seeds = seed_list(30 if seeds is None else seeds)
         join = policy_array(policy, schedule)
     else:
         raise TypeError(f"policy must be a Policy or a QLearner, got {type(policy).__name__}")
@@ -290,7 +272,7 @@ def evaluate(scenario: Scenario | Schedule, policy: Policy | QLearner, episodes:
                 out = _run_learner(env, policy, policy.tables[seed], phase, factors, rngs,
                                    False, tick)
             else:
-                out = _run_fixed(env, join, phase, factors, rngs, tick)
+                out = run_fixed(env, join, phase, factors, rngs, tick)
             return _frame(out, env, phase, factors, 0, seed, name)
 
         def call():
@@ -350,7 +332,7 @@ def policy_array(policy: Policy, scenario: Scenario | Schedule) -> np.ndarray:
 def _check_tables(learner: QLearner, scenario: Scenario, training: bool = False) -> None:
     """The learner's tables fit `scenario`; to train them further, it must also be the
     scenario they were trained on, but for the fields a schedule may change."""
-    radices = _radices(scenario)
+    radices = state_radices(scenario)
     for table in learner.tables.values():
         if table.radices != radices:
             raise ValueError(f"{learner.name} was trained on a scenario of another shape "

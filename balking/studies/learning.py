@@ -1,9 +1,9 @@
 """How well the learners learn: their learning rules and training lengths against the
 best policy of each problem and the best policy each state representation can express.
 
-Two problems (`problems`): the queue-only one (`balking.optimal.queue_only`: tasks never
-end), whose exact optimum is `balking.optimal.solve`, and the full one (the scenario as
-is), whose reference is the best fixed policy found by `balking.search` (`best_known`),
+Two problems (`problems`): the queue-only one (`balking.exact.optimal.queue_only`: tasks never
+end), whose exact optimum is `balking.exact.optimal.solve`, and the full one (the scenario as
+is), whose reference is the best fixed policy found by `balking.studies.search` (`best_known`),
 the best known, not the optimum.
 
 A setting is a dict of `QLearner` fields (the learning rule: target, alpha, step, omega,
@@ -18,7 +18,7 @@ The representational limit (`class_tables`, `representational_best`): on the que
 problem an independent learner sees the event type and its tasks left, which never
 change there, and IL-O also N_q; a policy shared by the boats that depends on these only
 is a table of P(Join) by [event, N_q], constant in N_q for IL-U. Every deterministic one
-is evaluated exactly (`balking.optimal.policies_value`). Per-boat tables could also
+is evaluated exactly (`balking.exact.optimal.policies_value`). Per-boat tables could also
 express policies that differ between boats, which this class leaves out.
 """
 
@@ -36,14 +36,14 @@ import pandas as pd
 from scipy import stats
 
 from .experiments import LEARNERS
-from .learners import IndependentLearners, QLearner
-from .optimal import policies_value, queue_only, solve
-from .policies import Policy, ThresholdPolicy
-from .runners import _seeds, evaluate, train
-from .scenario import Scenario, _check_scenario
+from ..agents.learners import IndependentLearners, QLearner
+from ..exact.optimal import policies_value, queue_only, solve
+from ..agents.policies import Policy, ThresholdPolicy
+from ..simulation.runners import seed_list, evaluate, train
+from ..model.scenario import Scenario, check_scenario
 from .search import coordinate_ascent, exhaustive, score, validate
-from .stats import _check_frame
-from .validation import _check_choice, _check_int, _check_real, _require
+from .stats import check_frame
+from ..model.checks import check_choice, check_int, check_real, require
 
 RULE_FIELDS = ("target", "alpha", "step", "omega", "epsilon", "epsilon_decay", "gamma",
                "q_init", "ties")
@@ -87,7 +87,7 @@ LEVEL = 0.95
 
 def problems(scenario: Scenario) -> dict[str, Scenario]:
     """The queue-only problem of `scenario` and the full one (`scenario` itself)."""
-    _check_scenario(scenario)
+    check_scenario(scenario)
     return {"queue-only": queue_only(scenario), "full": scenario}
 
 
@@ -98,7 +98,7 @@ def _settings(settings) -> dict[str, dict]:
         raise TypeError(f"settings must be a non-empty dict of learning rules by name, got "
                         f"{settings!r}")
     for name, rule in settings.items():
-        _require(isinstance(name, str) and name, "settings", "a dict keyed by non-empty "
+        require(isinstance(name, str) and name, "settings", "a dict keyed by non-empty "
                  "names", name)
         if not isinstance(rule, Mapping):
             raise TypeError(f"settings[{name!r}] must be a dict of QLearner fields, got "
@@ -116,12 +116,12 @@ def _settings(settings) -> dict[str, dict]:
 
 def setting_name(name: str, value) -> None:
     """A notebook rule: `value` must be a setting of `SETTINGS`."""
-    _check_choice(name, value, tuple(SETTINGS))
+    check_choice(name, value, tuple(SETTINGS))
 
 
 def increasing(name: str, values) -> None:
     """A notebook rule: `values` must be a list of increasing numbers."""
-    _require(all(a < b for a, b in zip(values, values[1:])), name, "increasing", values)
+    require(all(a < b for a, b in zip(values, values[1:])), name, "increasing", values)
 
 
 def rule(setting: dict) -> dict:
@@ -132,18 +132,18 @@ def rule(setting: dict) -> dict:
 
 def learner(name: str, setting: dict) -> QLearner:
     """An untrained TL, IL-U or IL-O (`name`) with the learning rule of `setting`."""
-    _check_choice("learner", name, tuple(LEARNERS))
+    check_choice("learner", name, tuple(LEARNERS))
     return replace(LEARNERS[name](), **_settings({"setting": setting})["setting"])
 
 
 def _checkpoints(checkpoints) -> list[int]:
     allowed = "a non-empty sequence of increasing integers >= 1"
-    _require(isinstance(checkpoints, Iterable) and not isinstance(checkpoints, (str, bytes)),
+    require(isinstance(checkpoints, Iterable) and not isinstance(checkpoints, (str, bytes)),
              "checkpoints", allowed, checkpoints)
     values = list(checkpoints)
-    _require(len(values) >= 1, "checkpoints", allowed, checkpoints)
-    values = [_check_int(f"checkpoints[{i}]", v, 1) for i, v in enumerate(values)]
-    _require(all(a < b for a, b in zip(values, values[1:])), "checkpoints", allowed,
+    require(len(values) >= 1, "checkpoints", allowed, checkpoints)
+    values = [check_int(f"checkpoints[{i}]", v, 1) for i, v in enumerate(values)]
+    require(all(a < b for a, b in zip(values, values[1:])), "checkpoints", allowed,
              checkpoints)
     return values
 
@@ -151,8 +151,8 @@ def _checkpoints(checkpoints) -> list[int]:
 def bin_edges(episodes: int, per_decade: int = 10) -> np.ndarray:
     """Edges of log-spaced bins of training episodes 0 .. episodes - 1: 0, then `per_decade`
     points a decade (rounded down) from `FIRST_BIN` to `episodes`."""
-    episodes = _check_int("episodes", episodes, 1)
-    per_decade = _check_int("per_decade", per_decade, 1)
+    episodes = check_int("episodes", episodes, 1)
+    per_decade = check_int("per_decade", per_decade, 1)
     first = min(FIRST_BIN, episodes)
     points = np.geomspace(first, episodes,
                           max(2, round(per_decade * math.log10(episodes / first)) + 1))
@@ -190,10 +190,10 @@ def train_to(scenario: Scenario, name: str, setting: dict, checkpoints: Iterable
     checkpoint (seed, episodes, team_reward, idle_time, the table's states and MiB, and
     `seconds`: the wall time of training the seed's batch, each seed on one core)
     """
-    _check_scenario(scenario)
+    check_scenario(scenario)
     learner(name, setting)
-    checkpoints, seeds = _checkpoints(checkpoints), _seeds(seeds)
-    test_episodes = _check_int("test_episodes", test_episodes, 1)
+    checkpoints, seeds = _checkpoints(checkpoints), seed_list(seeds)
+    test_episodes = check_int("test_episodes", test_episodes, 1)
     edges = bin_edges(checkpoints[-1], per_decade)
     batch = os.cpu_count() or 1
     bins, tests = [], []
@@ -244,10 +244,10 @@ def long_jobs(best: Mapping[tuple[str, str], str], checkpoints: Iterable[int],
     `checkpoints`, or only to those up to `limits[(problem, learner)]` and that limit;
     none for a pair whose limit is below the first checkpoint."""
     checkpoints, limits = _checkpoints(checkpoints), dict(limits or {})
-    _require(isinstance(baseline, str), "baseline", "a setting's name", baseline)
+    require(isinstance(baseline, str), "baseline", "a setting's name", baseline)
     out = []
     for (problem, name), label in best.items():
-        limit = _check_int(f"limits[{(problem, name)!r}]", limits.get((problem, name),
+        limit = check_int(f"limits[{(problem, name)!r}]", limits.get((problem, name),
                                                                         checkpoints[-1]), 1)
         kept = tuple(sorted({c for c in checkpoints if c <= limit}
                             | ({limit} if limit >= checkpoints[0] else set())))
@@ -259,11 +259,11 @@ def long_jobs(best: Mapping[tuple[str, str], str], checkpoints: Iterable[int],
 def _labels(name: str, values, allowed: Iterable[str] | None = None) -> list[str]:
     ok = isinstance(values, Iterable) and not isinstance(values, (str, bytes))
     out = list(values) if ok else []
-    _require(ok and out and all(isinstance(v, str) for v in out) and len(set(out)) == len(out),
+    require(ok and out and all(isinstance(v, str) for v in out) and len(set(out)) == len(out),
              name, "a non-empty sequence of distinct names", values)
     if allowed is not None:
         for i, v in enumerate(out):
-            _check_choice(f"{name}[{i}]", v, tuple(allowed))
+            check_choice(f"{name}[{i}]", v, tuple(allowed))
     return out
 
 
@@ -275,14 +275,14 @@ def run_jobs(scenario: Scenario, jobs: Iterable[Job], settings: dict[str, dict],
     columns problem, learner and setting. Every argument is checked first."""
     by_problem, settings = problems(scenario), _settings(settings)
     jobs = list(jobs) if isinstance(jobs, Iterable) else None
-    _require(bool(jobs) and all(isinstance(j, Job) for j in jobs), "jobs",
+    require(bool(jobs) and all(isinstance(j, Job) for j in jobs), "jobs",
              "a non-empty sequence of Job", jobs)
     for j in jobs:
-        _check_choice("job.problem", j.problem, PROBLEMS)
-        _check_choice("job.learner", j.learner, tuple(LEARNERS))
-        _check_choice("job.setting", j.setting, tuple(settings))
+        check_choice("job.problem", j.problem, PROBLEMS)
+        check_choice("job.learner", j.learner, tuple(LEARNERS))
+        check_choice("job.setting", j.setting, tuple(settings))
         bin_edges(_checkpoints(j.checkpoints)[-1], per_decade)
-    seeds, test_episodes = _seeds(seeds), _check_int("test_episodes", test_episodes, 1)
+    seeds, test_episodes = seed_list(seeds), check_int("test_episodes", test_episodes, 1)
     curves, tests = [], []
     for j in jobs:
         curve, test = train_to(by_problem[j.problem], j.learner, settings[j.setting],
@@ -301,8 +301,8 @@ KEYS = ["problem", "learner", "setting", "episodes"]
 def merged(first: pd.DataFrame, then: pd.DataFrame) -> pd.DataFrame:
     """The tests of `first` and those of `then` at (problem, learner, setting, episodes)
     that `first` does not hold (a longer run repeats the shorter one's checkpoints)."""
-    _check_frame(first, KEYS, "first")
-    _check_frame(then, KEYS, "then")
+    check_frame(first, KEYS, "first")
+    check_frame(then, KEYS, "then")
     known = pd.MultiIndex.from_frame(first[KEYS].drop_duplicates())
     new = ~pd.MultiIndex.from_frame(then[KEYS]).isin(known)
     return pd.concat([first, then[new]], ignore_index=True)
@@ -320,18 +320,18 @@ def _mean_sem(x: pd.Series) -> tuple[float, float]:
 def fraction(reward, optimum: float):
     """Share of the optimum reached: 1 - (optimum - reward) / |optimum| (1 at the
     optimum, lower below it, for either sign of the optimum)."""
-    _check_real("optimum", optimum, -math.inf, math.inf, what="a non-zero number",
+    check_real("optimum", optimum, -math.inf, math.inf, what="a non-zero number",
                 open_low=True, open_high=True)
-    _require(optimum != 0, "optimum", "a non-zero number", optimum)
+    require(optimum != 0, "optimum", "a non-zero number", optimum)
     return 1 - (optimum - np.asarray(reward, dtype=float)) / abs(optimum)
 
 
 def _references(references) -> dict[str, tuple[float, float]]:
     allowed = "a dict of (value, idle_time) by problem"
-    _require(isinstance(references, Mapping) and references
+    require(isinstance(references, Mapping) and references
              and all(p in PROBLEMS and isinstance(v, tuple) and len(v) == 2
                      for p, v in references.items()), "references", allowed, references)
-    return {p: (_check_real(f"references[{p!r}]", v, -math.inf, math.inf, open_low=True,
+    return {p: (check_real(f"references[{p!r}]", v, -math.inf, math.inf, open_low=True,
                             open_high=True), float(i)) for p, (v, i) in references.items()}
 
 
@@ -343,11 +343,11 @@ def summary(tests: pd.DataFrame, references: Mapping[str, tuple[float, float]],
     `references`; `gap` = optimum - reward; `fraction` (see `fraction`); the table's mean
     states and MiB; the training's wall time per seed; with `settings`, each setting's
     full rule."""
-    _check_frame(tests, KEYS + ["seed", "team_reward", "idle_time", "states", "table_mib",
+    check_frame(tests, KEYS + ["seed", "team_reward", "idle_time", "states", "table_mib",
                                 "seconds"], "tests")
     references = _references(references)
     missing = sorted(set(tests["problem"]) - set(references))
-    _require(not missing, "references", f"a value for every problem of tests {missing}",
+    require(not missing, "references", f"a value for every problem of tests {missing}",
              references)
     rows = []
     for key, group in tests.groupby(KEYS, sort=False):
@@ -374,7 +374,7 @@ def curve(curves: pd.DataFrame, references: Mapping[str, tuple[float, float]]
     """Per (problem, learner, setting, bin) of `curves` (from `run_jobs`): the mean over
     seeds of the training reward as a `fraction` of the problem's reference value, with
     a 95 % t band over seeds (low, high)."""
-    _check_frame(curves, ["problem", "learner", "setting", "seed", "start", "stop",
+    check_frame(curves, ["problem", "learner", "setting", "seed", "start", "stop",
                           "team_reward"], "curves")
     references = _references(references)
     share = pd.concat([part.assign(fraction=fraction(part["team_reward"], references[p][0]))
@@ -389,7 +389,7 @@ def curve(curves: pd.DataFrame, references: Mapping[str, tuple[float, float]]
 def best_settings(table: pd.DataFrame) -> dict[tuple[str, str], str]:
     """Per (problem, learner) of a `summary` table, the setting of the highest mean test
     reward at the most episodes every setting of that learner was trained for."""
-    _check_frame(table, KEYS + ["reward"], "table")
+    check_frame(table, KEYS + ["reward"], "table")
     out = {}
     for (problem, name), group in table.groupby(["problem", "learner"], sort=False):
         common = group.groupby("setting")["episodes"].max().min()
@@ -401,9 +401,9 @@ def best_settings(table: pd.DataFrame) -> dict[tuple[str, str], str]:
 def best_rows(table: pd.DataFrame, at_most: int | None = None) -> pd.DataFrame:
     """Per (problem, learner) of a `summary` table, the row of the highest mean test
     reward among those at the learner's longest training (up to `at_most` episodes)."""
-    _check_frame(table, KEYS + ["reward"], "table")
+    check_frame(table, KEYS + ["reward"], "table")
     if at_most is not None:
-        table = table[table["episodes"] <= _check_int("at_most", at_most, 1)]
+        table = table[table["episodes"] <= check_int("at_most", at_most, 1)]
     longest = table.groupby(["problem", "learner"])["episodes"].transform("max")
     final = table[table["episodes"] == longest]
     return final.loc[final.groupby(["problem", "learner"], sort=False)["reward"].idxmax()
@@ -428,7 +428,7 @@ def class_tables(scenario: Scenario, name: str) -> np.ndarray:
     (2^(n_events x sizes), n_events, n_boats + 1), sizes = 1 for IL-U and the number of
     N_q values a deciding boat can see for IL-O (the unseen ones copy the largest)."""
     scenario = problems(scenario)["queue-only"]
-    _check_choice("name", name, ("IL-U", "IL-O"))
+    check_choice("name", name, ("IL-U", "IL-O"))
     sizes = _seen_queue_sizes(scenario) if name == "IL-O" else 1
     cells = scenario.n_events * sizes
     if 2**cells > CLASS_LIMIT:
@@ -476,7 +476,7 @@ def threshold_tables(scenario: Scenario, name: str | None = None) -> np.ndarray:
                        for rule in itertools.product(levels, repeat=scenario.n_events)])
     if name is None:
         return tables
-    _check_choice("name", name, ("IL-U", "IL-O"))
+    check_choice("name", name, ("IL-U", "IL-O"))
     if name == "IL-O":
         return tables
     seen = tables[:, :, :_seen_queue_sizes(scenario)]
@@ -518,13 +518,13 @@ def gaps(table: pd.DataFrame, exact: pd.DataFrame, keys: Iterable[tuple]) -> pd.
     representation gap is an upper bound and its learning gap a lower bound (`exact`
     False).
     """
-    _check_frame(table, KEYS + ["reward", "reward_sem"], "table")
-    _check_frame(exact, ["policy", "value"], "exact")
+    check_frame(table, KEYS + ["reward", "reward_sem"], "table")
+    check_frame(exact, ["policy", "value"], "exact")
     values = exact.set_index("policy")["value"]
     queue = table[table["problem"] == "queue-only"].set_index(KEYS[1:])
     rows = []
     for key in keys:
-        _require(key in queue.index, "keys", "(learner, setting, episodes) rows of table's "
+        require(key in queue.index, "keys", "(learner, setting, episodes) rows of table's "
                  "queue-only problem", key)
         row = queue.loc[key]
         best = values[CLASS_OF[key[0]]]
@@ -559,9 +559,9 @@ def best_known(scenario: Scenario, seeds: int | Iterable[int] = 20, episodes: in
     left, both on `seeds` x `episodes`; then each (and the `fixed` policies) evaluated on
     `validation_seeds` x `validation_episodes` (`validate`): columns policy, rule,
     reward, reward_low, reward_high, reward_sem, idle_time, idle_sem, rules (searched)."""
-    _check_scenario(scenario)
-    validation_seeds, fixed = _seeds(validation_seeds), _policies(fixed or {})
-    _require(len(validation_seeds) >= 2, "validation_seeds", "at least two seeds",
+    check_scenario(scenario)
+    validation_seeds, fixed = seed_list(validation_seeds), _policies(fixed or {})
+    require(len(validation_seeds) >= 2, "validation_seeds", "at least two seeds",
              validation_seeds)
     threshold = exhaustive(scenario, "team_reward", seeds, episodes)
     ascent = coordinate_ascent(scenario, threshold.policy, "team_reward", seeds, episodes)
@@ -588,16 +588,16 @@ def difference(tests: pd.DataFrame, a: tuple, b: tuple, metric: str = "team_rewa
     """Mean over seeds of `metric` of a minus b, each a (problem, learner, setting,
     episodes) of `tests`, paired by seed (on a seed, every policy is tested on the same
     episodes), with a 95 % t interval: (difference, low, high)."""
-    _check_frame(tests, KEYS + ["seed", metric], "tests")
+    check_frame(tests, KEYS + ["seed", metric], "tests")
 
     def pick(key):
-        _require(isinstance(key, tuple) and len(key) == len(KEYS), "key",
+        require(isinstance(key, tuple) and len(key) == len(KEYS), "key",
                  f"a tuple ({', '.join(KEYS)})", key)
         rows = tests[np.logical_and.reduce([tests[k] == v for k, v in zip(KEYS, key)])]
         return rows.set_index("seed")[metric]
     x, y = pick(a), pick(b)
     d = (x - y).dropna().to_numpy(float)
-    _require(len(d) >= 2, "tests", f"at least two seeds shared by {a} and {b}", len(d))
+    require(len(d) >= 2, "tests", f"at least two seeds shared by {a} and {b}", len(d))
     half = stats.t.ppf(0.5 + LEVEL / 2, len(d) - 1) * d.std(ddof=1) / np.sqrt(len(d))
     return float(d.mean()), float(d.mean() - half), float(d.mean() + half)
 
@@ -607,7 +607,7 @@ def holds(differences: Iterable[tuple[float, float, float]]) -> str:
     differences a - b, b - c, ...: "holds" (every interval above 0), "does not hold" (one
     below 0) or "is not resolved"."""
     differences = list(differences)
-    _require(len(differences) >= 1, "differences", "a non-empty sequence of (difference, "
+    require(len(differences) >= 1, "differences", "a non-empty sequence of (difference, "
              "low, high)", differences)
     if all(low > 0 for _, low, _ in differences):
         return "holds"

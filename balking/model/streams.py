@@ -5,9 +5,9 @@ test never replays a training episode; each of the two is spawned into four gene
 
 - environment: every draw of the model (event gaps, struck boat, event type, failure,
   service and repair lengths, task lengths), a fixed count per episode
-  (`balking._kernel.start`), so episode e of a seed is the same whatever policy acts;
+  (`balking.model.kernel.start`), so episode e of a seed is the same whatever policy acts;
 - overflow: the same draws for an episode's decisions beyond its first
-  `balking._kernel.PAGE` (256), a page at a time;
+  `balking.model.kernel.PAGE` (256), a page at a time;
 - agent: the learner's exploration and ties, a random policy's draws;
 - noise: the test phase's noise on lam and mu, one pair of uniforms per episode, scaled
   by the noise level.

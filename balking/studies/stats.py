@@ -9,21 +9,21 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from .validation import _check_int, _check_real, _require
+from ..model.checks import check_int, check_real, require
 
 
-def _columns(name: str, value, *, empty: bool = True) -> list[str]:
+def column_list(name: str, value, *, empty: bool = True) -> list[str]:
     """A column name or a sequence of them (an empty one only if `empty`), as a list."""
     if isinstance(value, str):
         return [value]
     ok = isinstance(value, Iterable) and not isinstance(value, bytes)
     names = list(value) if ok else []
-    _require(ok and all(isinstance(c, str) for c in names) and (empty or names), name,
+    require(ok and all(isinstance(c, str) for c in names) and (empty or names), name,
              "a column name or a sequence of column names", value)
     return names
 
 
-def _check_frame(frame, columns, name: str = "frame") -> None:
+def check_frame(frame, columns, name: str = "frame") -> None:
     """TypeError unless `frame` is a DataFrame, ValueError unless it has `columns`."""
     if not isinstance(frame, pd.DataFrame):
         raise TypeError(f"{name} must be a pandas DataFrame, got {type(frame).__name__}")
@@ -35,8 +35,8 @@ def _check_frame(frame, columns, name: str = "frame") -> None:
 
 def _numeric(frame: pd.DataFrame, metrics: list[str], name: str = "metrics") -> None:
     """ValueError unless `metrics` is a non-empty list of numeric columns of `frame`."""
-    _check_frame(frame, metrics)
-    _require(len(metrics) >= 1
+    check_frame(frame, metrics)
+    require(len(metrics) >= 1
              and all(pd.api.types.is_numeric_dtype(frame[m]) for m in metrics),
              name, "a non-empty sequence of numeric columns of frame", metrics)
 
@@ -47,9 +47,9 @@ def summary(frame: pd.DataFrame, by: str | list[str], metrics=("team_reward", "i
 
     Each row of `frame` counts as one observation (for a test phase, one episode).
     """
-    _check_real("level", level, 0.0, 1.0, what="a coverage", open_low=True, open_high=True)
-    columns, metrics = _columns("by", by, empty=False), _columns("metrics", metrics)
-    _check_frame(frame, columns)
+    check_real("level", level, 0.0, 1.0, what="a coverage", open_low=True, open_high=True)
+    columns, metrics = column_list("by", by, empty=False), column_list("metrics", metrics)
+    check_frame(frame, columns)
     _numeric(frame, metrics)
     rows = []
     for key, group in frame.groupby(by if isinstance(by, str) else columns, sort=False):
@@ -74,9 +74,9 @@ def paired_change(frame: pd.DataFrame, condition: str, baseline,
     phase; a seed without a baseline row is dropped. The changes are paired differences,
     so `summary` of them gives their mean and its standard error over seeds.
     """
-    by, metrics = _columns("by", by), _columns("metrics", metrics)
-    _require(isinstance(condition, str), "condition", "a column name", condition)
-    _check_frame(frame, [*by, condition, "seed", *metrics])
+    by, metrics = column_list("by", by), column_list("metrics", metrics)
+    require(isinstance(condition, str), "condition", "a column name", condition)
+    check_frame(frame, [*by, condition, "seed", *metrics])
     _numeric(frame, metrics)
     keys = [*by, "seed"]
     base = frame.loc[frame[condition] == baseline, [*keys, *metrics]]
@@ -95,9 +95,9 @@ def moving_average(curves: np.ndarray, window: int) -> np.ndarray:
     """Centred moving average along the last axis: the mean of episodes
     [i - window // 2, i + window - window // 2), clipped to the curve."""
     curves = np.asarray(curves)
-    _require(curves.ndim >= 1 and curves.dtype.kind in "iuf", "curves",
+    require(curves.ndim >= 1 and curves.dtype.kind in "iuf", "curves",
              "an array of numbers with at least one axis", curves)
-    window = _check_int("window", window, 1)
+    window = check_int("window", window, 1)
     n = curves.shape[-1]
     cum = np.concatenate([np.zeros(curves.shape[:-1] + (1,)), np.cumsum(curves, axis=-1)],
                          axis=-1)
@@ -112,11 +112,11 @@ def smoothed(frame: pd.DataFrame, metric: str = "team_reward", window: int = 50,
     episode and `metric`, with a column `smoothed`: `metric` smoothed by `moving_average`
     of `window` episodes within each seed (the per-seed curves that `learning_curve`
     averages)."""
-    window = _check_int("window", window, 1)
-    by = _columns("by", by)
-    _require(isinstance(metric, str), "metric", "a column name", metric)
+    window = check_int("window", window, 1)
+    by = column_list("by", by)
+    require(isinstance(metric, str), "metric", "a column name", metric)
     keys = [*by, "seed", "episode"]
-    _check_frame(frame, keys)
+    check_frame(frame, keys)
     _numeric(frame, [metric], "metric")
     smooth = frame[list(dict.fromkeys([*keys, metric]))].sort_values(keys)
     smooth["smoothed"] = (smooth.groupby([*by, "seed"], sort=False)[metric]
@@ -129,7 +129,7 @@ def learning_curve(frame: pd.DataFrame, metric: str = "team_reward", window: int
     """Mean over seeds of `metric` per episode, smoothed by `moving_average` of `window`
     episodes within each seed (`smoothed`), with the standard error over seeds."""
     smooth = smoothed(frame, metric, window, by)
-    by = _columns("by", by)
+    by = column_list("by", by)
     curve = (smooth.groupby([*by, "episode"], sort=False)["smoothed"]
              .agg(mean="mean", sem="sem", seeds="count").reset_index())
     return curve

@@ -25,9 +25,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from . import _kernel
-from .scenario import Scenario, _check_scenario
-from .validation import _as_tuple, _check_choice, _check_int, _check_real, _is_int, _require
+from ..model import kernel
+from ..model.scenario import Scenario, check_scenario
+from ..model.checks import as_tuple, check_choice, check_int, check_real, is_int, require
 
 FEATURES = ("boat", "event", "tasks", "queue", "team")
 """What a learner can observe: the deciding boat, its event type, its tasks left, the
@@ -38,11 +38,11 @@ DENSE_LIMIT = 1 << 20
 
 STATUS_NAMES = ("A", "W", "F")
 
-TARGETS = {"q-learning": _kernel.Q_LEARNING, "sarsa": _kernel.SARSA,
-           "expected-sarsa": _kernel.EXPECTED_SARSA}
-STEPS = {"constant": _kernel.CONSTANT, "visits": _kernel.VISITS}
-TIES = {"random": _kernel.RANDOM, "join": _kernel.TO_JOIN, "balk": _kernel.TO_BALK}
-SUCCESSORS = {"own": _kernel.OWN, "team": _kernel.TEAM, "after-action": _kernel.AFTER_ACTION}
+TARGETS = {"q-learning": kernel.Q_LEARNING, "sarsa": kernel.SARSA,
+           "expected-sarsa": kernel.EXPECTED_SARSA}
+STEPS = {"constant": kernel.CONSTANT, "visits": kernel.VISITS}
+TIES = {"random": kernel.RANDOM, "join": kernel.TO_JOIN, "balk": kernel.TO_BALK}
+SUCCESSORS = {"own": kernel.OWN, "team": kernel.TEAM, "after-action": kernel.AFTER_ACTION}
 
 
 class UntrainedSeedError(KeyError, ValueError):
@@ -66,13 +66,13 @@ def _features(features) -> tuple[str, ...]:
     """`features` as a tuple, or ValueError unless it is a non-empty tuple of distinct
     names from `FEATURES`."""
     allowed = f"a non-empty tuple of distinct names from {FEATURES}"
-    value = _as_tuple("features", features, allowed)
-    _require(len(value) >= 1 and all(isinstance(f, str) and f in FEATURES for f in value)
+    value = as_tuple("features", features, allowed)
+    require(len(value) >= 1 and all(isinstance(f, str) and f in FEATURES for f in value)
              and len(set(value)) == len(value), "features", allowed, features)
     return value
 
 
-def _radices(scenario: Scenario) -> dict[str, int]:
+def state_radices(scenario: Scenario) -> dict[str, int]:
     return {"boat": scenario.n_boats, "event": scenario.n_events,
             "tasks": max(scenario.tasks) + 1, "queue": scenario.capacity}
 
@@ -83,28 +83,28 @@ class QTable:
 
     features: tuple[str, ...]
     radices: dict[str, int]
-    arrays: _kernel.Table
-    """The compiled table (`balking._kernel.Table`)."""
+    arrays: kernel.Table
+    """The compiled table (`balking.kernel.Table`)."""
     scenario: Scenario | None = None
     """The scenario it was trained on (the first phase's, for a schedule)."""
     streams: tuple[np.random.Generator, ...] | None = None
     """The environment's (first page, overflow) and the agent's training streams
-    (`balking.streams`), continued by further training."""
+    (`balking.model.streams`), continued by further training."""
     episodes: int = 0
     """Training episodes done: a further `train` call numbers its episodes from here."""
 
     @classmethod
     def empty(cls, features, scenario, q_init: float = 0.0):
         features = _features(features)
-        radices = _radices(_check_scenario(scenario))
+        radices = state_radices(check_scenario(scenario))
         indexed = [f for f in features if f != "team"]
         n_states = math.prod(radices[f] for f in indexed)
-        width = 1 + (-(-scenario.n_boats // _kernel.cells_per_word(_cell_bits(radices)))
+        width = 1 + (-(-scenario.n_boats // kernel.cells_per_word(_cell_bits(radices)))
                      if "team" in features else 0)
         if "team" in features or n_states > DENSE_LIMIT:
-            arrays = _kernel.sparse_table(width, q_init)
+            arrays = kernel.sparse_table(width, q_init)
         else:
-            arrays = _kernel.dense_table(n_states, width, q_init)
+            arrays = kernel.dense_table(n_states, width, q_init)
         return cls(features, radices, arrays, scenario)
 
     @property
@@ -135,7 +135,7 @@ class QTable:
         if "team" not in self.features:
             return packed
         bits = _cell_bits(self.radices)
-        per_word = _kernel.cells_per_word(bits)
+        per_word = kernel.cells_per_word(bits)
         boat = np.arange(self.radices["boat"])
         words = packed[:, 1 + boat // per_word]
         cells = (words >> (bits * (boat % per_word))) & ((1 << bits) - 1)
@@ -152,8 +152,8 @@ class QTable:
         return strides
 
     @property
-    def spec(self) -> _kernel.Spec:
-        return _kernel.Spec(self.strides, int("team" in self.features), self.radices["tasks"],
+    def spec(self) -> kernel.Spec:
+        return kernel.Spec(self.strides, int("team" in self.features), self.radices["tasks"],
                             _cell_bits(self.radices))
 
     @property
@@ -203,12 +203,12 @@ def _cell_bits(radices: dict[str, int]) -> int:
 
 
 class KeptArrays:
-    """A table's arrays as `balking.cache.remembered` keeps them (`.arrays`): a sparse
+    """A table's arrays as `balking.store.cache.remembered` keeps them (`.arrays`): a sparse
     table is pickled as its rows in use, with integers in the narrowest type that holds
-    them, and rebuilt on loading (its hash slots by `balking._kernel.grown`) into arrays
+    them, and rebuilt on loading (its hash slots by `balking.kernel.grown`) into arrays
     equal to those kept; a dense table is pickled as it is."""
 
-    def __init__(self, arrays: _kernel.Table):
+    def __init__(self, arrays: kernel.Table):
         self.arrays = arrays
 
     @functools.cached_property
@@ -253,8 +253,8 @@ def _rebuilt(Q, N, keys, rows: int, fill: float) -> KeptArrays:
     for whole, part in zip(full, (Q, N, keys)):
         whole[:n] = part
     slots = np.zeros((0, keys.shape[1] + 1), np.int64)
-    table = _kernel.Table(*full, slots, np.array([n], np.int64))
-    return KeptArrays(_kernel.grown(table, fill, rows))
+    table = kernel.Table(*full, slots, np.array([n], np.int64))
+    return KeptArrays(kernel.grown(table, fill, rows))
 
 
 def _column_order(name: str):
@@ -298,7 +298,7 @@ class QLearner:
         self._check()
         self.features = _features(self.features)
         if not (isinstance(self.tables, dict) and all(
-                _is_int(seed) and seed >= 0 and isinstance(table, QTable)
+                is_int(seed) and seed >= 0 and isinstance(table, QTable)
                 for seed, table in self.tables.items())):
             got = ({seed: type(t).__name__ for seed, t in self.tables.items()}
                    if isinstance(self.tables, dict) else type(self.tables).__name__)
@@ -310,22 +310,22 @@ class QLearner:
     def _check(self) -> None:
         """The learning rule's settings, checked (at construction and at every use, so
         that a setting assigned later is checked too)."""
-        _check_real("alpha", self.alpha, 0.0, 1.0, what="a learning rate", open_low=True)
-        _check_real("omega", self.omega, 0.0, 1.0, what="an exponent", open_low=True)
-        _check_real("epsilon", self.epsilon, 0.0, 1.0, what="a probability")
-        _check_real("epsilon_decay", self.epsilon_decay, 0.0, 1e9, what="a rate")
-        _check_real("gamma", self.gamma, 0.0, 1.0, what="a discount factor")
-        _check_real("q_init", self.q_init, -1e15, 1e15, what="a value")
-        _check_choice("target", self.target, tuple(TARGETS))
-        _check_choice("step", self.step, tuple(STEPS))
-        _check_choice("ties", self.ties, tuple(TIES))
-        _check_choice("successor", self.successor, tuple(SUCCESSORS))
+        check_real("alpha", self.alpha, 0.0, 1.0, what="a learning rate", open_low=True)
+        check_real("omega", self.omega, 0.0, 1.0, what="an exponent", open_low=True)
+        check_real("epsilon", self.epsilon, 0.0, 1.0, what="a probability")
+        check_real("epsilon_decay", self.epsilon_decay, 0.0, 1e9, what="a rate")
+        check_real("gamma", self.gamma, 0.0, 1.0, what="a discount factor")
+        check_real("q_init", self.q_init, -1e15, 1e15, what="a value")
+        check_choice("target", self.target, tuple(TARGETS))
+        check_choice("step", self.step, tuple(STEPS))
+        check_choice("ties", self.ties, tuple(TIES))
+        check_choice("successor", self.successor, tuple(SUCCESSORS))
 
     @property
-    def rule(self) -> _kernel.Rule:
+    def rule(self) -> kernel.Rule:
         """The learning rule as the compiled loop takes it (its settings checked)."""
         self._check()
-        return _kernel.Rule(TARGETS[self.target], STEPS[self.step], float(self.alpha),
+        return kernel.Rule(TARGETS[self.target], STEPS[self.step], float(self.alpha),
                             float(self.omega), float(self.epsilon), float(self.epsilon_decay),
                             float(self.gamma), TIES[self.ties], SUCCESSORS[self.successor],
                             float(self.q_init))
@@ -336,7 +336,7 @@ class QLearner:
 
     def table(self, seed: int, scenario: Scenario) -> QTable:
         """The table of `seed`, new and empty if that seed has not been trained."""
-        _check_int("seed", seed, 0)
+        check_int("seed", seed, 0)
         if seed not in self.tables:
             self.tables[seed] = QTable.empty(self.features, scenario, self.q_init)
         return self.tables[seed]

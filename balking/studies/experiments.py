@@ -2,7 +2,7 @@
 noise, and the longer or varied runs of the sensitivity study.
 
 Every function calls `train` and `evaluate` and returns tidy frames with a `model` column
-(TL, IL-U, IL-O, FIFO, SJF, Naor, always-balk: the names of `balking.figures.PALETTE`).
+(TL, IL-U, IL-O, FIFO, SJF, Naor, always-balk: the names of `balking.report.figures.PALETTE`).
 The seeds are the independent replications: `per_seed` averages the episodes within each
 seed, and the claims' intervals resample those per-seed means.
 """
@@ -16,13 +16,13 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pandas as pd
 
-from . import cache
-from .learners import IndependentLearners, QLearner, TeamLearner
-from .policies import AlwaysBalk, AlwaysJoin, NaorPolicy
-from .runners import NOISE_SCALES, _seeds, evaluate, train
-from .scenario import RATE_RANGE, Scenario, _check_scenario, as_schedule
-from .stats import _check_frame, _columns
-from .validation import _check_choice, _check_int, _check_real, _require
+from ..store import cache
+from ..agents.learners import IndependentLearners, QLearner, TeamLearner
+from ..agents.policies import AlwaysBalk, AlwaysJoin, NaorPolicy
+from ..simulation.runners import NOISE_SCALES, seed_list, evaluate, train
+from ..model.scenario import RATE_RANGE, Scenario, check_scenario, as_schedule
+from .stats import check_frame, column_list
+from ..model.checks import check_choice, check_int, check_real, require
 
 LEARNERS: dict[str, Callable[[], QLearner]] = {
     "TL": TeamLearner,
@@ -32,49 +32,49 @@ LEARNERS: dict[str, Callable[[], QLearner]] = {
 """The paper's three learners, by name, as factories of untrained learners."""
 
 
-def _items(name: str, values, check: Callable) -> list:
+def items_of(name: str, values, check: Callable) -> list:
     """`values` as a list, each item passed through `check(f"{name}[i]", item)`; ValueError
     unless it is a non-empty iterable (not a string)."""
-    _require(isinstance(values, Iterable) and not isinstance(values, (str, bytes)), name,
+    require(isinstance(values, Iterable) and not isinstance(values, (str, bytes)), name,
              "a non-empty sequence", values)
     items = list(values)
-    _require(len(items) >= 1, name, "a non-empty sequence", values)
+    require(len(items) >= 1, name, "a non-empty sequence", values)
     return [check(f"{name}[{i}]", v) for i, v in enumerate(items)]
 
 
 def _count(name: str, value) -> int:
-    return _check_int(name, value, 1)
+    return check_int(name, value, 1)
 
 
 def _rate(name: str, value) -> float:
-    return _check_real(name, value, *RATE_RANGE, what="a finite rate")
+    return check_real(name, value, *RATE_RANGE, what="a finite rate")
 
 
 def _share(name: str, value) -> float:
-    return _check_real(name, value, 0.0, 1.0, what="a share")
+    return check_real(name, value, 0.0, 1.0, what="a share")
 
 
 def _noise_levels(name: str, levels, noise_scale: str) -> list[float]:
     """The noise levels, each in [0, 1) as a half-width or [0, 1/sqrt(3)) as a standard
     deviation (`noise_scale`), so that the rates stay > 0."""
-    _check_choice("noise_scale", noise_scale, NOISE_SCALES)
+    check_choice("noise_scale", noise_scale, NOISE_SCALES)
     high = 1.0 if noise_scale == "half-width" else 3 ** -0.5
-    return _items(name, levels, lambda name, value: _check_real(
+    return items_of(name, levels, lambda name, value: check_real(
         name, value, 0.0, high, what="a noise level", open_high=True))
 
 
 def _change_at(at, episodes: int) -> int:
     """The episode of a change, which must fall within the run."""
-    return _check_int("at", at, 1, episodes - 1)
+    return check_int("at", at, 1, episodes - 1)
 
 
 def _learner_names(learners) -> list[str]:
-    names = _items("learners", learners, lambda n, v: _check_choice(n, v, tuple(LEARNERS)))
-    _require(len(set(names)) == len(names), "learners", "distinct names", learners)
+    names = items_of("learners", learners, lambda n, v: check_choice(n, v, tuple(LEARNERS)))
+    require(len(set(names)) == len(names), "learners", "distinct names", learners)
     return names
 
 
-def _tagged(frame: pd.DataFrame, model: str, **columns) -> pd.DataFrame:
+def tagged(frame: pd.DataFrame, model: str, **columns) -> pd.DataFrame:
     frame = frame.drop(columns="policy")
     for i, (name, value) in enumerate({"model": model, **columns}.items()):
         frame.insert(i, name, value)
@@ -111,23 +111,23 @@ def test_phase(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[i
     FIFO and SJF are `AlwaysJoin` under the scenario with the operator's discipline set
     to "fifo" and "sjf"; the learners and the other policies run under `scenario` as is.
     """
-    _check_scenario(scenario)
+    check_scenario(scenario)
     episodes, test_episodes = _count("episodes", episodes), _count("test_episodes", test_episodes)
-    seeds = _seeds(seeds)
-    _require(isinstance(extras, bool), "extras", "True or False", extras)
+    seeds = seed_list(seeds)
+    require(isinstance(extras, bool), "extras", "True or False", extras)
     learners = _learner_names(learners)
     trained, training, test = {}, [], []
     for name in learners:
         learner = LEARNERS[name]()
-        training.append(_tagged(train(scenario, learner, episodes, seeds), name))
-        test.append(_tagged(evaluate(scenario, learner, test_episodes), name))
+        training.append(tagged(train(scenario, learner, episodes, seeds), name))
+        test.append(tagged(evaluate(scenario, learner, test_episodes), name))
         trained[name] = learner
     fixed = {"FIFO": (replace(scenario, discipline="fifo"), AlwaysJoin()),
              "SJF": (replace(scenario, discipline="sjf"), AlwaysJoin())}
     if extras:
         fixed |= {"Naor": (scenario, NaorPolicy()), "always-balk": (scenario, AlwaysBalk())}
     for name, (s, policy) in fixed.items():
-        test.append(_tagged(evaluate(s, policy, test_episodes, seeds), name))
+        test.append(tagged(evaluate(s, policy, test_episodes, seeds), name))
     return Runs(scenario, pd.concat(training, ignore_index=True),
                 pd.concat(test, ignore_index=True), trained)
 
@@ -139,17 +139,17 @@ def rate_change(scenario: Scenario, values: Iterable[float] = (0.37, 0.17), at: 
                 episodes: int = 4000, seeds: int | Iterable[int] = 30) -> pd.DataFrame:
     """IL-O's learning phase with mu changed to each of `values` from episode `at` on."""
     as_schedule(scenario)  # a Scenario or a Schedule, else TypeError
-    episodes, seeds = _count("episodes", episodes), _seeds(seeds)
+    episodes, seeds = _count("episodes", episodes), seed_list(seeds)
     at = _change_at(at, episodes)
-    schedules = [(mu, scenario.changed(at, mu=mu)) for mu in _items("values", values, _rate)]
-    return pd.concat([_tagged(train(schedule, LEARNERS["IL-O"](), episodes, seeds),
+    schedules = [(mu, scenario.changed(at, mu=mu)) for mu in items_of("values", values, _rate)]
+    return pd.concat([tagged(train(schedule, LEARNERS["IL-O"](), episodes, seeds),
                               "IL-O", mu_after=mu) for mu, schedule in schedules],
                      ignore_index=True)
 
 
 def e1_mix(scenario: Scenario, share: float) -> tuple[float, ...]:
     """An event mix with E1 at `share` and the rest split evenly among the other types."""
-    _check_scenario(scenario)
+    check_scenario(scenario)
     _share("share", share)
     rest = scenario.n_events - 1
     if rest == 0:
@@ -161,12 +161,12 @@ def mix_change(scenario: Scenario, shares: Iterable[float] = (1.0, 0.8, 0.5, 0.1
                at: int = 2150, episodes: int = 4000,
                seeds: int | Iterable[int] = 30) -> pd.DataFrame:
     """IL-O's learning phase with the share of E1 set to each of `shares` from `at` on."""
-    _check_scenario(scenario)
-    episodes, seeds = _count("episodes", episodes), _seeds(seeds)
+    check_scenario(scenario)
+    episodes, seeds = _count("episodes", episodes), seed_list(seeds)
     at = _change_at(at, episodes)
     schedules = [(p, scenario.changed(at, event_mix=e1_mix(scenario, p)))
-                 for p in _items("shares", shares, _share)]
-    return pd.concat([_tagged(train(schedule, LEARNERS["IL-O"](), episodes, seeds),
+                 for p in items_of("shares", shares, _share)]
+    return pd.concat([tagged(train(schedule, LEARNERS["IL-O"](), episodes, seeds),
                               "IL-O", e1_share=p) for p, schedule in schedules],
                      ignore_index=True)
 
@@ -176,10 +176,10 @@ def noise_test(scenario: Scenario, learner: QLearner,
                test_episodes: int = 30, noise_scale: str = "half-width") -> pd.DataFrame:
     """Test phase of a trained learner and of FIFO without balking at each noise level
     (a level's meaning, half-width or standard deviation: `noise_scale`, see `evaluate`)."""
-    _check_scenario(scenario)
+    check_scenario(scenario)
     if not isinstance(learner, QLearner):
         raise TypeError(f"learner must be a trained QLearner, got {type(learner).__name__}")
-    _require(bool(learner.tables), "learner", "a trained QLearner (call train() first)",
+    require(bool(learner.tables), "learner", "a trained QLearner (call train() first)",
              learner)
     levels = _noise_levels("levels", levels, noise_scale)
     test_episodes = _count("test_episodes", test_episodes)
@@ -187,9 +187,9 @@ def noise_test(scenario: Scenario, learner: QLearner,
     fifo = replace(scenario, discipline="fifo")
     frames = []
     for a in levels:
-        frames.append(_tagged(evaluate(scenario, learner, test_episodes, noise=a,
+        frames.append(tagged(evaluate(scenario, learner, test_episodes, noise=a,
                                        noise_scale=noise_scale), learner.name, noise=float(a)))
-        frames.append(_tagged(evaluate(fifo, AlwaysJoin(), test_episodes, seeds, noise=a,
+        frames.append(tagged(evaluate(fifo, AlwaysJoin(), test_episodes, seeds, noise=a,
                                        noise_scale=noise_scale), "FIFO", noise=float(a)))
     return pd.concat(frames, ignore_index=True)
 
@@ -203,11 +203,11 @@ def paper_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[i
     """Every experiment behind the claims: `test_phase`, `rate_change`, `mix_change` and
     `noise_test` of the trained IL-O (at `noise_levels` read as `noise_scale`), for one
     scenario. Every argument is checked before the first run."""
-    _check_scenario(scenario)
+    check_scenario(scenario)
     episodes, test_episodes = _count("episodes", episodes), _count("test_episodes", test_episodes)
-    seeds, at = _seeds(seeds), _change_at(at, episodes)
-    mu_values = _items("mu_values", mu_values, _rate)
-    e1_shares = _items("e1_shares", e1_shares, _share)
+    seeds, at = seed_list(seeds), _change_at(at, episodes)
+    mu_values = items_of("mu_values", mu_values, _rate)
+    e1_shares = items_of("e1_shares", e1_shares, _share)
     e1_mix(scenario, e1_shares[0])  # refuses a scenario with a single event type
     noise_levels = _noise_levels("noise_levels", noise_levels, noise_scale)
     runs = test_phase(scenario, episodes, seeds, test_episodes)
@@ -224,8 +224,8 @@ def per_seed(frame: pd.DataFrame, by: str | Iterable[str] = "model",
     """Mean of the episodes within each seed and group of `by` (the replications); with
     `last`, of the `last` highest-numbered episodes of each seed and group only (e.g. the
     end of a learning phase)."""
-    by = _columns("by", by)
-    _check_frame(frame, [*by, "seed"] + (["episode"] if last is not None else []))
+    by = column_list("by", by)
+    check_frame(frame, [*by, "seed"] + (["episode"] if last is not None else []))
     if last is not None:
         _count("last", last)
         final = frame.groupby([*by, "seed"], sort=False)["episode"].transform("max")
@@ -244,9 +244,9 @@ def one_at_a_time(base: Scenario, factors: dict[str, Iterable], episodes: int = 
     Yields (factor, value, runs) for every value, the default setting's runs (trained once)
     for a value equal to the default. Runs are made lazily, one setting at a time.
     """
-    _check_scenario(base, "base")
+    check_scenario(base, "base")
     episodes, test_episodes = _count("episodes", episodes), _count("test_episodes", test_episodes)
-    seeds = _seeds(seeds)
+    seeds = seed_list(seeds)
     if not isinstance(factors, Mapping):
         raise TypeError(f"factors must be a dict of values by Scenario field or 'episodes', "
                         f"got {type(factors).__name__}")
@@ -263,7 +263,7 @@ def one_at_a_time(base: Scenario, factors: dict[str, Iterable], episodes: int = 
             return value
         return check
 
-    factors = {factor: _items(factor, values, setting(factor))
+    factors = {factor: items_of(factor, values, setting(factor))
                for factor, values in factors.items()}
     return _settings(base, factors, episodes, seeds, test_episodes)
 
@@ -299,9 +299,9 @@ def long_training(scenario: Scenario, learner: str = "TL",
     study: its two tables are kept by `cache.stored` ("long-training").
     """
     as_schedule(scenario)  # a Scenario or a Schedule, else TypeError
-    _check_choice("learner", learner, tuple(LEARNERS))
-    checkpoints = sorted(set(_items("checkpoints", checkpoints, _count)))
-    seeds, block = _seeds(seeds), _count("block", block)
+    check_choice("learner", learner, tuple(LEARNERS))
+    checkpoints = sorted(set(items_of("checkpoints", checkpoints, _count)))
+    seeds, block = seed_list(seeds), _count("block", block)
     test_episodes = _count("test_episodes", test_episodes)
     args = (scenario, learner, checkpoints, seeds, test_episodes, block)
     inputs = dict(scenario=repr(scenario), learner=learner, checkpoints=checkpoints,
@@ -322,7 +322,7 @@ def _long_training(scenario, learner, checkpoints, seeds, test_episodes, block):
             frame["block_start"] = frame["episode"] // block * block
             curves.append(frame.groupby(["seed", "block_start"])[
                 ["team_reward", "idle_time"]].sum().reset_index())
-            tests.append(_tagged(evaluate(scenario, trained, test_episodes), learner,
+            tests.append(tagged(evaluate(scenario, trained, test_episodes), learner,
                                  trained_episodes=n))
     # A block cut by a checkpoint is summed in two parts, then averaged whole.
     curve = pd.concat(curves).groupby(["seed", "block_start"]).sum().reset_index()

@@ -47,9 +47,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
-from .scenario import Scenario, _check_scenario
-from .search import OBJECTIVES
-from .validation import _as_floats, _check_choice, _check_memory
+from ..model.scenario import Scenario, check_scenario
+from ..model.checks import as_floats, check_choice, check_memory
+
+OBJECTIVES = {"team_reward": 1.0, "idle_time": -1.0, "wait_time": -1.0}
+"""The objectives and their sense: +1 maximised, -1 minimised."""
 
 MAX_BOATS = 12
 """Largest n_boats solved: the contents number 2**(n_boats + 1) - 1."""
@@ -62,11 +64,11 @@ SOLVED_PROCESSES = ("autonomy", "per-boat")
 
 def queue_only(scenario: Scenario) -> Scenario:
     """`scenario` with tasks that never end and a FIFO operator."""
-    return replace(_check_scenario(scenario), task_time=math.inf, discipline="fifo")
+    return replace(check_scenario(scenario), task_time=math.inf, discipline="fifo")
 
 
 def _check(scenario: Scenario) -> None:
-    _check_scenario(scenario)
+    check_scenario(scenario)
     if scenario.task_time != math.inf:
         raise ValueError(f"task_time must be math.inf for the queue-only problem "
                          f"(see queue_only), got {scenario.task_time!r}")
@@ -82,7 +84,7 @@ def _check(scenario: Scenario) -> None:
     # Q_join, Q_balk (3 floats each) and P(Join) per (decision left, content, event type),
     # kept in lists and then stacked: twice 7 floats of 8 bytes.
     cells = scenario.episode_events * (2**scenario.n_boats - 1) * scenario.n_events
-    _check_memory(112 * cells, f"the exact solution with episode_events = "
+    check_memory(112 * cells, f"the exact solution with episode_events = "
                   f"{scenario.episode_events}, n_boats = {scenario.n_boats} and "
                   f"{scenario.n_events} event types")
 
@@ -236,7 +238,7 @@ def solve(scenario: Scenario, objective: str = "team_reward") -> OptimalSolution
     """The optimal policy of a queue-only scenario (see `queue_only`) for `objective`
     ("team_reward", maximised; "idle_time" or "wait_time", minimised) and its values."""
     _check(scenario)
-    _check_choice("objective", objective, tuple(OBJECTIVES))
+    check_choice("objective", objective, tuple(OBJECTIVES))
     queue = _Queue(scenario)
     (value, idle, wait), qj, qb, join = queue.backward(scenario.episode_events, objective)
     column = list(OBJECTIVES).index(objective)
@@ -256,7 +258,7 @@ def policy_value(scenario: Scenario, join_prob,
     _check(scenario)
     columns = _columns(metrics)
     shape = (scenario.n_events, scenario.n_boats + 1)
-    table = _as_floats("join_prob", join_prob, f"an array of probabilities of shape {shape}")
+    table = as_floats("join_prob", join_prob, f"an array of probabilities of shape {shape}")
     if table.shape != shape:
         raise ValueError(f"join_prob must have shape {shape} (n_events, n_boats + 1), "
                          f"got {table.shape}")
@@ -280,7 +282,7 @@ def policies_value(scenario: Scenario, join_probs,
     columns = _columns(metrics)
     shape = (scenario.n_events, scenario.n_boats + 1)
     allowed = f"an array of probabilities of shape (n_policies, {shape[0]}, {shape[1]})"
-    tables = _as_floats("join_probs", join_probs, allowed)
+    tables = as_floats("join_probs", join_probs, allowed)
     if tables.ndim != 3 or tables.shape[1:] != shape or len(tables) == 0:
         raise ValueError(f"join_probs must be {allowed} with n_policies >= 1, got shape "
                          f"{tables.shape}")
@@ -301,9 +303,9 @@ def _columns(metrics) -> list[int]:
         raise ValueError(f"metrics must be a non-empty tuple of names from "
                          f"{tuple(OBJECTIVES)}, got {metrics!r}")
     for i, metric in enumerate(metrics):
-        _check_choice(f"metrics[{i}]", metric, tuple(OBJECTIVES))
+        check_choice(f"metrics[{i}]", metric, tuple(OBJECTIVES))
     return [list(OBJECTIVES).index(m) for m in metrics]
 
 
-__all__ = ["OptimalSolution", "solve", "policy_value", "policies_value", "BATCH_BYTES",
+__all__ = ["OBJECTIVES", "OptimalSolution", "solve", "policy_value", "policies_value", "BATCH_BYTES",
            "queue_only", "SOLVED_PROCESSES"]

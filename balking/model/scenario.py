@@ -24,8 +24,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields, replace
 
-from .validation import (_as_tuple, _check_choice, _check_int, _check_real, _is_int,
-                         _is_real, _require)
+from .checks import (as_tuple, check_choice, check_int, check_real, is_int,
+                         is_real, require)
 
 READING_TERMS = {
     "literal": ("time", "time", "rate"),
@@ -114,38 +114,38 @@ class Scenario:
 
     def __post_init__(self) -> None:
         for name in ("n_boats", "n_locations", "episode_events"):
-            _check_int(name, getattr(self, name), 1, SIZE_LIMITS[name])
-        _require(self.n_locations >= self.n_boats, "n_locations",
+            check_int(name, getattr(self, name), 1, SIZE_LIMITS[name])
+        require(self.n_locations >= self.n_boats, "n_locations",
                  f"an integer >= n_boats ({self.n_boats})", self.n_locations)
         for name in ("lam", "mu"):
-            _check_real(name, getattr(self, name), *RATE_RANGE, what="a finite rate",
+            check_real(name, getattr(self, name), *RATE_RANGE, what="a finite rate",
                         note=" (> 0, and bounded so that every reward stays finite)")
         for name in ("R_S", "R_F", "R_T"):
-            _check_real(name, getattr(self, name), -REWARD_LIMIT, REWARD_LIMIT,
+            check_real(name, getattr(self, name), -REWARD_LIMIT, REWARD_LIMIT,
                         what="a finite number")
-        if not (_is_real(self.task_time) and self.task_time == math.inf):
-            _check_real("task_time", self.task_time, *RATE_RANGE,
+        if not (is_real(self.task_time) and self.task_time == math.inf):
+            check_real("task_time", self.task_time, *RATE_RANGE,
                         what="math.inf (tasks that never end) or a mean time")
-        _check_real("repair_factor", self.repair_factor, *RATE_RANGE, what="a finite number")
-        names = _as_tuple("event_names", self.event_names, "a tuple of event type names")
+        check_real("repair_factor", self.repair_factor, *RATE_RANGE, what="a finite number")
+        names = as_tuple("event_names", self.event_names, "a tuple of event type names")
         n = len(names)
-        _require(1 <= n <= SIZE_LIMITS["event types"]
+        require(1 <= n <= SIZE_LIMITS["event types"]
                  and all(isinstance(e, str) and e for e in names) and len(set(names)) == n,
                  "event_names", f"a tuple of 1 to {SIZE_LIMITS['event types']} distinct "
                  "non-empty strings", self.event_names)
         object.__setattr__(self, "event_names", names)
         for name in ("p_fail", "event_mix"):
             allowed = f"a tuple of {n} probabilities in [0, 1], one per event type"
-            values = _as_tuple(name, getattr(self, name), allowed)
-            _require(len(values) == n and all(_is_real(p) and 0.0 <= p <= 1.0 for p in values),
+            values = as_tuple(name, getattr(self, name), allowed)
+            require(len(values) == n and all(is_real(p) and 0.0 <= p <= 1.0 for p in values),
                      name, allowed, getattr(self, name))
             object.__setattr__(self, name, values)
-        _require(abs(sum(self.event_mix) - 1.0) <= 1e-9, "event_mix",
+        require(abs(sum(self.event_mix) - 1.0) <= 1e-9, "event_mix",
                  "probabilities summing to 1", self.event_mix)
-        _check_choice("reading", self.reading, tuple(READING_TERMS))
-        _check_choice("nq_counts", self.nq_counts, NQ_CONVENTIONS)
-        _check_choice("discipline", self.discipline, DISCIPLINES)
-        _check_choice("event_process", self.event_process, EVENT_PROCESSES)
+        check_choice("reading", self.reading, tuple(READING_TERMS))
+        check_choice("nq_counts", self.nq_counts, NQ_CONVENTIONS)
+        check_choice("discipline", self.discipline, DISCIPLINES)
+        check_choice("event_process", self.event_process, EVENT_PROCESSES)
 
     @property
     def n_events(self) -> int:
@@ -203,20 +203,20 @@ class Schedule:
 
     def __post_init__(self) -> None:
         allowed = "a non-empty tuple of (episode, Scenario) pairs"
-        phases = _as_tuple("phases", self.phases, allowed)
-        _require(len(phases) >= 1, "phases", allowed, self.phases)
+        phases = as_tuple("phases", self.phases, allowed)
+        require(len(phases) >= 1, "phases", allowed, self.phases)
         for pair in phases:
-            _require(isinstance(pair, (tuple, list)) and len(pair) == 2, "phases", allowed,
+            require(isinstance(pair, (tuple, list)) and len(pair) == 2, "phases", allowed,
                      pair)
-            _require(_is_int(pair[0]) and pair[0] >= 0, "phases",
+            require(is_int(pair[0]) and pair[0] >= 0, "phases",
                      "pairs whose episode is an integer >= 0", pair[0])
-            _require(isinstance(pair[1], Scenario), "phases", "(episode, Scenario) pairs",
+            require(isinstance(pair[1], Scenario), "phases", "(episode, Scenario) pairs",
                      pair[1])
         object.__setattr__(self, "phases", tuple((int(start), s) for start, s in phases))
         starts = [start for start, _ in self.phases]
-        _require(starts[0] == 0, "phases", "a tuple whose first phase starts at episode 0",
+        require(starts[0] == 0, "phases", "a tuple whose first phase starts at episode 0",
                  starts)
-        _require(all(a < b for a, b in zip(starts, starts[1:])), "phases",
+        require(all(a < b for a, b in zip(starts, starts[1:])), "phases",
                  "phases with strictly increasing start episodes", starts)
         first = self.phases[0][1]
         for _, s in self.phases:
@@ -233,7 +233,7 @@ class Schedule:
 
     def changed(self, at: int, **changes) -> Schedule:
         """This schedule with `changes` applied from episode `at` on."""
-        _require(_is_int(at) and at > self.phases[-1][0], "at",
+        require(is_int(at) and at > self.phases[-1][0], "at",
                  f"an episode after the last change ({self.phases[-1][0]})", at)
         unknown = set(changes) - SCHEDULABLE
         if unknown:
@@ -243,7 +243,7 @@ class Schedule:
 
     def at(self, episode: int) -> Scenario:
         """The scenario in force at `episode`."""
-        _check_int("episode", episode, 0)
+        check_int("episode", episode, 0)
         current = self.phases[0][1]
         for start, s in self.phases:
             if start <= episode:
@@ -260,7 +260,7 @@ def as_schedule(scenario: Scenario | Schedule) -> Schedule:
     raise TypeError(f"scenario must be a Scenario or a Schedule, got {type(scenario).__name__}")
 
 
-def _check_scenario(scenario, name: str = "scenario") -> Scenario:
+def check_scenario(scenario, name: str = "scenario") -> Scenario:
     """`scenario`, or TypeError unless it is a `Scenario` (a `Schedule` is not)."""
     if not isinstance(scenario, Scenario):
         hint = (" (for a Schedule, pass one of its scenarios: schedule.base or "

@@ -1,0 +1,1 @@
+"""The deciders: fixed policies (`policies`) and the Q-learners (`learners`)."""

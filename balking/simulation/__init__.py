@@ -1,0 +1,1 @@
+"""Running the model: `train` and `evaluate` over seeds, as tidy frames (`runners`)."""
