@@ -2,9 +2,11 @@
 
 `Scenario` holds the values the paper states (five boats, thirty locations, lam = 0.25,
 mu = 0.27, twenty events an episode, the rewards of its Problem Formulation, the events of
-Table 1) and, as named fields with defaults, every choice the paper leaves open (see
-docs/ambiguity-ledger.md). `Schedule` changes some of its values from a given episode on,
-as in the paper's service-rate and event-mix experiments.
+Table 1) and, as named fields with defaults, every choice the paper leaves open (the table
+of docs/model.md, section "Parameters"; the reasons in docs/ambiguity-ledger.md).
+`Schedule` changes some of its values from a given episode on, as in the paper's
+service-rate and event-mix experiments. `as_schedule` and `check_scenario` are the checks
+the other modules share.
 
 Bounds. The rates, the reward constants and the sizes are bounded (`RATE_RANGE`,
 `REWARD_LIMIT`, `SIZE_LIMITS`) so that every reward, team reward and Q-value stays
@@ -65,7 +67,65 @@ class Scenario:
     """One configuration of the boats, the operator's queue and the reward.
 
     Fields marked [paper] are the paper's values; fields marked [choice] are where the
-    paper is silent, each with the default argued in docs/ambiguity-ledger.md.
+    paper is silent, each with the default argued in docs/ambiguity-ledger.md. Each
+    field's own docstring says what it means; docs/model.md ("Parameters") gives the
+    table with the paper's symbols. Every field is checked when the scenario is built.
+
+    Parameters
+    ----------
+    n_boats : int, default 5
+        Number of boats, 1 to ``SIZE_LIMITS["n_boats"]``.
+    n_locations : int, default 30
+        Locations to visit (tasks), at least `n_boats`.
+    lam, mu : float, default 0.25, 0.27
+        Event rate and the operator's service rate, in `RATE_RANGE`.
+    episode_events : int, default 20
+        Decisions an episode, 1 to ``SIZE_LIMITS["episode_events"]``.
+    R_S, R_F, R_T : float, default 1.0, -2.0, 0.3
+        The reward constants of a join, a failed balk and a balk that ends well, of size
+        at most `REWARD_LIMIT`.
+    event_names : tuple of str
+        Distinct names of the event types (Table 1's three by default).
+    p_fail, event_mix : tuple of float
+        Per event type, the probability that a balking boat fails, and the probability of
+        the type (summing to 1); one entry per event type.
+    task_time : float, default 80 / 6
+        Mean time of one task in autonomy, in `RATE_RANGE`, or ``math.inf``.
+    repair_factor : float, default 2.0
+        How many times longer than a service a repair takes on average, in `RATE_RANGE`.
+    reading : str, default "literal"
+        A key of `READING_TERMS`.
+    nq_counts : str, default "system"
+        One of `NQ_CONVENTIONS`.
+    discipline : str, default "fifo"
+        One of `DISCIPLINES`.
+    event_process : str, default "autonomy"
+        One of `EVENT_PROCESSES`.
+
+    Raises
+    ------
+    ValueError
+        If a field is out of its range or not one of its choices; the message names the
+        field and what it allows.
+
+    See Also
+    --------
+    Schedule : scenarios that change from given episodes on.
+
+    Examples
+    --------
+    >>> from balking import Scenario
+    >>> s = Scenario()
+    >>> s.tasks
+    (6, 6, 6, 6, 6)
+    >>> s.reward_terms
+    {'mu_bar': 3.7037037037037033, 'lam_bar': 0.25, 't_serv': 3.7037037037037033}
+    >>> round(Scenario(reading="rates").reward_join(2), 12)
+    0.19
+    >>> Scenario(lam=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: lam must be a finite rate in [1e-9, 1e9] (> 0, and bounded so that every reward stays finite), got 0
     """
 
     n_boats: int = 5
@@ -175,18 +235,64 @@ class Scenario:
         return {"mu_bar": service[mu_bar], "lam_bar": events[lam_bar], "t_serv": service[t_serv]}
 
     def reward_join(self, n_q):
-        """R(S_i, Join) = R_S - (N_q mu_bar + t_serv), for a number or an array of N_q."""
+        """The reward of a join, R(S_i, Join) = R_S - (N_q mu_bar + t_serv).
+
+        Parameters
+        ----------
+        n_q : float or numpy.ndarray
+            The queue size N_q the deciding boat sees (a number, or an array of them).
+
+        Returns
+        -------
+        float or numpy.ndarray
+            The reward, of the shape of `n_q`; mu_bar and t_serv are `reward_terms`.
+        """
         t = self.reward_terms
         return self.R_S - (n_q * t["mu_bar"] + t["t_serv"])
 
     def reward_fail(self, n_q):
-        """R(S_i, Balk) when the boat then fails: R_F (mu_bar / lam_bar) + N_q, for a number
-        or an array of N_q."""
+        """The reward of a balk that ends in failure, R(S_i, Balk) = R_F (mu_bar / lam_bar) + N_q.
+
+        Parameters
+        ----------
+        n_q : float or numpy.ndarray
+            The queue size N_q the deciding boat sees (a number, or an array of them).
+
+        Returns
+        -------
+        float or numpy.ndarray
+            The reward, of the shape of `n_q`; mu_bar and lam_bar are `reward_terms`.
+        """
         t = self.reward_terms
         return self.R_F * (t["mu_bar"] / t["lam_bar"]) + n_q
 
     def changed(self, at: int, **changes) -> Schedule:
-        """This scenario until episode `at`, then with `changes` applied (a `Schedule`)."""
+        """This scenario until episode `at`, then with `changes` applied.
+
+        Parameters
+        ----------
+        at : int
+            The first episode (> 0) of the changed scenario.
+        **changes
+            New values of fields of `SCHEDULABLE`.
+
+        Returns
+        -------
+        Schedule
+            ``((0, self), (at, self with changes))``.
+
+        Raises
+        ------
+        ValueError
+            If `at` is not an integer > 0, or a field changed is not in `SCHEDULABLE`.
+
+        Examples
+        --------
+        >>> from balking import Scenario
+        >>> schedule = Scenario().changed(2150, mu=0.5)
+        >>> schedule.at(2149).mu, schedule.at(2150).mu
+        (0.27, 0.5)
+        """
         return Schedule(((0, self),)).changed(at, **changes)
 
 
@@ -197,7 +303,25 @@ SCHEDULABLE = frozenset({"lam", "mu", "event_mix", "p_fail", "task_time", "repai
 
 @dataclass(frozen=True)
 class Schedule:
-    """Scenarios in force from given episodes on: ((0, s0), (2150, s1), ...)."""
+    """Scenarios in force from given episodes on: ((0, s0), (2150, s1), ...).
+
+    Parameters
+    ----------
+    phases : tuple of (int, Scenario)
+        Pairs of (first episode, scenario), the first at episode 0, the episodes strictly
+        increasing; by default the paper's scenario throughout. The scenarios may differ
+        only in the fields of `SCHEDULABLE` (the others fix the state space).
+
+    Raises
+    ------
+    ValueError
+        If `phases` is not such a tuple, or a scenario changes a field not in
+        `SCHEDULABLE`.
+
+    See Also
+    --------
+    Scenario.changed : the usual way to build one.
+    """
 
     phases: tuple[tuple[int, Scenario], ...] = field(default=((0, Scenario()),))
 
@@ -232,7 +356,26 @@ class Schedule:
         return self.phases[0][1]
 
     def changed(self, at: int, **changes) -> Schedule:
-        """This schedule with `changes` applied from episode `at` on."""
+        """This schedule with `changes` applied to its last scenario from episode `at` on.
+
+        Parameters
+        ----------
+        at : int
+            The first episode of the new phase, after the last phase's start.
+        **changes
+            New values of fields of `SCHEDULABLE`.
+
+        Returns
+        -------
+        Schedule
+            The phases of this schedule and the new one.
+
+        Raises
+        ------
+        ValueError
+            If `at` is not after the last phase's start, or a field changed is not in
+            `SCHEDULABLE`.
+        """
         require(is_int(at) and at > self.phases[-1][0], "at",
                  f"an episode after the last change ({self.phases[-1][0]})", at)
         unknown = set(changes) - SCHEDULABLE
@@ -242,7 +385,23 @@ class Schedule:
         return Schedule(self.phases + ((int(at), replace(self.phases[-1][1], **changes)),))
 
     def at(self, episode: int) -> Scenario:
-        """The scenario in force at `episode`."""
+        """The scenario in force at `episode`.
+
+        Parameters
+        ----------
+        episode : int
+            An episode number, >= 0.
+
+        Returns
+        -------
+        Scenario
+            The scenario of the last phase starting at or before `episode`.
+
+        Raises
+        ------
+        ValueError
+            If `episode` is not an integer >= 0.
+        """
         check_int("episode", episode, 0)
         current = self.phases[0][1]
         for start, s in self.phases:
@@ -252,7 +411,23 @@ class Schedule:
 
 
 def as_schedule(scenario: Scenario | Schedule) -> Schedule:
-    """A `Schedule` for either a scenario (constant) or a schedule."""
+    """A `Schedule` for either a scenario (constant) or a schedule.
+
+    Parameters
+    ----------
+    scenario : Scenario or Schedule
+        What to run.
+
+    Returns
+    -------
+    Schedule
+        `scenario` itself if a schedule, else the schedule of that scenario alone.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is neither.
+    """
     if isinstance(scenario, Schedule):
         return scenario
     if isinstance(scenario, Scenario):
@@ -261,7 +436,26 @@ def as_schedule(scenario: Scenario | Schedule) -> Schedule:
 
 
 def check_scenario(scenario, name: str = "scenario") -> Scenario:
-    """`scenario`, or TypeError unless it is a `Scenario` (a `Schedule` is not)."""
+    """`scenario`, checked to be a `Scenario`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The value to check (a `Schedule` is refused).
+    name : str, default "scenario"
+        The argument's name in the error message.
+
+    Returns
+    -------
+    Scenario
+        `scenario`.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario` (for a schedule, the message says to pass one of
+        its scenarios).
+    """
     if not isinstance(scenario, Scenario):
         hint = (" (for a Schedule, pass one of its scenarios: schedule.base or "
                 "schedule.at(episode))" if isinstance(scenario, Schedule) else "")

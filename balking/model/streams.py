@@ -1,21 +1,9 @@
-"""Random streams: what a seed drives, and what two runs on the same seed share.
+"""Random streams: the four generators a seed drives in each phase.
 
-Seed s drives `SeedSequence(s)`, spawned into a training and a test sequence, so that a
-test never replays a training episode; each of the two is spawned into four generators:
-
-- environment: every draw of the model (event gaps, struck boat, event type, failure,
-  service and repair lengths, task lengths), a fixed count per episode
-  (`balking.model.kernel.start`), so episode e of a seed is the same whatever policy acts;
-- overflow: the same draws for an episode's decisions beyond its first
-  `balking.model.kernel.PAGE` (256), a page at a time;
-- agent: the learner's exploration and ties, a random policy's draws;
-- noise: the test phase's noise on lam and mu, one pair of uniforms per episode, scaled
-  by the noise level.
-
-So on the same seed every learner is trained on the same environment and every policy is
-tested on the same one (common random numbers), at every noise level with the same
-uniforms; only which boat an event strikes, and when, depends on the policy (the k-th
-event strikes the boat at the same place of the list of those it can strike).
+Seed s drives `SeedSequence(s)`, spawned into a training and a test sequence; each is
+spawned into the environment, overflow, agent and noise generators (`Streams`). What each
+draws, and what two runs on the same seed share (common random numbers), is in
+docs/model.md, section "Random streams and common random numbers".
 """
 
 from __future__ import annotations
@@ -28,6 +16,21 @@ PHASES = ("train", "test")
 
 
 class Streams(NamedTuple):
+    """The generators of one seed in one phase.
+
+    Parameters
+    ----------
+    environment : numpy.random.Generator
+        Every draw of the model for an episode's first `balking.model.kernel.PAGE`
+        decisions, a fixed count per episode.
+    overflow : numpy.random.Generator
+        The same draws for the decisions beyond them, a page at a time.
+    agent : numpy.random.Generator
+        A learner's exploration and ties, a random policy's draws.
+    noise : numpy.random.Generator
+        The test phase's noise on lam and mu, a pair of uniforms per episode.
+    """
+
     environment: np.random.Generator
     overflow: np.random.Generator
     agent: np.random.Generator
@@ -35,7 +38,33 @@ class Streams(NamedTuple):
 
 
 def streams(seed: int, phase: str) -> Streams:
-    """The generators of `seed` in `phase` ("train" or "test")."""
+    """The generators of `seed` in `phase`.
+
+    Parameters
+    ----------
+    seed : int
+        The seed, >= 0.
+    phase : str
+        "train" or "test" (`PHASES`): the two phases' streams are independent.
+
+    Returns
+    -------
+    Streams
+        Four fresh generators; the same seed and phase give the same draws.
+
+    Raises
+    ------
+    ValueError
+        If `phase` is neither.
+
+    Examples
+    --------
+    >>> a, b = streams(7, "test"), streams(7, "test")
+    >>> a.environment.random() == b.environment.random()
+    True
+    >>> streams(7, "train").environment.random() == streams(7, "test").environment.random()
+    False
+    """
     if phase not in PHASES:
         raise ValueError(f"phase must be one of {PHASES}, got {phase!r}")
     sequence = np.random.SeedSequence(seed).spawn(2)[PHASES.index(phase)]
