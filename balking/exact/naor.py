@@ -4,7 +4,8 @@ Customers arrive as a Poisson stream of rate ``lam``, see the number ``n`` in th
 system, and join or balk; service is exponential of rate ``mu``. Each customer gains
 ``R`` from service and pays ``C`` per unit of time in the system. Because every
 threshold policy turns the queue into an M/M/1/K chain, the individual, social and
-revenue-maximising policies all reduce to a choice of K.
+revenue-maximising policies all reduce to a choice of K (docs/model.md, section "Naor's
+queue and the exact optimum").
 
 Inputs are checked: R, C, lam and mu must lie in `REAL_RANGE`, capacities be integers
 >= 0, and a distribution or a search that would need more memory than
@@ -83,6 +84,23 @@ class MM1K:
     lost. ``pi[n]`` is the stationary probability of ``n`` in the system. It is
     computed as normalised powers of ``rho = lam / mu`` in log space, so it stays
     finite for any ``rho`` and is exactly uniform when ``lam == mu``.
+
+    Parameters
+    ----------
+    lam, mu : float
+        Arrival and service rates, in `REAL_RANGE`.
+    K : int
+        System capacity, >= 0.
+
+    Raises
+    ------
+    ValueError
+        If a rate is outside `REAL_RANGE`, `K` is not an integer >= 0, or the distribution
+        would need more than `balking.model.checks.MEMORY_LIMIT`.
+
+    See Also
+    --------
+    mm1k : the same, as a function.
     """
 
     lam: float
@@ -146,27 +164,79 @@ class MM1K:
 
 
 def mm1k(lam: float, mu: float, K: int) -> MM1K:
-    """Return the stationary M/M/1/K queue with arrival rate ``lam``, service rate ``mu``."""
+    """The stationary M/M/1/K queue with arrival rate ``lam`` and service rate ``mu``.
+
+    Parameters
+    ----------
+    lam, mu : float
+        Arrival and service rates, in `REAL_RANGE`.
+    K : int
+        System capacity (the one in service included), >= 0.
+
+    Returns
+    -------
+    MM1K
+        The queue: its distribution ``pi`` and ``L``, ``Lq``, ``W``, ``Wq``,
+        ``throughput``, ``balk_prob``.
+
+    Raises
+    ------
+    ValueError
+        As `MM1K`.
+
+    Examples
+    --------
+    >>> q = mm1k(1.0, 2.0, 2)
+    >>> q.pi
+    array([0.57142857, 0.28571429, 0.14285714])
+    >>> round(q.L, 6), round(q.balk_prob, 6)
+    (0.571429, 0.142857)
+    """
     return MM1K(lam, mu, K)
 
 
 def naor_threshold(R: float, C: float, mu: float, *, rtol: float = 1e-9) -> int:
     """Individual balking threshold ``floor(R * mu / C)``, as the paper writes it.
 
-    Conventions. The paper's eq. (B-Thresh) lets a customer who finds ``n`` others
-    in the system join iff ``R - n * C / mu >= 0``, that is iff ``n <= threshold``,
-    so at most ``threshold + 1`` are ever present. Naor counts the customer's own
-    service too: join iff ``R - (n + 1) * C / mu >= 0``, that is iff
-    ``n < n_s = threshold``, so the queue is M/M/1/n_s. The number is the same; the
-    admission rule differs by one (capacity ``threshold + 1`` against ``threshold``),
-    and the caller chooses the comparison. :func:`social_threshold` and
-    :func:`revenue_threshold` return capacities in Naor's convention. (The
-    paper's prose also says "waiting in the queue", which would exclude the one in
-    service: a third reading.)
-
     ``R * mu / C`` within relative ``rtol`` of an integer is taken as that integer,
     so that float round-off (``1 * 0.3 / 0.1 == 2.9999999999999996``) does not
     lose one.
+
+    Parameters
+    ----------
+    R : float
+        A customer's gain from service, in `REAL_RANGE`.
+    C : float
+        A customer's cost per unit of time in the system, in `REAL_RANGE`.
+    mu : float
+        Service rate, in `REAL_RANGE`.
+    rtol : float, default 1e-9
+        Relative tolerance to an integer, in [0, 1).
+
+    Returns
+    -------
+    int
+        The threshold n_s.
+
+    Raises
+    ------
+    ValueError
+        If an argument is out of its range.
+
+    Notes
+    -----
+    Under the paper's eq. (B-Thresh) a customer who finds ``n`` others joins iff
+    ``n <= threshold`` (capacity ``threshold + 1``); in Naor's convention, which counts
+    the customer's own service, iff ``n < threshold`` (capacity ``threshold``). The
+    caller chooses the comparison; :func:`social_threshold` and
+    :func:`revenue_threshold` return capacities in Naor's convention. The paper's
+    prose ("waiting in the queue") would give a third reading, excluding the one in
+    service.
+
+    Examples
+    --------
+    >>> naor_threshold(1.0, 0.1, 0.3)
+    3
     """
     R = _check_positive("R", R)
     C = _check_positive("C", C)
@@ -226,7 +296,30 @@ def _on_curve(curve, R, C, lam, mu, K):
 def welfare(R: float, C: float, lam: float, mu: float, K):
     """Naor's social welfare rate ``lam * (1 - pi_K) * R - C * L(K)`` of M/M/1/K.
 
-    ``K`` is an int (returns a float) or an array of ints (returns an array).
+    Parameters
+    ----------
+    R, C : float
+        Gain from service and cost per unit of time in the system, in `REAL_RANGE`.
+    lam, mu : float
+        Arrival and service rates, in `REAL_RANGE`.
+    K : int or array_like of int
+        Capacities, >= 0.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The welfare rate at `K`: a float for an int, an array for an array.
+
+    Raises
+    ------
+    ValueError
+        If an argument is out of its range, or the capacities need more than
+        `balking.model.checks.MEMORY_LIMIT`.
+
+    Examples
+    --------
+    >>> welfare(10.0, 1.0, 0.9, 1.0, [0, 1, 2])
+    array([0.        , 4.26315789, 5.3800738 ])
     """
     return _on_curve(_welfare_curve, R, C, lam, mu, K)
 
@@ -236,8 +329,26 @@ def revenue(R: float, C: float, lam: float, mu: float, K):
 
     The toll ``R - K * C / mu`` leaves indifferent the customer who finds
     ``K - 1`` present (his own service counted, as in Naor), so exactly the
-    customers who find fewer than ``K`` present join. ``K`` is an int or an array
-    of ints.
+    customers who find fewer than ``K`` present join.
+
+    Parameters
+    ----------
+    R, C : float
+        Gain from service and cost per unit of time in the system, in `REAL_RANGE`.
+    lam, mu : float
+        Arrival and service rates, in `REAL_RANGE`.
+    K : int or array_like of int
+        Capacities, >= 0.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The revenue rate at `K`: a float for an int, an array for an array.
+
+    Raises
+    ------
+    ValueError
+        As `welfare`.
     """
     return _on_curve(_revenue_curve, R, C, lam, mu, K)
 
@@ -270,9 +381,33 @@ def social_threshold(R: float, C: float, lam: float, mu: float, *, rtol: float =
 
     Customers join iff fewer than K are present. The search runs over
     K = 0..naor_threshold(R, C, mu) + 1, which holds the optimum since Naor proved
-    ``n_o <= n_s``; cost is O(R mu / C) time and memory (refused beyond the memory
-    limit). Values within relative ``rtol`` of the best count as ties, resolved to the
-    smallest K.
+    ``n_o <= n_s``; cost is O(R mu / C) time and memory.
+
+    Parameters
+    ----------
+    R, C : float
+        Gain from service and cost per unit of time in the system, in `REAL_RANGE`.
+    lam, mu : float
+        Arrival and service rates, in `REAL_RANGE`.
+    rtol : float, default 1e-9
+        Values within relative `rtol` of the best count as ties, resolved to the
+        smallest K; in [0, 1).
+
+    Returns
+    -------
+    int
+        The capacity n_o.
+
+    Raises
+    ------
+    ValueError
+        If an argument is out of its range, or the search needs more than
+        `balking.model.checks.MEMORY_LIMIT`.
+
+    Examples
+    --------
+    >>> social_threshold(10.0, 1.0, 0.9, 1.0), naor_threshold(10.0, 1.0, 1.0)
+    (4, 10)
     """
     R, C, lam, mu, rtol, K_max = _search(R, C, lam, mu, rtol)
     return _first_argmax(_welfare_curve(R, C, lam, mu, K_max), rtol)
@@ -284,8 +419,32 @@ def revenue_threshold(R: float, C: float, lam: float, mu: float, *, rtol: float 
     Customers join iff fewer than K are present, the toll being ``R - K * C / mu``.
     The search runs over K = 0..naor_threshold(R, C, mu) + 1 (a toll for larger K
     is negative). K = 0, the agency admitting nobody, has revenue 0 and is chosen
-    only when no K >= 1 earns more, i.e. when ``R * mu / C <= 1``. Values within
-    relative ``rtol`` of the best count as ties, resolved to the smallest K.
+    only when no K >= 1 earns more, i.e. when ``R * mu / C <= 1``.
+
+    Parameters
+    ----------
+    R, C : float
+        Gain from service and cost per unit of time in the system, in `REAL_RANGE`.
+    lam, mu : float
+        Arrival and service rates, in `REAL_RANGE`.
+    rtol : float, default 1e-9
+        Values within relative `rtol` of the best count as ties, resolved to the
+        smallest K; in [0, 1).
+
+    Returns
+    -------
+    int
+        The capacity n_r.
+
+    Raises
+    ------
+    ValueError
+        As `social_threshold`.
+
+    Examples
+    --------
+    >>> revenue_threshold(10.0, 1.0, 0.9, 1.0)
+    2
     """
     R, C, lam, mu, rtol, K_max = _search(R, C, lam, mu, rtol)
     return _first_argmax(_revenue_curve(R, C, lam, mu, K_max), rtol)

@@ -2,38 +2,29 @@
 
 The queue-only problem is the simulator with tasks that never end (task_time = math.inf)
 and a FIFO operator (`queue_only`): every episode has exactly `episode_events` decisions
-and between two decisions nothing but the operator's queue evolves, all its clocks
-exponential. It is a finite-horizon Markov decision process, solved for one of three
-objectives (`OBJECTIVES`): the team reward (maximised), the idle time or the waiting
-time (minimised):
+and between two decisions nothing but the operator's queue evolves. It is a finite-horizon
+Markov decision process, solved (`solve`) for one of three objectives (`OBJECTIVES`), and
+fixed policies are evaluated by the same recursion (`policy_value`, `policies_value`).
+Its states, transitions and costs, and why the idle and waiting times follow the reward's
+recursion, are in docs/model.md, section "Naor's queue and the exact optimum".
+
+What the code computes:
 
 State
-    At a decision: the content c of the system, the kinds of its requests in FIFO order,
-    the head in service ("S" a join's request, service Exp(mu); "R" a repair, service
-    Exp(mu / repair_factor)), with len(c) <= n_boats - 1 since the deciding boat is in
-    autonomy; the event type e; the decisions left d = episode_events, ..., 1.
-Actions and rewards (as the simulator)
-    With N_q = len(c) ("system") or max(len(c) - 1, 0) ("queue"): Join earns
-    `reward_join(N_q)` and appends "S"; Balk fails with probability p_fail[e], earning
-    `reward_fail(N_q)` and appending "R", and otherwise earns R_T.
+    At a decision: the content c of the system (the kinds of its requests in FIFO order,
+    the head in service: "S" a join's request, "R" a repair), len(c) <= n_boats - 1; the
+    event type e; the decisions left d = episode_events, ..., 1.
+Rewards
+    As the simulator's, with N_q = len(c) ("system") or max(len(c) - 1, 0) ("queue"):
+    Join earns `reward_join(N_q)` and appends "S"; Balk fails with probability p_fail[e],
+    earning `reward_fail(N_q)` and appending "R", and otherwise earns R_T.
 Transition
-    From the content c' after the decision, the next event (its type drawn from
-    event_mix) can strike only while len(c') < n_boats (some boat is in autonomy; events
-    are lost otherwise), at rate lam (`event_process` "autonomy") or lam (n_boats -
-    len(c')) / n_boats ("per-boat": a clock per working boat); it races the head's
-    service, whose end removes the head. The next decision thus sees a suffix of c',
-    reached through a product of race probabilities. ("any-boat", whose events also strike
-    waiting boats, is not solved.)
-Idle and waiting time
-    Under FIFO with exponential services a request's expected wait is, by memorylessness,
-    the sum of the mean service times of the requests ahead of it, and its expected
-    sojourn that plus its own mean service time; the simulator counts every request whole
-    (the system is drained after the last decision), so the expected idle time (the
-    sojourns) and waiting time follow the same recursion as the reward, with these costs.
+    The next decision sees a suffix of the content c' after the decision, reached through
+    a product of the probabilities that the next event comes before the head's service
+    ends (`SOLVED_PROCESSES`: "autonomy" or "per-boat").
 Value
     V_d(c, e) = the better of Q_join and Q_balk for the objective, V_0 = 0,
-    Q = E[r + V_{d-1}(next)]: an episode's team reward, idle time and waiting time are
-    undiscounted sums over its decisions. Ties go to Join.
+    Q = E[r + V_{d-1}(next)], undiscounted. Ties go to Join.
 
 Contents are numbered by length, then by a binary code (bit j = 1 if the j-th request
 from the head is "R"): content (k, code) has index 2**k - 1 + code.
@@ -63,7 +54,23 @@ SOLVED_PROCESSES = ("autonomy", "per-boat")
 
 
 def queue_only(scenario: Scenario) -> Scenario:
-    """`scenario` with tasks that never end and a FIFO operator."""
+    """`scenario` with tasks that never end and a FIFO operator: the queue-only problem.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Any scenario.
+
+    Returns
+    -------
+    Scenario
+        `scenario` with ``task_time = math.inf`` and ``discipline = "fifo"``.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    """
     return replace(check_scenario(scenario), task_time=math.inf, discipline="fifo")
 
 
@@ -192,11 +199,27 @@ class _Queue:
 @dataclass(frozen=True, eq=False)
 class OptimalSolution:
     """The optimal policy of a queue-only scenario for `objective`, per (decisions left,
-    content, event).
+    content, event). Made by `solve`.
 
-    `q_join[d - 1, c, e]` and `q_balk[d - 1, c, e]` are the expected objective (team
-    reward, idle time or waiting time) of the d decisions left, taking that action now and
-    the optimal ones after; `join` is the optimal action (ties: Join).
+    Parameters
+    ----------
+    scenario : Scenario
+        The queue-only scenario solved.
+    objective : str
+        The objective optimised, a key of `OBJECTIVES`.
+    value, idle_time, wait_time : float
+        Expected team reward, total idle time and total waiting time of an episode under
+        the policy.
+    q_join, q_balk : numpy.ndarray
+        ``q_join[d - 1, c, e]`` and ``q_balk[d - 1, c, e]``: the expected objective (team
+        reward, idle time or waiting time) of the d decisions left, taking that action now
+        and the optimal ones after; shape (episode_events, contents, n_events).
+    join : numpy.ndarray of bool
+        The optimal action, True for Join (ties: Join); the same shape.
+    contents : tuple of str
+        The contents seen at a decision, head first ("", "S", "R", "SS", ...).
+    n_q : numpy.ndarray
+        N_q of each content.
     """
 
     scenario: Scenario
@@ -219,7 +242,15 @@ class OptimalSolution:
     """N_q of each content."""
 
     def policy_frame(self) -> pd.DataFrame:
-        """One row per (decisions_left, content, event): n_q, action, q_join, q_balk."""
+        """The policy as a table.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per (decisions_left, content, event), with the columns
+            decisions_left, content, n_q, event, action ("join" or "balk"), q_join and
+            q_balk.
+        """
         D, M, E = self.join.shape
         d, c, e = np.meshgrid(np.arange(D), np.arange(M), np.arange(E), indexing="ij")
         d, c, e = d.ravel(), c.ravel(), e.ravel()
@@ -235,8 +266,40 @@ class OptimalSolution:
 
 
 def solve(scenario: Scenario, objective: str = "team_reward") -> OptimalSolution:
-    """The optimal policy of a queue-only scenario (see `queue_only`) for `objective`
-    ("team_reward", maximised; "idle_time" or "wait_time", minimised) and its values."""
+    """The optimal policy of a queue-only scenario for `objective`, and its values.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A queue-only scenario (`queue_only`), with an event process of
+        `SOLVED_PROCESSES` and at most 12 boats.
+    objective : str, default "team_reward"
+        "team_reward" (maximised), "idle_time" or "wait_time" (minimised).
+
+    Returns
+    -------
+    OptimalSolution
+        The policy by (decisions left, content, event type), its Q-values, and its
+        expected team reward, idle time and waiting time of an episode.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    ValueError
+        If `scenario` is not queue-only, its event process is not solved, it has more
+        than 12 boats or the solution would need more than
+        `balking.model.checks.MEMORY_LIMIT`; or `objective` is not one of `OBJECTIVES`.
+
+    Examples
+    --------
+    >>> from balking import Scenario
+    >>> solution = solve(queue_only(Scenario()))
+    >>> round(solution.value, 3), round(solution.idle_time, 3)
+    (-118.952, 123.758)
+    >>> solution.join.shape, solution.contents[:4]
+    ((20, 31, 3), ('', 'S', 'R', 'SS'))
+    """
     _check(scenario)
     check_choice("objective", objective, tuple(OBJECTIVES))
     queue = _Queue(scenario)
@@ -249,11 +312,35 @@ def solve(scenario: Scenario, objective: str = "team_reward") -> OptimalSolution
 
 def policy_value(scenario: Scenario, join_prob,
                  metrics: tuple[str, ...] = ("team_reward", "idle_time")) -> tuple[float, ...]:
-    """Expected `metrics` of an episode under a fixed policy (by default its team reward
-    and idle time; "wait_time" is the waiting time).
+    """Expected `metrics` of an episode under a fixed policy.
 
-    `join_prob[event, n_q]` is P(Join), the simulator's table (e.g.
-    `AlwaysJoin().join_table(scenario)`), of shape (n_events, n_boats + 1).
+    Parameters
+    ----------
+    scenario : Scenario
+        A queue-only scenario, as `solve` takes.
+    join_prob : array_like
+        ``join_prob[event, n_q]`` is P(Join), the simulator's table (e.g.
+        ``AlwaysJoin().join_table(scenario)``), of shape (n_events, n_boats + 1).
+    metrics : tuple of str, default ("team_reward", "idle_time")
+        Names of `OBJECTIVES` ("wait_time" is the waiting time).
+
+    Returns
+    -------
+    tuple of float
+        The expected value of each metric, in the order of `metrics`.
+
+    Raises
+    ------
+    TypeError, ValueError
+        As `solve` for `scenario`; ValueError if `join_prob` is not probabilities of that
+        shape or `metrics` is not a non-empty tuple of names of `OBJECTIVES`.
+
+    Examples
+    --------
+    >>> from balking import AlwaysJoin, Scenario
+    >>> s = queue_only(Scenario())
+    >>> [round(v, 3) for v in policy_value(s, AlwaysJoin().join_table(s))]
+    [-167.344, 187.344]
     """
     _check(scenario)
     columns = _columns(metrics)
@@ -275,9 +362,29 @@ BATCH_BYTES = 2**26
 def policies_value(scenario: Scenario, join_probs,
                    metrics: tuple[str, ...] = ("team_reward", "idle_time")
                    ) -> tuple[np.ndarray, ...]:
-    """`policy_value` of many fixed policies at once: `join_probs[i]` is the i-th policy's
-    P(Join) by [event, n_q], shape (n_policies, n_events, n_boats + 1). Returns an array
-    of n_policies per metric."""
+    """`policy_value` of many fixed policies at once, `BATCH_BYTES` of working memory at a time.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A queue-only scenario, as `solve` takes.
+    join_probs : array_like
+        ``join_probs[i]`` is the i-th policy's P(Join) by [event, n_q]: shape
+        (n_policies, n_events, n_boats + 1), n_policies >= 1.
+    metrics : tuple of str, default ("team_reward", "idle_time")
+        Names of `OBJECTIVES`.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Per metric, in the order of `metrics`, the expected value of each policy
+        (n_policies values), equal to what `policy_value` gives for each.
+
+    Raises
+    ------
+    TypeError, ValueError
+        As `policy_value`.
+    """
     _check(scenario)
     columns = _columns(metrics)
     shape = (scenario.n_events, scenario.n_boats + 1)
