@@ -12,7 +12,8 @@ values, how ties are broken, the successor read as the state right after the act
 For an independent learner the successor is the same boat's next decision (its states
 W, F and A have no actions to bootstrap from); for the team learner it is the team's next
 decision. Per-boat tables are a key that includes the feature "boat". To add a learner,
-subclass `QLearner` and set `features` and `successor`.
+subclass `QLearner` and set `features` and `successor`. The learners, their settings and
+where each comes from are in docs/model.md, section "Learners".
 """
 
 from __future__ import annotations
@@ -54,7 +55,8 @@ class UntrainedSeedError(KeyError, ValueError):
 
 
 class SeedTables(dict):
-    """A learner's tables by training seed; looking up a seed not trained says which were."""
+    """A learner's tables by training seed (a dict); looking up a seed not trained raises
+    `UntrainedSeedError`, which says which seeds were."""
 
     def __missing__(self, seed):
         trained = (f"the trained seeds are {sorted(self)}" if self
@@ -73,13 +75,50 @@ def _features(features) -> tuple[str, ...]:
 
 
 def state_radices(scenario: Scenario) -> dict[str, int]:
+    """The number of values of each indexed feature in `scenario`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario learned.
+
+    Returns
+    -------
+    dict of str to int
+        For "boat", "event", "tasks" (0 .. the most tasks of a boat) and "queue" (N_q
+        0 .. capacity - 1, as a deciding boat sees it).
+
+    Examples
+    --------
+    >>> from balking import Scenario
+    >>> state_radices(Scenario())
+    {'boat': 5, 'event': 3, 'tasks': 7, 'queue': 5}
+    """
     return {"boat": scenario.n_boats, "event": scenario.n_events,
             "tasks": max(scenario.tasks) + 1, "queue": scenario.capacity}
 
 
 @dataclass
 class QTable:
-    """One learned Q-table: rows of (Q[Join], Q[Balk]) and, if sparse, their keys."""
+    """One learned Q-table: rows of (Q[Join], Q[Balk]) and, if sparse, their keys.
+
+    Made by `QTable.empty` (through `QLearner.table`) and filled by `train`.
+
+    Parameters
+    ----------
+    features : tuple of str
+        The features observed, from `FEATURES`.
+    radices : dict of str to int
+        `state_radices` of the scenario.
+    arrays : balking.model.kernel.Table
+        The compiled table.
+    scenario : Scenario, optional
+        The scenario it was trained on.
+    streams : tuple of numpy.random.Generator, optional
+        The training streams, continued by further training.
+    episodes : int, default 0
+        Training episodes done.
+    """
 
     features: tuple[str, ...]
     radices: dict[str, int]
@@ -95,6 +134,30 @@ class QTable:
 
     @classmethod
     def empty(cls, features, scenario, q_init: float = 0.0):
+        """A table of `features` for `scenario` with every Q-value `q_init`.
+
+        Parameters
+        ----------
+        features : tuple of str
+            A non-empty tuple of distinct names from `FEATURES`.
+        scenario : Scenario
+            The scenario to learn.
+        q_init : float, default 0.0
+            The initial Q-value of every state and action.
+
+        Returns
+        -------
+        QTable
+            Dense (every state a row) unless it observes "team" or has more than
+            `DENSE_LIMIT` states; sparse (rows added as states are visited) otherwise.
+
+        Raises
+        ------
+        ValueError
+            If `features` is not such a tuple.
+        TypeError
+            If `scenario` is not a `Scenario`.
+        """
         features = _features(features)
         radices = state_radices(check_scenario(scenario))
         indexed = [f for f in features if f != "team"]
@@ -109,6 +172,7 @@ class QTable:
 
     @property
     def sparse(self) -> bool:
+        """Whether the table holds only the states visited (keyed by a hash table)."""
         return self.arrays.slots.shape[0] > 0
 
     @property
@@ -153,6 +217,7 @@ class QTable:
 
     @property
     def spec(self) -> kernel.Spec:
+        """How the compiled loop reads a state's key from the simulator (`kernel.Spec`)."""
         return kernel.Spec(self.strides, int("team" in self.features), self.radices["tasks"],
                             _cell_bits(self.radices))
 
@@ -168,11 +233,16 @@ class QTable:
         return 8 * (2 + 2 + width + 2 * (width + 1))
 
     def to_frame(self) -> pd.DataFrame:
-        """One row per state: the decoded features, Q-values and the greedy action.
+        """The table as a frame of decoded states.
 
-        A dense table lists every state; a sparse one those visited. A "team" key is
-        decoded into each boat's status and tasks, the deciding boat's `tasks` and the
-        `queue`, the number of other boats waiting or failed.
+        Returns
+        -------
+        pandas.DataFrame
+            One row per state (every state of a dense table, those visited of a sparse
+            one): the observed features, then q_join, q_balk and the greedy action
+            ("join", "balk" or "tie"). A "team" key is decoded into each boat's status
+            and tasks (status_b, tasks_b), the deciding boat's `tasks` and the `queue`,
+            the number of other boats waiting or failed.
         """
         index = self.keys[:, 0] if self.sparse else np.arange(self.n_rows)
         cols, rest = {}, index.copy()
@@ -205,8 +275,14 @@ def _cell_bits(radices: dict[str, int]) -> int:
 class KeptArrays:
     """A table's arrays as `balking.store.cache.remembered` keeps them (`.arrays`): a sparse
     table is pickled as its rows in use, with integers in the narrowest type that holds
-    them, and rebuilt on loading (its hash slots by `balking.kernel.grown`) into arrays
-    equal to those kept; a dense table is pickled as it is."""
+    them, and rebuilt on loading (its hash slots by `balking.model.kernel.grown`) into
+    arrays equal to those kept; a dense table is pickled as it is.
+
+    Parameters
+    ----------
+    arrays : balking.model.kernel.Table
+        The table's compiled arrays.
+    """
 
     def __init__(self, arrays: kernel.Table):
         self.arrays = arrays
@@ -264,7 +340,52 @@ def _column_order(name: str):
 
 @dataclass(kw_only=True)
 class QLearner:
-    """Tabular epsilon-greedy learning over the features the learner observes."""
+    """Tabular epsilon-greedy learning over the features the learner observes.
+
+    The base of `TeamLearner` and `IndependentLearners`; each setting's own docstring
+    says what it does, docs/model.md ("Learners") gives the table of settings and their
+    sources. Settings are checked at construction and again at every use.
+
+    Parameters
+    ----------
+    target : str, default "q-learning"
+        A key of `TARGETS`: "q-learning", "sarsa" or "expected-sarsa".
+    alpha : float, default 0.1
+        The constant learning rate, in (0, 1].
+    step : str, default "constant"
+        A key of `STEPS`: "constant" or "visits".
+    omega : float, default 0.8
+        Exponent of the "visits" step size, in (0, 1].
+    epsilon : float, default 0.1
+        Exploration probability during training, in [0, 1].
+    epsilon_decay : float, default 0.0
+        Decay rate of the exploration, in [0, 1e9].
+    gamma : float, default 0.9
+        Discount factor, in [0, 1].
+    q_init : float, default 0.0
+        Initial Q-value, of size at most 1e15.
+    ties : str, default "random"
+        A key of `TIES`: "random", "join" or "balk".
+    tables : dict of int to QTable, optional
+        Tables by training seed (an integer >= 0), empty by default; `train` fills it.
+    features : tuple of str
+        The features observed, a non-empty tuple of distinct names from `FEATURES`.
+    successor : str, default "own"
+        A key of `SUCCESSORS`: "own", "team" or "after-action".
+
+    Raises
+    ------
+    ValueError
+        If a setting is out of its range or not one of its choices.
+    TypeError
+        If `tables` is not a dict of `QTable` by seed.
+
+    Examples
+    --------
+    >>> from balking import QLearner
+    >>> QLearner(features=("event", "tasks"), target="sarsa", gamma=0.5).rule.gamma
+    0.5
+    """
 
     target: str = "q-learning"
     """[paper] The update's target: "q-learning" (max over a', Eq. 2), "sarsa" (the action
@@ -331,18 +452,53 @@ class QLearner:
                             float(self.q_init))
 
     def untrained(self) -> QLearner:
-        """A copy of this learner (its settings) with no table."""
+        """A copy of this learner (its settings) with no table.
+
+        Returns
+        -------
+        QLearner
+            A learner of the same class and settings, its `tables` empty.
+        """
         return dataclasses.replace(self, tables=SeedTables())
 
     def table(self, seed: int, scenario: Scenario) -> QTable:
-        """The table of `seed`, new and empty if that seed has not been trained."""
+        """The table of `seed`, new and empty if that seed has not been trained.
+
+        Parameters
+        ----------
+        seed : int
+            A training seed, >= 0.
+        scenario : Scenario
+            The scenario a new table is made for.
+
+        Returns
+        -------
+        QTable
+            ``self.tables[seed]``, made by `QTable.empty` (and kept) if missing.
+
+        Raises
+        ------
+        ValueError
+            If `seed` is not an integer >= 0.
+        """
         check_int("seed", seed, 0)
         if seed not in self.tables:
             self.tables[seed] = QTable.empty(self.features, scenario, self.q_init)
         return self.tables[seed]
 
     def policy_frame(self) -> pd.DataFrame:
-        """Every seed's table as one frame, with a `seed` column."""
+        """Every seed's table as one frame.
+
+        Returns
+        -------
+        pandas.DataFrame
+            `QTable.to_frame` of each trained seed's table, with a `seed` column.
+
+        Raises
+        ------
+        ValueError
+            If no seed has been trained.
+        """
         if not self.tables:
             raise ValueError(f"{self.name} has not been trained: call train() first")
         return pd.concat([t.to_frame().assign(seed=s) for s, t in self.tables.items()],
@@ -351,7 +507,23 @@ class QLearner:
 
 @dataclass(kw_only=True)
 class TeamLearner(QLearner):
-    """TL: one table over the joint state of all boats and which boat decides."""
+    """TL: one table over the joint state of all boats and which boat decides.
+
+    The learning rule's settings are `QLearner`'s.
+
+    Parameters
+    ----------
+    features : tuple of str, default ("boat", "event", "team")
+        The deciding boat, its event type and the team's joint state.
+    successor : str, default "team"
+        The team's next decision, whichever boat it is.
+
+    Examples
+    --------
+    >>> from balking import TeamLearner
+    >>> TeamLearner().name, TeamLearner(epsilon=0.2).epsilon
+    ('TL', 0.2)
+    """
 
     features: tuple[str, ...] = ("boat", "event", "team")
     successor: str = "team"
@@ -360,7 +532,28 @@ class TeamLearner(QLearner):
 
 @dataclass
 class IndependentLearners(QLearner):
-    """IL-U (observe_queue=False) or IL-O (True): one table per boat over its own state."""
+    """IL-U (observe_queue=False) or IL-O (True): one table per boat over its own state.
+
+    The features are ("boat", "event", "tasks"), and "queue" with `observe_queue`; the
+    learning rule's settings are `QLearner`'s.
+
+    Parameters
+    ----------
+    observe_queue : bool, default False
+        Whether each boat sees S_q, the queue size, besides <E_j, N_tasks>.
+
+    Raises
+    ------
+    ValueError
+        If `observe_queue` is not a bool, or a setting is out of its range.
+
+    Examples
+    --------
+    >>> from balking import IndependentLearners
+    >>> learner = IndependentLearners(observe_queue=True)
+    >>> learner.name, learner.features
+    ('IL-O', ('boat', 'event', 'tasks', 'queue'))
+    """
 
     observe_queue: bool = False
     """Whether each boat sees S_q, the queue size, besides <E_j, N_tasks>."""

@@ -3,7 +3,8 @@
 A fixed policy is a table of join probabilities indexed by event type and the queue size
 N_q the deciding boat sees (counted as `Scenario.nq_counts` says), or by event type, the
 deciding boat's tasks left and N_q. FIFO and SJF without balking are `AlwaysJoin` run
-under the scenario's `discipline`.
+under the scenario's `discipline`. The policies and where each comes from are listed in
+docs/model.md, section "Fixed policies".
 """
 
 from __future__ import annotations
@@ -24,14 +25,35 @@ class Policy(ABC):
     A subclass defines `name` and `join_table(scenario)`: an array of probabilities in
     [0, 1] of shape (scenario.n_events, scenario.capacity + 1), by event type and N_q, or
     (scenario.n_events, max(scenario.tasks) + 1, scenario.capacity + 1), by event type,
-    the deciding boat's tasks left and N_q.
+    the deciding boat's tasks left and N_q. A probability strictly between 0 and 1 is
+    settled by a draw of the agent stream.
     """
 
     name = "policy"
 
     @abstractmethod
     def join_table(self, scenario: Scenario) -> np.ndarray:
-        """P(Join) per event type, (tasks left,) and N_q = 0..capacity."""
+        """P(Join) per event type, (tasks left,) and N_q = 0..capacity.
+
+        Parameters
+        ----------
+        scenario : Scenario
+            The scenario the policy acts in.
+
+        Returns
+        -------
+        numpy.ndarray
+            Probabilities in [0, 1] of shape (n_events, capacity + 1), or
+            (n_events, max(tasks) + 1, capacity + 1) for a policy that sees tasks left.
+
+        Raises
+        ------
+        TypeError
+            If `scenario` is not a `Scenario`.
+        ValueError
+            If the policy does not fit the scenario (e.g. thresholds for another number
+            of event types).
+        """
 
 
 def _shape(scenario: Scenario) -> tuple[int, int]:
@@ -62,7 +84,18 @@ class AlwaysBalk(Policy):
 
 @dataclass(frozen=True)
 class RandomPolicy(Policy):
-    """Join with probability `p_join` whatever the state."""
+    """Join with probability `p_join` whatever the state.
+
+    Parameters
+    ----------
+    p_join : float, default 0.5
+        The probability of joining, in [0, 1].
+
+    Raises
+    ------
+    ValueError
+        If `p_join` is not a probability.
+    """
 
     p_join: float = 0.5
     name = "random"
@@ -76,7 +109,26 @@ class RandomPolicy(Policy):
 
 @dataclass(frozen=True)
 class ThresholdPolicy(Policy):
-    """Join an event of type j iff N_q <= thresholds[j] (a negative threshold: never)."""
+    """Join an event of type j iff N_q <= thresholds[j] (a negative threshold: never).
+
+    Parameters
+    ----------
+    thresholds : tuple of int
+        One threshold per event type of the scenario it acts in.
+
+    Raises
+    ------
+    ValueError
+        If `thresholds` is not a non-empty sequence of integers.
+
+    Examples
+    --------
+    >>> from balking import Scenario, ThresholdPolicy
+    >>> ThresholdPolicy((2, 1, -1)).join_table(Scenario())
+    array([[1., 1., 1., 0., 0., 0.],
+           [1., 1., 0., 0., 0., 0.],
+           [0., 0., 0., 0., 0., 0.]])
+    """
 
     thresholds: tuple[int, ...]
     name = "threshold"
@@ -99,7 +151,19 @@ class ThresholdPolicy(Policy):
 @dataclass(frozen=True)
 class TaskThresholdPolicy(Policy):
     """Join an event of type j with t tasks left iff N_q <= thresholds[j][t] (a negative
-    threshold: never); thresholds[j] has one entry per t = 0 .. max(scenario.tasks)."""
+    threshold: never).
+
+    Parameters
+    ----------
+    thresholds : tuple of tuple of int
+        One row per event type, each with one entry per t = 0 .. max(scenario.tasks).
+
+    Raises
+    ------
+    ValueError
+        If `thresholds` is not a non-empty sequence of rows of integers, all of one
+        length.
+    """
 
     thresholds: tuple[tuple[int, ...], ...]
     name = "task-threshold"
@@ -126,12 +190,30 @@ class TaskThresholdPolicy(Policy):
 def naor_thresholds(scenario: Scenario) -> tuple[int, ...]:
     """Per event type, Naor's individual threshold floor(R mu / C) read off the reward.
 
-    With N_q = n, a join earns R_S - t_serv - n mu_bar and a balk of type j earns, in
-    expectation, p_j (R_F mu_bar / lam_bar + n) + (1 - p_j) R_T. Joining pays while
-    R - n C / mu >= 0 with R = the join's gain over a balk at n = 0 and
-    C / mu = mu_bar + p_j, the gain lost per boat already there: Naor's rule for a boat
-    that weighs only its own decision's reward. A type with R < 0 is never joined (-1);
-    with R = 0 joining pays (ties with balking) only at N_q = 0.
+    R is a join's gain over a balk at N_q = 0 and C / mu = mu_bar + p_j the gain lost per
+    boat already there (the derivation: docs/model.md, section "Fixed policies").
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose reward and p_fail give R and C.
+
+    Returns
+    -------
+    tuple of int
+        Per event type, `naor_threshold(R, C, mu)` capped at the capacity; -1 (never
+        join) where R < 0, 0 where R = 0.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+
+    Examples
+    --------
+    >>> from balking import Scenario, naor_thresholds
+    >>> naor_thresholds(Scenario()), naor_thresholds(Scenario(reading="rates"))
+    ((5, 2, 0), (2, 2, 1))
     """
     check_scenario(scenario)
     out = []
