@@ -13,7 +13,32 @@ from ..model.checks import check_int, check_real, require
 
 
 def column_list(name: str, value, *, empty: bool = True) -> list[str]:
-    """A column name or a sequence of them (an empty one only if `empty`), as a list."""
+    """A column name or a sequence of them, as a list.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : str or iterable of str
+        One column name or several.
+    empty : bool, default True
+        Whether an empty sequence is allowed.
+
+    Returns
+    -------
+    list of str
+        The names.
+
+    Raises
+    ------
+    ValueError
+        If `value` is not a name or an iterable of names (or is empty when not `empty`).
+
+    Examples
+    --------
+    >>> column_list("by", "policy"), column_list("by", ("policy", "seed"))
+    (['policy'], ['policy', 'seed'])
+    """
     if isinstance(value, str):
         return [value]
     ok = isinstance(value, Iterable) and not isinstance(value, bytes)
@@ -24,7 +49,24 @@ def column_list(name: str, value, *, empty: bool = True) -> list[str]:
 
 
 def check_frame(frame, columns, name: str = "frame") -> None:
-    """TypeError unless `frame` is a DataFrame, ValueError unless it has `columns`."""
+    """Check that `frame` is a DataFrame with `columns`.
+
+    Parameters
+    ----------
+    frame : object
+        The value to check.
+    columns : sequence of str
+        The columns it must have.
+    name : str, default "frame"
+        The argument's name, for the message.
+
+    Raises
+    ------
+    TypeError
+        If `frame` is not a pandas DataFrame.
+    ValueError
+        If it lacks some of `columns` (the message names them).
+    """
     if not isinstance(frame, pd.DataFrame):
         raise TypeError(f"{name} must be a pandas DataFrame, got {type(frame).__name__}")
     missing = [c for c in columns if c not in frame.columns]
@@ -46,6 +88,40 @@ def summary(frame: pd.DataFrame, by: str | list[str], metrics=("team_reward", "i
     """Per group of `by` and per metric: n, mean, standard error of the mean, t interval.
 
     Each row of `frame` counts as one observation (for a test phase, one episode).
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        One row per observation, with the columns `by` and `metrics`.
+    by : str or list of str
+        The grouping column(s), at least one.
+    metrics : str or sequence of str, default ("team_reward", "idle_time")
+        Numeric columns to summarise.
+    level : float, default 0.95
+        Coverage of the t interval, in (0, 1).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per group and metric, in the groups' order of appearance: the `by`
+        columns, metric, n, mean, sem (NaN for n = 1), ci_low and ci_high.
+
+    Raises
+    ------
+    TypeError
+        If `frame` is not a DataFrame.
+    ValueError
+        If a column is missing, a metric is not numeric, or `level` is not in (0, 1).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> frame = pd.DataFrame({"policy": ["a"] * 3 + ["b"] * 3,
+    ...                       "team_reward": [1.0, 2.0, 3.0, 2.0, 4.0, 6.0]})
+    >>> summary(frame, "policy", "team_reward").round(3)
+      policy       metric  n  mean    sem  ci_low  ci_high
+    0      a  team_reward  3   2.0  0.577  -0.484    4.484
+    1      b  team_reward  3   4.0  1.155  -0.968    8.968
     """
     check_real("level", level, 0.0, 1.0, what="a coverage", open_low=True, open_high=True)
     columns, metrics = column_list("by", by, empty=False), column_list("metrics", metrics)
@@ -68,11 +144,49 @@ def paired_change(frame: pd.DataFrame, condition: str, baseline,
                   metrics=("team_reward", "idle_time"), by: str | list[str] = ()
                   ) -> pd.DataFrame:
     """Per seed and group of `by`, each metric minus its value at `condition == baseline`
-    in the same seed and group: one row per seed, group and other value of `condition`.
+    in the same seed and group.
 
-    `frame` holds one row per (group, condition, seed), e.g. per-seed means of a test
-    phase; a seed without a baseline row is dropped. The changes are paired differences,
-    so `summary` of them gives their mean and its standard error over seeds.
+    The changes are paired differences, so `summary` of them gives their mean and its
+    standard error over seeds.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        One row per (group, condition, seed), e.g. per-seed means of a test phase, with
+        the columns `by`, `condition`, seed and `metrics`.
+    condition : str
+        The column whose values are compared.
+    baseline : object
+        The value of `condition` the others are compared with.
+    metrics : str or sequence of str, default ("team_reward", "idle_time")
+        Numeric columns to compare.
+    by : str or list of str, default ()
+        Grouping columns.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows of `frame` whose `condition` is not `baseline`, each metric replaced by
+        its change from the baseline row of the same seed and group; a seed without a
+        baseline row is dropped.
+
+    Raises
+    ------
+    TypeError
+        If `frame` is not a DataFrame.
+    ValueError
+        If a column is missing, a metric is not numeric, `baseline` is not a value of
+        `condition`, or the baseline has more than one row per seed and group.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> frame = pd.DataFrame({"policy": ["a"] * 2 + ["b"] * 2, "seed": [0, 1] * 2,
+    ...                       "team_reward": [1.0, 2.0, 4.0, 3.0]})
+    >>> paired_change(frame, "policy", "a", "team_reward")
+      policy  seed  team_reward
+    0      b     0          3.0
+    1      b     1          1.0
     """
     by, metrics = column_list("by", by), column_list("metrics", metrics)
     require(isinstance(condition, str), "condition", "a column name", condition)
@@ -92,8 +206,31 @@ def paired_change(frame: pd.DataFrame, condition: str, baseline,
 
 
 def moving_average(curves: np.ndarray, window: int) -> np.ndarray:
-    """Centred moving average along the last axis: the mean of episodes
-    [i - window // 2, i + window - window // 2), clipped to the curve."""
+    """Centred moving average along the last axis.
+
+    Parameters
+    ----------
+    curves : array_like
+        Numbers, with at least one axis; the last is the episodes.
+    window : int
+        Episodes averaged, >= 1.
+
+    Returns
+    -------
+    numpy.ndarray
+        At episode i, the mean of episodes [i - window // 2, i + window - window // 2),
+        clipped to the curve; the shape of `curves`.
+
+    Raises
+    ------
+    ValueError
+        If `curves` is not numbers with an axis, or `window` is not an integer >= 1.
+
+    Examples
+    --------
+    >>> moving_average([1.0, 2.0, 3.0, 4.0, 5.0], 2)
+    array([1. , 1.5, 2.5, 3.5, 4.5])
+    """
     curves = np.asarray(curves)
     require(curves.ndim >= 1 and curves.dtype.kind in "iuf", "curves",
              "an array of numbers with at least one axis", curves)
@@ -108,10 +245,33 @@ def moving_average(curves: np.ndarray, window: int) -> np.ndarray:
 
 def smoothed(frame: pd.DataFrame, metric: str = "team_reward", window: int = 50,
              by: str | list[str] = "policy") -> pd.DataFrame:
-    """The rows of `frame` sorted by `by`, seed and episode, in the columns `by`, seed,
-    episode and `metric`, with a column `smoothed`: `metric` smoothed by `moving_average`
-    of `window` episodes within each seed (the per-seed curves that `learning_curve`
-    averages)."""
+    """Per-seed learning curves, smoothed (the curves that `learning_curve` averages).
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A training frame: the columns `by`, seed, episode and `metric`.
+    metric : str, default "team_reward"
+        The numeric column smoothed.
+    window : int, default 50
+        Episodes of the moving average, >= 1.
+    by : str or list of str, default "policy"
+        Grouping columns.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows of `frame` sorted by `by`, seed and episode, in the columns `by`, seed,
+        episode and `metric`, with a column smoothed: `metric` smoothed by
+        `moving_average` of `window` episodes within each seed.
+
+    Raises
+    ------
+    TypeError
+        If `frame` is not a DataFrame.
+    ValueError
+        If a column is missing, `metric` is not numeric or `window` not an integer >= 1.
+    """
     window = check_int("window", window, 1)
     by = column_list("by", by)
     require(isinstance(metric, str), "metric", "a column name", metric)
@@ -126,8 +286,30 @@ def smoothed(frame: pd.DataFrame, metric: str = "team_reward", window: int = 50,
 
 def learning_curve(frame: pd.DataFrame, metric: str = "team_reward", window: int = 50,
                    by: str | list[str] = "policy") -> pd.DataFrame:
-    """Mean over seeds of `metric` per episode, smoothed by `moving_average` of `window`
-    episodes within each seed (`smoothed`), with the standard error over seeds."""
+    """Mean over seeds of `metric` per episode, smoothed within each seed.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A training frame: the columns `by`, seed, episode and `metric`.
+    metric : str, default "team_reward"
+        The numeric column.
+    window : int, default 50
+        Episodes of the moving average within each seed (`smoothed`), >= 1.
+    by : str or list of str, default "policy"
+        Grouping columns.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per group and episode: the `by` columns, episode, mean (over seeds of the
+        smoothed curves), sem (their standard error) and seeds (their count).
+
+    Raises
+    ------
+    TypeError, ValueError
+        As `smoothed`.
+    """
     smooth = smoothed(frame, metric, window, by)
     by = column_list("by", by)
     curve = (smooth.groupby([*by, "episode"], sort=False)["smoothed"]
