@@ -52,9 +52,26 @@ def style() -> None:
 
 def bars(ax, data: pd.DataFrame, y: str, order, *, x: str = "model", apart=(),
          apart_label: str = "beyond the paper") -> None:
-    """Bars of the mean of `y` per value of `x` over the rows of `data`, +-1 SEM, in
-    `order` and the colours of `PALETTE`; the values in `apart` hatched, each after a gap,
-    under `apart_label`."""
+    """Bars of the mean of `y` per value of `x` over the rows of `data`, +-1 SEM.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    data : pandas.DataFrame
+        One row per observation (a seed), with the columns `x` and `y`.
+    y : str
+        The column averaged.
+    order : iterable
+        The values of `x` drawn, left to right; rows with other values are left out.
+        Their colours are those of `PALETTE`.
+    x : str, default "model"
+        The column of the bars' names.
+    apart : collection, default ()
+        Values of `x` drawn hatched, after a gap and a dotted line.
+    apart_label : str, default "beyond the paper"
+        The text above the bars `apart`.
+    """
     order = list(order)
     positions = np.arange(len(order)) + 0.6 * np.cumsum([v in apart for v in order])
     shown = data[data[x].isin(order)]
@@ -78,11 +95,29 @@ def bars(ax, data: pd.DataFrame, y: str, order, *, x: str = "model", apart=(),
 
 def mean_line(ax, data: pd.DataFrame, x: str, y: str, colour, label: str, *,
               error_bars: bool = False, **style) -> None:
-    """The mean of `y` over the rows of `data` at each `x`, with a band of +-1 SEM (error
-    bars if `error_bars`); `style` goes to the line (`Axes.plot`). Drawn as
-    `seaborn.lineplot(errorbar="se")` draws it, from one pandas aggregation rather than
-    seaborn's one per `x` (which takes seconds for a learning curve's thousands of
-    episodes)."""
+    """The mean of `y` over the rows of `data` at each `x`, with a band of +-1 SEM.
+
+    Drawn as ``seaborn.lineplot(errorbar="se")`` draws it, from one pandas aggregation
+    rather than seaborn's one per `x` (which takes seconds for a learning curve's
+    thousands of episodes). Labels the axes (unless labelled) and draws the legend.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    data : pandas.DataFrame
+        One row per observation, with the columns `x` and `y`.
+    x, y : str
+        The columns of the horizontal axis and of the value averaged.
+    colour : color
+        The line's colour (unless `style` gives one).
+    label : str
+        The line's legend entry.
+    error_bars : bool, default False
+        Error bars at each `x` instead of a band.
+    **style
+        Keywords of ``Axes.plot`` for the line.
+    """
     stats = data.groupby(x)[y].agg(["mean", "sem"])
     at, mean, sem = stats.index.to_numpy(), stats["mean"].to_numpy(), stats["sem"].to_numpy()
     (line,) = ax.plot(at, mean, **{"color": colour, "label": label, "markeredgewidth": 0.75,
@@ -140,7 +175,22 @@ def _table_writer(data: pd.DataFrame) -> Writer:
 
 def save(fig, label: str, data: pd.DataFrame | None = None) -> list[Path]:
     """Save `fig` as figures/<label>.png and .pdf, and `data` as data/<label>.csv: all of
-    them, or (on an error) none."""
+    them, or (on an error) none; then close `fig`.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    label : str
+        The files' name, without extension.
+    data : pandas.DataFrame, optional
+        The figure's table (floats to 6 significant digits).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, under `balking.store.paths.output_root`.
+    """
     root = output_root()
     files = [(root / "figures" / f"{label}.{ext}", _figure_writer(fig, ext))
              for ext in ("png", "pdf")]
@@ -152,7 +202,20 @@ def save(fig, label: str, data: pd.DataFrame | None = None) -> list[Path]:
 
 
 def save_table(data: pd.DataFrame, label: str) -> Path:
-    """Save `data` as data/<label>.csv (floats to 6 significant digits)."""
+    """Save `data` as data/<label>.csv (floats to 6 significant digits), atomically.
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        The table.
+    label : str
+        The file's name, without extension.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written, under `balking.store.paths.output_root`.
+    """
     path = output_root() / "data" / f"{label}.csv"
     _atomic([(path, _table_writer(data))])
     return path

@@ -1,25 +1,15 @@
 """The best fixed policy of a class, found by search on common random numbers.
 
-Two classes of deterministic threshold rules (`balking.agents.policies`):
-
-- `ThresholdPolicy`: join an event of type j iff N_q <= n_j, n_j in -1 .. capacity - 1
-  (-1: never join); (capacity + 1)^n_events rules (216 in the paper's scenario), all of
-  them evaluated (`exhaustive`); `levels` may restrict the thresholds tried;
-- `TaskThresholdPolicy`: a threshold per event type and tasks left, n_{j,t}: far too
-  many to enumerate (6^18), searched by coordinate ascent (`coordinate_ascent`) from the
-  best rule of the first class: each threshold in turn is set to its best value with the
-  others fixed, sweep after sweep, until a sweep changes nothing. The result is a local
-  optimum of the class, not its optimum.
+Two classes of deterministic threshold rules (`balking.agents.policies`): every
+`ThresholdPolicy` is scored (`exhaustive`); a `TaskThresholdPolicy` is improved from the
+best of them one threshold at a time (`coordinate_ascent`), which finds a local optimum of
+its class. Every rule is scored on the same test episodes of the same seeds (`Scorer`,
+`score`), and `validate` scores the winner again on other seeds, free of the winner's
+curse. Why, and the defaults' sizes, are in docs/model.md, section "Fixed policies".
 
 A search's result is kept like a run (`balking.store.cache.remembered`), found again by its
-arguments on the same code. Every rule is evaluated on the same episodes (the test
-streams of the same seeds: common random numbers), so rules are compared with far less
-noise than their values have. The best of many rules by its sample mean is biased (the
-winner's curse): `validate` evaluates it again on other seeds, for an unbiased mean and a
-95 % interval.
-
-The objective is one column of the runners' tables: "team_reward" is maximised,
-"idle_time" and "wait_time" are minimised.
+arguments on the same code. The objective is one column of the runners' tables:
+"team_reward" is maximised, "idle_time" and "wait_time" are minimised (`OBJECTIVES`).
 """
 
 from __future__ import annotations
@@ -48,7 +38,17 @@ from ..model.checks import check_choice, check_int, is_int
 
 @dataclass(frozen=True)
 class Found:
-    """The best rule found and the rules evaluated on the way."""
+    """The best rule found and the rules evaluated on the way.
+
+    Parameters
+    ----------
+    policy : Policy
+        The best rule.
+    value : float
+        Its mean objective per episode on the search's episodes.
+    evaluated : pandas.DataFrame
+        One row per rule evaluated: rule (its thresholds), value, sem (over seeds).
+    """
 
     policy: Policy
     value: float
@@ -60,7 +60,19 @@ class Found:
 class Scorer:
     """Policies' mean objective per seed on the same test episodes: what `evaluate`
     gives, without its table, for the many rules of a search. Use it in a `with` block
-    (its threads end there)."""
+    (its threads, one per CPU, end there); call it with a policy.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario the policies act in (checked by the caller).
+    objective : str
+        A column of `balking.model.kernel.METRICS`.
+    seeds : list of int
+        The seeds whose test streams are replayed for every policy.
+    episodes : int
+        Test episodes per seed.
+    """
 
     def __init__(self, scenario: Scenario, objective: str, seeds: list[int], episodes: int):
         self.scenario, self.episodes = scenario, episodes
@@ -81,6 +93,18 @@ class Scorer:
         return out[:, self.column].mean()
 
     def __call__(self, policy: Policy) -> np.ndarray:
+        """The policy's mean objective per episode on each seed's episodes.
+
+        Parameters
+        ----------
+        policy : Policy
+            A fixed policy of the scenario.
+
+        Returns
+        -------
+        numpy.ndarray
+            One mean per seed, in the order of `seeds`.
+        """
         join = policy_array(policy, self.scenario)
         return np.array(list(self.pool.map(lambda k: self._one(join, k),
                                            range(len(self.streams)))))
@@ -94,8 +118,27 @@ class Scorer:
 
 def score(scenario: Scenario, policy: Policy, objective: str, seeds: list[int],
           episodes: int) -> np.ndarray:
-    """Per seed, the policy's mean objective per episode over `episodes` test episodes
-    (as `evaluate(scenario, policy, episodes, seeds)` has them)."""
+    """Per seed, the policy's mean objective per episode over `episodes` test episodes.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario the policy acts in.
+    policy : Policy
+        A fixed policy.
+    objective : str
+        A column of `balking.model.kernel.METRICS`.
+    seeds : list of int
+        Test seeds.
+    episodes : int
+        Test episodes per seed.
+
+    Returns
+    -------
+    numpy.ndarray
+        One mean per seed, equal to the per-seed means of
+        ``evaluate(scenario, policy, episodes, seeds)``.
+    """
     with Scorer(scenario, objective, seeds, episodes) as scorer:
         return scorer(policy)
 
@@ -135,8 +178,35 @@ def _remembered(function: str, arguments: dict, search) -> Found:
 def exhaustive(scenario: Scenario, objective: str = "team_reward",
                seeds: int | Iterable[int] = 20, episodes: int = 50,
                levels: Iterable[int] | None = None) -> Found:
-    """Every `ThresholdPolicy` of `scenario` (with thresholds in `levels`, by default
-    all), the best by `objective`."""
+    """Every `ThresholdPolicy` of `scenario`, the best by `objective`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario the rules act in.
+    objective : str, default "team_reward"
+        A key of `OBJECTIVES`.
+    seeds : int or iterable of int, default 20
+        Test seeds (an int n: seeds 0 .. n - 1).
+    episodes : int, default 50
+        Test episodes per seed, >= 1.
+    levels : iterable of int, optional
+        The thresholds tried per event type, in -1 .. capacity - 1 (-1: never join); by
+        default all of them, (capacity + 1)^n_events rules.
+
+    Returns
+    -------
+    Found
+        The best rule (ties: the first in the order of `itertools.product`), its value
+        and every rule's value and standard error over seeds.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    ValueError
+        If `objective`, `seeds`, `episodes` or `levels` is out of its range.
+    """
     episodes, seeds = _check(scenario, objective, episodes), seed_list(seeds)
     levels = _levels(scenario, levels)
 
@@ -159,10 +229,42 @@ def coordinate_ascent(scenario: Scenario, start: ThresholdPolicy,
                       objective: str = "team_reward", seeds: int | Iterable[int] = 20,
                       episodes: int = 50, max_sweeps: int = 10,
                       levels: Iterable[int] | None = None) -> Found:
-    """A `TaskThresholdPolicy` from `start` (the same threshold at every tasks left),
-    improved one threshold n_{j,t} at a time (t = 1 .. max tasks: a boat with no task
-    left never decides; each set to the best of `levels`, by default every threshold)
-    until a sweep improves nothing or `max_sweeps` sweeps."""
+    """A `TaskThresholdPolicy` improved from `start` one threshold n_{j,t} at a time.
+
+    Each sweep sets each threshold n_{j,t} (t = 1 .. max tasks: a boat with no task left
+    never decides) to the best of `levels` with the others fixed; the search stops when
+    a sweep improves nothing or after `max_sweeps` sweeps.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario the rules act in.
+    start : ThresholdPolicy
+        The first rule, taken with the same threshold at every tasks left.
+    objective : str, default "team_reward"
+        A key of `OBJECTIVES`.
+    seeds : int or iterable of int, default 20
+        Test seeds (an int n: seeds 0 .. n - 1).
+    episodes : int, default 50
+        Test episodes per seed, >= 1.
+    max_sweeps : int, default 10
+        Most sweeps, >= 1.
+    levels : iterable of int, optional
+        The thresholds tried, in -1 .. capacity - 1; by default all of them.
+
+    Returns
+    -------
+    Found
+        The rule reached (a local optimum of the class when the sweeps stopped on no
+        improvement), its value and every rule evaluated.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario` or `start` not a `ThresholdPolicy`.
+    ValueError
+        If another argument is out of its range.
+    """
     episodes, seeds = _check(scenario, objective, episodes), seed_list(seeds)
     max_sweeps = check_int("max_sweeps", max_sweeps, 1)
     levels = _levels(scenario, levels)
@@ -217,7 +319,33 @@ def validate(scenario: Scenario, policy: Policy, objective: str = "team_reward",
              seeds: int | Iterable[int] = range(1000, 1030), episodes: int = 100
              ) -> tuple[float, float, float]:
     """The policy's mean objective per episode on other seeds than the search's, with a
-    95 % t interval over seeds: (mean, low, high)."""
+    95 % t interval over seeds.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario the policy acts in.
+    policy : Policy
+        A fixed policy, e.g. a search's `Found.policy`.
+    objective : str, default "team_reward"
+        A key of `OBJECTIVES`.
+    seeds : int or iterable of int, default range(1000, 1030)
+        Test seeds, other than the search's.
+    episodes : int, default 100
+        Test episodes per seed, >= 1.
+
+    Returns
+    -------
+    tuple of float
+        (mean, low, high): the mean over seeds and its 95 % t interval.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    ValueError
+        If `objective`, `seeds` or `episodes` is out of its range.
+    """
     episodes, seeds = _check(scenario, objective, episodes), seed_list(seeds)
     per_seed = score(scenario, policy, objective, seeds, episodes)
     half = (stats.t.ppf(0.975, len(per_seed) - 1) * per_seed.std(ddof=1)
