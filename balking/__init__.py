@@ -1,15 +1,30 @@
 """balking: a reproduction of Raeissi & Farinelli, "Cooperative Queuing Policies for
 Effective Human-Multi-Robot Interaction".
 
-The scenario (`Scenario`, `Schedule`), the simulator behind `train` and `evaluate`,
-Naor's balking-queue analysis, the fixed policies and the Q-learners (TL, IL-U, IL-O).
-Beside them: `balking.exact.optimal` (the exact optimum of the queue-only problem),
-`balking.studies.search` and `balking.studies.ceilings` (the best threshold rules, the claims' ceilings),
-`balking.studies.experiments` (the paper's experiments), `balking.studies.claims` (the claims' rules),
-`balking.studies.landscape` (the claims across the open choices), `balking.studies.learning` (the learning
-study), `balking.env` (PettingZoo and Gymnasium environments), `balking.store.cache` (results
-kept on disk), `balking.studies.stats`, `balking.report.figures` and `balking.report.notebook` (what the
-notebooks use).
+The small public API: the scenario (`Scenario`, `Schedule`), the simulator behind `train`
+and `evaluate` (and the columns of its frames, `METRICS`), Naor's balking-queue analysis
+(`naor_threshold`, `social_threshold`, `revenue_threshold`, `mm1k`), the fixed policies
+(`Policy` and its subclasses, `naor_thresholds`) and the Q-learners (`QLearner`,
+`QTable`, `TeamLearner` for TL, `IndependentLearners` for IL-U and IL-O). None of them
+needs matplotlib or seaborn.
+
+The subpackages, each importing only those before it: `balking.store` (paths, results
+kept on disk), `balking.model` (the scenario, its checks, the random streams, the
+compiled kernel), `balking.exact` (Naor's queue, the exact optimum of the queue-only
+problem), `balking.agents` (policies, learners), `balking.simulation` (`train`,
+`evaluate`), `balking.env` (PettingZoo and Gymnasium environments), `balking.studies` (the
+paper's experiments, claims, searches and studies) and `balking.report` (the notebooks'
+figures and prose). docs/api.md lists every public name; docs/model.md describes the
+model.
+
+Examples
+--------
+>>> import balking
+>>> scenario = balking.Scenario(mu=0.5)
+>>> balking.naor_thresholds(scenario)
+(4, 2, 0)
+>>> balking.NaorPolicy().join_table(scenario).shape
+(3, 6)
 """
 
 from .model.kernel import METRICS

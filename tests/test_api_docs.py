@@ -210,9 +210,14 @@ def test_the_list_of_modules_not_yet_converted_is_honest(module_name):
 
 
 def test_the_top_level_api_is_documented():
+    """Every function and class of `balking.__all__`, but those of a module not yet
+    converted (`train` and `evaluate` of `balking.simulation.runners`), which
+    `test_the_list_of_modules_not_yet_converted_is_honest` keeps in view."""
     problems = []
     for name in balking.__all__:
         obj = getattr(balking, name)
+        if getattr(obj, "__module__", None) in NOT_YET_CONVERTED:
+            continue
         if inspect.isclass(obj):
             problems += class_problems(f"balking.{name}", obj)
         elif inspect.isfunction(plain(obj)):
@@ -220,7 +225,7 @@ def test_the_top_level_api_is_documented():
     assert not problems, "\n".join(problems)
 
 
-@pytest.mark.parametrize("module_name", CONVERTED)
+@pytest.mark.parametrize("module_name", ["balking", *CONVERTED])
 def test_docstring_examples_run(module_name):
     module = importlib.import_module(module_name)
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
