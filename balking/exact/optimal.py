@@ -362,7 +362,7 @@ BATCH_BYTES = 2**26
 def policies_value(scenario: Scenario, join_probs,
                    metrics: tuple[str, ...] = ("team_reward", "idle_time")
                    ) -> tuple[np.ndarray, ...]:
-    """`policy_value` of many fixed policies at once, `BATCH_BYTES` of working memory at a time.
+    """`policy_value` of many fixed policies at once, in batches within `BATCH_BYTES`.
 
     Parameters
     ----------

@@ -125,7 +125,7 @@ class Scenario:
     >>> Scenario(lam=0)
     Traceback (most recent call last):
     ...
-    ValueError: lam must be a finite rate in [1e-9, 1e9] (> 0, and bounded so that every reward stays finite), got 0
+    ValueError: lam must be a finite rate in [1e-9, 1e9] (> 0, ...), got 0
     """
 
     n_boats: int = 5
@@ -251,7 +251,7 @@ class Scenario:
         return self.R_S - (n_q * t["mu_bar"] + t["t_serv"])
 
     def reward_fail(self, n_q):
-        """The reward of a balk that ends in failure, R(S_i, Balk) = R_F (mu_bar / lam_bar) + N_q.
+        """The reward of a failed balk, R(S_i, Balk) = R_F (mu_bar / lam_bar) + N_q.
 
         Parameters
         ----------
