@@ -31,6 +31,10 @@ from numba import njit
 import balking as b
 import specialized
 from balking.env import TeamEnv, env
+from balking.model import kernel
+from balking.model.kernel import environment
+from balking.model.streams import streams
+from balking.simulation import runners
 
 
 @njit(cache=True, nogil=True)
@@ -62,7 +66,43 @@ def best(run, repeat: int) -> float:
 
 
 def decisions_of(run) -> int:
-    return int(run()["decisions"].sum())
+    """The decisions of run(): a table's column, or a count itself."""
+    result = run()
+    return result if isinstance(result, int) else int(result["decisions"].sum())
+
+
+def kernel_only(scenario: b.Scenario, make, episodes: int, seed: int = 0):
+    """A function that runs the compiled loop alone (`balking.model.kernel.run`, in one
+    call) on `episodes` training episodes of seed `seed` of a new learner `make()`, and
+    returns their decisions: what `train` adds around it (the checks, the chunks and
+    their progress, the result table, the threads) left out."""
+    env = environment(scenario)
+    phase, factors = np.zeros(episodes, np.int64), np.ones((episodes, 2))
+    out = np.empty((episodes, len(kernel.METRICS)))
+
+    def run():
+        learner = make()
+        table = learner.table(seed, scenario)
+        key = np.zeros(table.arrays.keys.shape[1], np.int64)
+        kernel.run(env, kernel.new_sim(env), phase, factors, *streams(seed, "train")[:3],
+                   table.arrays, table.spec, learner.rule, True, 0, key, out)
+        return int(out[:, kernel.METRICS.index("decisions")].sum())
+    return run
+
+
+def fixed_only(scenario: b.Scenario, policy: b.Policy, episodes: int, seed: int = 0):
+    """A function that runs the compiled loop of a fixed policy's test episodes
+    (`balking.simulation.runners.run_fixed`) without `evaluate`'s checks, table and
+    threads, and returns their decisions."""
+    env = environment(scenario)
+    join = runners.policy_array(policy, scenario)
+    phase, factors = np.zeros(episodes, np.int64), np.ones((episodes, 2))
+
+    def run():
+        out = runners.run_fixed(env, join, phase, factors, streams(seed, "test"),
+                                lambda n: None)
+        return int(out[:, kernel.METRICS.index("decisions")].sum())
+    return run
 
 
 def one_core(episodes: int, repeat: int) -> None:
@@ -74,8 +114,10 @@ def one_core(episodes: int, repeat: int) -> None:
     fifo = replace(s, discipline="fifo")
     specialized.check(fifo, 1000, 0)
     runs = {"FIFO specialized": lambda: specialized.run(fifo, episodes, 0)}
-    runs.update({f"train {name}": (lambda make=make: b.train(s, make(), episodes, seeds=[0]))
-                 for name, make in learners.items()})
+    for name, make in learners.items():
+        runs[f"kernel {name}"] = kernel_only(s, make, episodes)
+        runs[f"train {name}"] = lambda make=make: b.train(s, make(), episodes, seeds=[0])
+    runs["kernel FIFO"] = fixed_only(fifo, b.AlwaysJoin(), episodes)
     runs["test FIFO"] = lambda: b.evaluate(fifo, b.AlwaysJoin(), episodes, seeds=[0])
     runs["test IL-O"] = lambda: b.evaluate(s, trained, episodes, seeds=[0])
     counts = {name: decisions_of(run) for name, run in runs.items()}
@@ -89,14 +131,21 @@ def one_core(episodes: int, repeat: int) -> None:
             lambda: minimal_loop(*rngs, episodes, s.episode_events, s.n_locations, Q), 1))
         for name, run in runs.items():
             times[name].append(best(run, 1))
-    limit = min(times["minimal loop"]) / n_minimal
-    print(f"one core, {episodes} episodes of the paper's scenario, best of {repeat}:")
-    print(f"  {'run':16s} {'ns/decision':>12s} {'million/s':>10s} {'of the limit':>13s}")
-    for name, ts in times.items():
-        per = min(ts) / (n_minimal if name == "minimal loop" else counts[name])
-        print(f"  {name:16s} {per * 1e9:12.1f} {1e-6 / per:10.2f} {limit / per:13.2f}")
-    print("  (FIFO specialized: the same metrics as test FIFO, from a loop written for that "
-          "one configuration, its scalars in local variables)")
+    per = {name: min(ts) / (n_minimal if name == "minimal loop" else counts[name])
+           for name, ts in times.items()}
+    limit = per["minimal loop"]
+    print(f"one core, {episodes} episodes of the paper's scenario, best of {repeat} turns:")
+    print(f"  {'run':16s} {'ns/decision':>12s} {'million/s':>10s} {'of the limit':>13s} "
+          f"{'of the kernel':>14s}")
+    alone = {f"train {name}": f"kernel {name}" for name in learners}
+    alone["test FIFO"] = "kernel FIFO"
+    for name, p in per.items():
+        of_kernel = f"{per[alone[name]] / p:14.2f}" if name in alone else ""
+        print(f"  {name:16s} {p * 1e9:12.1f} {1e-6 / p:10.2f} {limit / p:13.2f} {of_kernel}")
+    print("  (kernel X: the compiled loop alone, in one call; train/test X: the same "
+          "episodes through train or evaluate; FIFO specialized: the same metrics as test "
+          "FIFO, from a loop written for that one configuration, its scalars in local "
+          "variables)")
 
 
 def scaling(repeat: int) -> None:

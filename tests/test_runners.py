@@ -3,6 +3,7 @@
 import dataclasses
 import functools
 import math
+import os
 import pickle
 import subprocess
 import sys
@@ -137,6 +138,36 @@ def test_a_fresh_process_gives_the_same(tmp_path):
         assert_same(tested, fresh[name][1])
         for seed, table in tables.items():
             assert_same(table, fresh[name][2][seed])
+
+
+def short_runs():
+    """A few episodes of every kind of loop: TL and IL-O trained on seed 1 and tested, a
+    fixed policy under SJF with events striking any boat."""
+    out = {}
+    for learner in (TeamLearner(), IndependentLearners(observe_queue=True)):
+        out[learner.name] = (train(Scenario(), learner, 6, seeds=[1]),
+                             evaluate(Scenario(), learner, 3))
+    sjf = Scenario(discipline="sjf", event_process="any-boat")
+    out["sjf"] = (evaluate(sjf, RandomPolicy(0.5), 4, seeds=[2]),)
+    return out
+
+
+JIT_OFF_RUN = FRESH_RUN.replace("learn_and_test", "short_runs")
+
+
+def test_with_the_jit_off_the_kernel_runs_as_python_and_gives_the_same(tmp_path):
+    """NUMBA_DISABLE_JIT=1 (numba's switch for debugging) runs the kernel's functions as
+    Python: slowly, to the same numbers as the compiled kernel."""
+    path = tmp_path / "python.pkl"
+    subprocess.run([sys.executable, "-c", JIT_OFF_RUN, str(Path(__file__).parent), str(path)],
+                   check=True, timeout=300, env={**os.environ, "NUMBA_DISABLE_JIT": "1"})
+    with open(path, "rb") as f:
+        python = pickle.load(f)
+    compiled = short_runs()
+    assert sorted(python) == sorted(compiled) == ["IL-O", "TL", "sjf"]
+    for name, frames in compiled.items():
+        for frame, as_python in zip(frames, python[name], strict=True):
+            assert_same(frame, as_python)
 
 
 def test_schedule_changes_mu_from_its_episode():

@@ -85,7 +85,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 from numba.core import cgutils
-from numba.extending import intrinsic
+from numba.extending import intrinsic, overload
 
 from .scenario import Scenario, Schedule, as_schedule
 
@@ -195,11 +195,17 @@ def new_sim(env: Env) -> Sim:
                np.zeros(10))
 
 
-@intrinsic
-def borrowed(typingctx, array):
+def borrowed(array):
     """A view of `array` that holds no reference to its memory (a NULL meminfo), so that
     passing it on costs no reference counting. Valid only while `array` is alive: use it
-    on arrays the calling function holds, and never return or store it."""
+    on arrays the calling function holds, and never return or store it. Run as Python
+    (numba's JIT off, NUMBA_DISABLE_JIT=1), it is `array` itself."""
+    return array
+
+
+@intrinsic
+def _unreferenced_view(typingctx, array):
+    """`borrowed` in compiled code: a copy of the array's struct with a NULL meminfo."""
     def codegen(context, builder, signature, args):
         original = context.make_array(array)(context, builder, value=args[0])
         view = context.make_array(array)(context, builder)
@@ -207,6 +213,11 @@ def borrowed(typingctx, array):
         view.meminfo = cgutils.get_null_value(view.meminfo.type)
         return view._getvalue()
     return array(array), codegen
+
+
+@overload(borrowed, inline="always")
+def _borrowed_compiled(array):
+    return lambda array: _unreferenced_view(array)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -702,6 +713,8 @@ def observe(strides, team, tasks_radix, cell_bits, cfg, boats, clocks, ints, flo
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _hash(key):
+    """A 64-bit hash of a key, its multiplications wrapping around (run as Python, numpy
+    warns of their overflow, which is intended)."""
     h = np.uint64(0x9E3779B97F4A7C15)
     for v in key:
         h ^= np.uint64(v)

@@ -103,11 +103,17 @@ def _check_horizon(schedule: Schedule, last: int) -> None:
 
 
 def _frame(out, env, phase, factors, first: int, seed: int, name: str) -> pd.DataFrame:
+    """The table of episodes `first` .. `first + len(out) - 1`: one row each, their
+    metrics `out` (one row per episode, as the compiled loop writes them) beside the
+    policy's name, the seed, the episode and its generating rates."""
+    # Each metric a contiguous row, so that the frame's blocks are built by copying
+    # contiguous memory (gathering a column of `out` costs about twice as much).
+    by_metric = np.ascontiguousarray(out.T)
     columns = {"policy": name, "seed": seed, "episode": np.arange(first, first + len(out)),
                "lam": env.par[phase, kernel.LAM] * factors[:, 0],
                "mu": env.par[phase, kernel.MU] * factors[:, 1]}
     for j, metric in enumerate(kernel.METRICS):
-        columns[metric] = out[:, j].astype(np.int64) if metric in COUNTS else out[:, j]
+        columns[metric] = by_metric[j].astype(np.int64) if metric in COUNTS else by_metric[j]
     return pd.DataFrame(columns)
 
 
@@ -118,10 +124,14 @@ def _parallel(one, seeds: list[int], total: int, progress: bool | None, desc: st
         from tqdm.auto import tqdm
         bar = tqdm(total=total, desc=desc, leave=False)
     tick = bar.update if bar is not None else (lambda n: None)
+    workers = min(len(seeds), os.cpu_count() or 1)
     try:
-        with ThreadPoolExecutor(max_workers=min(len(seeds), os.cpu_count() or 1)) as pool:
-            return pd.concat(list(pool.map(lambda seed: one(seed, tick), seeds)),
-                             ignore_index=True)
+        if workers == 1:  # no thread to start and join (most of a short call's cost)
+            frames = [one(seed, tick) for seed in seeds]
+        else:
+            with ThreadPoolExecutor(max_workers=workers) as pool:
+                frames = list(pool.map(lambda seed: one(seed, tick), seeds))
+        return frames[0] if len(frames) == 1 else pd.concat(frames, ignore_index=True)
     finally:
         if bar is not None:
             bar.close()
