@@ -53,11 +53,16 @@ Random numbers (common random numbers)
     first page, the same holds within an episode, and across episodes while the
     policies have made as many decisions.)
 Arrays
-    The functions take the arrays themselves: the model `cfg, par` and the state
-    `boats, clocks, queue, qtimes, draws, ints, floats` (the fields of `Env` and `Sim`).
-    Numba counts the references of every array handed from one compiled function to
-    another, with atomic operations that cost more than the model itself; the loop
-    therefore hands on `borrowed` views, which hold no reference.
+    The model is `Env` (cfg, par), filled from a scenario by `environment`, beside the
+    column constants it fills; an episode's state is `Sim` (boats, clocks, queue, qtimes,
+    draws, ints, floats), made by `new_sim`. The dynamics (`start`, `advance`, `act`,
+    `page_done`, `turn_page`) and `observe` take the two structures; the functions of
+    one decision's parts take the arrays they touch. Numba counts the references of
+    every array handed from one compiled function to another, with atomic operations
+    that cost more than the model itself; the loop and the steps therefore hand on
+    `borrow(env, sim)`: the same structures of `borrowed` views, which hold no reference.
+    The step-by-step entry points (`reset`, `step`, `resume`) take the arrays one by one,
+    which numba's dispatcher checks faster than a tuple of them.
 
 Q-tables
     A table (`Table`) holds Q(s, a) and the update counts n(s, a), one row per state. A
@@ -74,6 +79,18 @@ Learning
     successor is the state right after the action), and at the episode's end with a
     terminal successor. The environment's randomness comes from one generator, the
     agent's (exploration, ties, a random policy's draws) from another.
+Reading the Q-learning code, in order
+    1. `Rule` and its codes, `Spec`, `Table` (what a learner is, as the loop takes it;
+       `balking.agents.learners` makes them from a learner's settings);
+    2. `run`, the loop: per episode `start`, then per decision `advance`, `observe`, the
+       row (`find`, `insert` for a sparse table), `choose` (epsilon-greedy), the update
+       of the pending decision, `act`, and at the end the terminal updates and `metrics`;
+    3. `observe` (the state key: the mixed-radix index and the team's cells), `_probe`
+       and `_hash` (the sparse table's slots), `grown` (a sparse table's doubling);
+    4. `choose`, `joining` (ties and fixed policies), `successor_value` (the target's
+       V(s') for Q-learning, SARSA, expected SARSA) and `update` (Eq. 2, its step size);
+    5. `balking.simulation.runners` (`train`, `evaluate`: streams, chunks, the table of
+       results) around it.
 
 References: the paper (Raeissi & Farinelli), and Naor (1969) for the queue.
 """
@@ -221,17 +238,13 @@ def _borrowed_compiled(array):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _borrowed_all(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
-    return (borrowed(cfg), borrowed(par), borrowed(boats), borrowed(clocks), borrowed(queue),
-            borrowed(qtimes), borrowed(draws), borrowed(ints), borrowed(floats))
-
-
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def unpack(env, sim):
-    """Borrowed views of the model's and the state's arrays, in the functions' order."""
+def borrow(env, sim):
+    """`env` and `sim` of `borrowed` views: what the loop and the steps hand on."""
     cfg, par = env
     boats, clocks, queue, qtimes, draws, ints, floats = sim
-    return _borrowed_all(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
+    return (Env(borrowed(cfg), borrowed(par)),
+            Sim(borrowed(boats), borrowed(clocks), borrowed(queue), borrowed(qtimes),
+                borrowed(draws), borrowed(ints), borrowed(floats)))
 
 
 # --- the working boats: a heap on the time each would finish its last task ---
@@ -343,13 +356,14 @@ def _draw_page(draws, rng):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phase,
-          lam_factor, mu_factor):
+def start(env, sim, rng, phase, lam_factor, mu_factor):
     """Begin an episode of `phase` with all boats in autonomy, drawing its randomness.
 
     The generating rates are the phase's lam and mu times the factors (noise); the
     rewards stay the phase's.
     """
+    cfg, par = env
+    boats, clocks, queue, qtimes, draws, ints, floats = sim
     task_time = par[phase, TASK_TIME]
     _draw_page(draws, rng)
     for b in range(boats.shape[0]):
@@ -465,8 +479,10 @@ def _strike(cfg, par, boats, draws, ints):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
+def advance(env, sim):
     """Run the episode to its next decision (True) or to its end, drained (False)."""
+    cfg, par = env
+    boats, clocks, queue, qtimes, draws, ints, floats = sim
     while True:
         # Events come, and tasks progress, until the last decision or the last task
         # done; a boat's task ends are counted when its tasks left are needed, only the
@@ -525,8 +541,10 @@ def _request(boats, clocks, queue, qtimes, ints, floats, b, kind, length):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action):
+def act(env, sim, action):
     """The deciding boat joins (0) or balks (1); returns the decision's reward."""
+    cfg, par = env
+    boats, clocks, queue, qtimes, draws, ints, floats = sim
     k, p, b, nq = ints[I_ROW], ints[I_PHASE], ints[I_BOAT], ints[I_NQ]
     blocks = MIX + 2 * cfg[N_EVENTS]
     length = draws[k, LENGTH] / floats[F_MU]
@@ -556,17 +574,18 @@ def act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def page_done(cfg, draws, ints):
+def page_done(env, sim):
     """Whether the episode's next decision needs a new page of draws (`turn_page`)."""
-    return ints[I_ROW] == draws.shape[0] and ints[I_DECISIONS] < cfg[EPISODE_EVENTS]
+    ints = sim.ints
+    return ints[I_ROW] == sim.draws.shape[0] and ints[I_DECISIONS] < env.cfg[EPISODE_EVENTS]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def turn_page(draws, ints, floats, rng):
+def turn_page(sim, rng):
     """The draws of the next PAGE decisions, from `rng` (the environment's second)."""
-    _draw_page(draws, rng)
-    ints[I_ROW] = 0
-    floats[F_GAP] = draws[0, GAP] / floats[F_LAM]
+    _draw_page(sim.draws, rng)
+    sim.ints[I_ROW] = 0
+    sim.floats[F_GAP] = sim.draws[0, GAP] / sim.floats[F_LAM]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -595,11 +614,9 @@ def reset(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phas
           mu_factor):
     """`start` then `advance`, for a step-by-step driver (`balking.env`): False if the
     episode has no decision."""
-    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = _borrowed_all(
-        cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
-    start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phase,
-          lam_factor, mu_factor)
-    return advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
+    env, sim = borrow(Env(cfg, par), Sim(boats, clocks, queue, qtimes, draws, ints, floats))
+    start(env, sim, rng, phase, lam_factor, mu_factor)
+    return advance(env, sim)
 
 
 @njit(cache=True, error_model="numpy")
@@ -619,21 +636,19 @@ def step(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action):
     decision follows, 0 if the episode is over, or NEW_PAGE: call `resume` with the
     overflow stream. (The arrays come one by one and the generator only when needed:
     numba's dispatcher checks arrays fast, tuples and generators slowly.)"""
-    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = _borrowed_all(
-        cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
-    reward = act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action)
-    if page_done(cfg, draws, ints):
+    env, sim = borrow(Env(cfg, par), Sim(boats, clocks, queue, qtimes, draws, ints, floats))
+    reward = act(env, sim, action)
+    if page_done(env, sim):
         return reward, NEW_PAGE
-    return reward, int(advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats))
+    return reward, int(advance(env, sim))
 
 
 @njit(cache=True, error_model="numpy")
 def resume(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng_overflow):
     """After `step` said NEW_PAGE: `turn_page`, then `advance`."""
-    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = _borrowed_all(
-        cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
-    turn_page(draws, ints, floats, rng_overflow)
-    return advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats)
+    env, sim = borrow(Env(cfg, par), Sim(boats, clocks, queue, qtimes, draws, ints, floats))
+    turn_page(sim, rng_overflow)
+    return advance(env, sim)
 
 
 # --- Q-tables ---
@@ -690,8 +705,11 @@ def sparse_table(width: int, q_init: float) -> Table:
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def observe(strides, team, tasks_radix, cell_bits, cfg, boats, clocks, ints, floats, key):
-    """The deciding boat's state key, into `key` (the index, then the team's cells)."""
+def observe(spec, env, sim, key):
+    """The deciding boat's state key, as `spec` says, into `key` (the index, then the
+    team's cells)."""
+    strides, team, tasks_radix, cell_bits = spec
+    cfg, boats, clocks, ints, floats = env.cfg, sim.boats, sim.clocks, sim.ints, sim.floats
     b, tasks = ints[I_BOAT], 0
     if team:
         per_word, last = cells_per_word(cell_bits), boats.shape[0] - 1
@@ -861,9 +879,9 @@ def run(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, table, spec,
     table's Join column). `first` numbers the first episode (for the exploration
     schedule), `key` holds a state's key. Returns the table (a new one if a sparse table
     grew)."""
-    cfg, par, boats, clocks, queue, qtimes, draws, ints, floats = unpack(env, sim)
-    strides, team, tasks_radix, cell_bits = spec
-    strides = borrowed(strides)
+    env, sim = borrow(env, sim)
+    cfg = env.cfg
+    spec = Spec(borrowed(spec.strides), spec.team, spec.tasks_radix, spec.cell_bits)
     Q, N, keys, slots, size = _borrowed_table(table)
     sparse = slots.shape[0] > 0
     n_slots = cfg[N_BOATS] if rule.successor == OWN else 1
@@ -877,15 +895,13 @@ def run(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, table, spec,
             # Room for every state the episode may add, so that no decision waits.
             table = grown(table, rule.q_init, size[0] + cfg[EPISODE_EVENTS])
             Q, N, keys, slots, size = _borrowed_table(table)
-        start(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng_env, phase[e],
-              factors[e, 0], factors[e, 1])
+        start(env, sim, rng_env, phase[e], factors[e, 0], factors[e, 1])
         for slot in range(n_slots):
             pend_row[slot] = -1
         while True:  # not `while advance(...)`, which Python compiles into two calls
-            if not advance(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats):
+            if not advance(env, sim):
                 break
-            observe(strides, team, tasks_radix, cell_bits, cfg, boats, clocks, ints, floats,
-                    key)
+            observe(spec, env, sim, key)
             row = key[0]
             if rule.ties == BY_VALUE:  # a fixed policy
                 action = joining(Q[row, JOIN], rng_agent)
@@ -898,14 +914,14 @@ def run(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, table, spec,
                 action = choose(Q, row, epsilon, rule.ties, u)
                 if action == TIE:
                     action = joining(0.5, rng_agent)
-            slot = ints[I_BOAT] if rule.successor == OWN else 0
+            slot = sim.ints[I_BOAT] if rule.successor == OWN else 0
             if learn and pend_row[slot] >= 0:
                 target = pend_reward[slot] + rule.gamma * successor_value(
                     Q, row, action, rule, epsilon)
                 update(Q, N, pend_row[slot], pend_action[slot], target, rule)
-            reward = act(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action)
-            if page_done(cfg, draws, ints):
-                turn_page(draws, ints, floats, rng_overflow)
+            reward = act(env, sim, action)
+            if page_done(env, sim):
+                turn_page(sim, rng_overflow)
             if learn:
                 if rule.successor == AFTER_ACTION:
                     update(Q, N, row, action, reward, rule)
@@ -917,5 +933,5 @@ def run(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, table, spec,
             for slot in range(n_slots):
                 if pend_row[slot] >= 0:
                     update(Q, N, pend_row[slot], pend_action[slot], pend_reward[slot], rule)
-        metrics(cfg, boats, clocks, ints, floats, out[e])
+        metrics(cfg, sim.boats, sim.clocks, sim.ints, sim.floats, out[e])
     return table
