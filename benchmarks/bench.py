@@ -7,7 +7,11 @@ warm-up that compiles or loads the cached kernel:
 - one core: the minimal loop (below), the test phase of FIFO in a loop specialized to
   it (`specialized.py`, checked equal to the kernel), IL-O, IL-U and TL training, FIFO
   and IL-O test phase, in nanoseconds per decision and as a fraction of the minimal
-  loop's speed;
+  loop's speed; each of IL-O, IL-U, TL training and the FIFO test phase both through
+  `train` or `evaluate` and as the compiled loop alone (`kernel_only`, `fixed_only`),
+  and the share of the loop's speed that the call keeps;
+- TL against its own limit (`team_limit.py`): the minimal loop finding its rows in TL's
+  trained table;
 - scaling: IL-O and TL training and FIFO with 5, 20, 50 and 500 boats (6 tasks each), on
   as many decisions for each fleet (400 000 at most);
 - the step-by-step environments (PettingZoo with its usual wrappers, Gymnasium);
@@ -30,6 +34,7 @@ from numba import njit
 
 import balking as b
 import specialized
+import team_limit
 from balking.env import TeamEnv, env
 from balking.model import kernel
 from balking.model.kernel import environment
@@ -148,6 +153,56 @@ def one_core(episodes: int, repeat: int) -> None:
           "variables)")
 
 
+def team(episodes: int, repeat: int) -> None:
+    """TL against its own limit (`team_limit.team_loop`): the minimal loop, that loop
+    finding its rows in TL's table, TL's kernel training, and TL acting greedily on the
+    trained table (the compiled loop alone, one seed), alternated."""
+    s = b.Scenario()
+    learner = b.TeamLearner()
+    b.train(s, learner, episodes, seeds=[0])
+    table = learner.tables[0].arrays
+    n = episodes * s.episode_events
+    args = team_limit.setup(table, n)
+    rngs = [np.random.default_rng(k) for k in (1, 2)]
+    env = environment(s)
+    phase, factors = np.zeros(episodes, np.int64), np.ones((episodes, 2))
+    out = np.empty((episodes, len(kernel.METRICS)))
+    key = np.zeros(table.keys.shape[1], np.int64)
+
+    def acting():
+        kernel.run(env, kernel.new_sim(env), phase, factors, *streams(0, "test")[:3], table,
+                   learner.tables[0].spec, learner.rule, False, 0, key, out)
+        return int(out[:, kernel.METRICS.index("decisions")].sum())
+
+    Q = np.zeros((525, 2))
+
+    def limit():
+        minimal_loop(*rngs, episodes, s.episode_events, s.n_locations, Q)
+        return n
+
+    def team_loop():
+        team_limit.team_loop(*rngs, episodes, s.episode_events, s.n_locations, *args)
+        return n
+
+    runs = {"minimal loop": limit, "team loop": team_loop,
+            "kernel TL": kernel_only(s, b.TeamLearner, episodes),
+            "kernel test TL": acting}
+    counts = {name: run() for name, run in runs.items()}
+    times = {name: [] for name in runs}
+    for _ in range(repeat):
+        for name, run in runs.items():
+            times[name].append(best(run, 1))
+    per = {name: min(ts) / counts[name] for name, ts in times.items()}
+    print(f"TL against its own limit, {episodes} episodes, best of {repeat} turns: its table "
+          f"{int(table.size[0])} states, {learner.tables[0].nbytes / 2**20:.1f} MiB")
+    print(f"  {'run':16s} {'ns/decision':>12s} {'of the limit':>13s} {'of the team loop':>17s}")
+    for name, p in per.items():
+        print(f"  {name:16s} {p * 1e9:12.1f} {per['minimal loop'] / p:13.2f} "
+              f"{per['team loop'] / p:17.2f}")
+    print("  (team loop: the minimal loop finding each decision's row in TL's trained "
+          "table, by TL's hashing, states drawn with TL's visit frequencies)")
+
+
 def scaling(repeat: int) -> None:
     print("scaling: ns per decision, n boats with 6 tasks each and 4 n decisions an "
           "episode (the paper's 5 boats, 30 tasks, 20 decisions, scaled)")
@@ -231,6 +286,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5, help="turns per measurement")
     args = parser.parse_args()
     one_core(args.episodes, args.repeat)
+    team(args.episodes, args.repeat)
     scaling(max(1, args.repeat // 2))
     print("step-by-step environments, one core:")
     environments(2.0)
