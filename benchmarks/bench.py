@@ -10,6 +10,8 @@ warm-up that compiles or loads the cached kernel:
   loop's speed; each of IL-O, IL-U, TL training and the FIFO test phase both through
   `train` or `evaluate` and as the compiled loop alone (`kernel_only`, `fixed_only`),
   and the share of the loop's speed that the call keeps;
+- IL-O training in a dedicated loop of the paper's scenario (`dedicated.py`, checked for
+  the kernel's statistics), and the kernel's speed as a share of it;
 - TL against its own limit (`team_limit.py`): the minimal loop finding its rows in TL's
   trained table;
 - scaling: IL-O and TL training and FIFO with 5, 20, 50 and 500 boats (6 tasks each), on
@@ -33,6 +35,7 @@ import numpy as np
 from numba import njit
 
 import balking as b
+import dedicated
 import specialized
 import team_limit
 from balking.env import TeamEnv, env
@@ -118,7 +121,10 @@ def one_core(episodes: int, repeat: int) -> None:
     b.train(s, trained, 4000, seeds=[0])
     fifo = replace(s, discipline="fifo")
     specialized.check(fifo, 1000, 0)
-    runs = {"FIFO specialized": lambda: specialized.run(fifo, episodes, 0)}
+    print("the dedicated IL-O loop against train (means over 16 seeds x 2000 episodes):")
+    print(dedicated.check().to_string(index=False))
+    runs = {"FIFO specialized": lambda: specialized.run(fifo, episodes, 0),
+            "dedicated IL-O": lambda: dedicated.run(episodes, 0)}
     for name, make in learners.items():
         runs[f"kernel {name}"] = kernel_only(s, make, episodes)
         runs[f"train {name}"] = lambda make=make: b.train(s, make(), episodes, seeds=[0])
@@ -141,16 +147,20 @@ def one_core(episodes: int, repeat: int) -> None:
     limit = per["minimal loop"]
     print(f"one core, {episodes} episodes of the paper's scenario, best of {repeat} turns:")
     print(f"  {'run':16s} {'ns/decision':>12s} {'million/s':>10s} {'of the limit':>13s} "
-          f"{'of the kernel':>14s}")
+          f"{'of the kernel':>14s} {'of dedicated':>13s}")
     alone = {f"train {name}": f"kernel {name}" for name in learners}
     alone["test FIFO"] = "kernel FIFO"
     for name, p in per.items():
-        of_kernel = f"{per[alone[name]] / p:14.2f}" if name in alone else ""
-        print(f"  {name:16s} {p * 1e9:12.1f} {1e-6 / p:10.2f} {limit / p:13.2f} {of_kernel}")
+        of_kernel = f"{per[alone[name]] / p:14.2f}" if name in alone else " " * 14
+        of_dedicated = (f"{per['dedicated IL-O'] / p:13.2f}" if name.endswith(" IL-O")
+                        and name != "test IL-O" else "")
+        print(f"  {name:16s} {p * 1e9:12.1f} {1e-6 / p:10.2f} {limit / p:13.2f} {of_kernel} "
+              f"{of_dedicated}")
     print("  (kernel X: the compiled loop alone, in one call; train/test X: the same "
           "episodes through train or evaluate; FIFO specialized: the same metrics as test "
           "FIFO, from a loop written for that one configuration, its scalars in local "
-          "variables)")
+          "variables; dedicated IL-O: IL-O training in a loop written for the paper's "
+          "scenario, its operator without events, checked for the same statistics above)")
 
 
 def team(episodes: int, repeat: int) -> None:
