@@ -106,15 +106,14 @@ def _frame(out, env, phase, factors, first: int, seed: int, name: str) -> pd.Dat
     """The table of episodes `first` .. `first + len(out) - 1`: one row each, their
     metrics `out` (one row per episode, as the compiled loop writes them) beside the
     policy's name, the seed, the episode and its generating rates."""
-    # Each metric a contiguous row, so that the frame's blocks are built by copying
-    # contiguous memory (gathering a column of `out` costs about twice as much).
-    by_metric = np.ascontiguousarray(out.T)
     columns = {"policy": name, "seed": seed, "episode": np.arange(first, first + len(out)),
                "lam": env.par[phase, kernel.LAM] * factors[:, 0],
                "mu": env.par[phase, kernel.MU] * factors[:, 1]}
     for j, metric in enumerate(kernel.METRICS):
-        columns[metric] = by_metric[j].astype(np.int64) if metric in COUNTS else by_metric[j]
-    return pd.DataFrame(columns)
+        columns[metric] = out[:, j].astype(np.int64) if metric in COUNTS else out[:, j]
+    # Columns as they are (views of `out`), not copied into blocks: a run of several
+    # seeds copies them once, when its frames are concatenated.
+    return pd.DataFrame(columns, copy=False)
 
 
 def _parallel(one, seeds: list[int], total: int, progress: bool | None, desc: str):
