@@ -107,8 +107,7 @@ def fixed_only(scenario: b.Scenario, policy: b.Policy, episodes: int, seed: int 
     phase, factors = np.zeros(episodes, np.int64), np.ones((episodes, 2))
 
     def run():
-        out = runners.run_fixed(env, join, phase, factors, streams(seed, "test"),
-                                lambda n: None)
+        out = runners.run_fixed(env, join, phase, factors, streams(seed, "test"))
         return int(out[:, kernel.METRICS.index("decisions")].sum())
     return run
 

@@ -29,8 +29,11 @@ from ..model.streams import streams
 
 CHUNK = 50_000
 """Decisions (episodes times `episode_events`) a thread simulates at most, but for one
-episode, in a call of the compiled loop, between two progress updates (results do not
-depend on it; each call costs some 30 microseconds of the arguments' checks)."""
+episode, in a call of the compiled loop, between two progress updates, when a progress
+bar is shown (results do not depend on it). Without a bar a seed's episodes are one
+call: each call costs some 30 microseconds of the arguments' checks, and the loop runs
+some 0.1 ms slower after each return to Python (80 calls of 250 episodes of the paper's
+scenario take 15 % longer than one)."""
 
 COUNTS = ("joins", "balks", "failures", "decisions", "max_in_system", "tasks_done")
 
@@ -122,7 +125,7 @@ def _parallel(one, seeds: list[int], total: int, progress: bool | None, desc: st
     if _show_progress(progress):
         from tqdm.auto import tqdm
         bar = tqdm(total=total, desc=desc, leave=False)
-    tick = bar.update if bar is not None else (lambda n: None)
+    tick = bar.update if bar is not None else None
     workers = min(len(seeds), os.cpu_count() or 1)
     try:
         if workers == 1:  # no thread to start and join (most of a short call's cost)
@@ -137,11 +140,14 @@ def _parallel(one, seeds: list[int], total: int, progress: bool | None, desc: st
 
 
 def _chunks(n: int, env, tick):
-    size = max(1, CHUNK // int(env.cfg[kernel.EPISODE_EVENTS]))
+    """The episodes' ranges, one call each: of `CHUNK` decisions, `tick`ing after each,
+    or all in one if `tick` is None (no progress to show)."""
+    size = n if tick is None else max(1, CHUNK // int(env.cfg[kernel.EPISODE_EVENTS]))
     for start in range(0, n, size):
         stop = min(start + size, n)
         yield start, stop
-        tick(stop - start)
+        if tick is not None:
+            tick(stop - start)
 
 
 def _run(env, table, spec, rule, phase, factors, rngs, learn: bool, first: int, tick):
@@ -163,11 +169,11 @@ def _run_learner(env, learner: QLearner, table, phase, factors, rngs, learn: boo
     return out
 
 
-def run_fixed(env, join, phase, factors, rngs, tick):
+def run_fixed(env, join, phase, factors, rngs, tick=None):
     """A fixed policy's episodes, join = P(Join) by [event, tasks, N_q] (`policy_array`), as
     a dense table of those states with P(Join) in its Join column (`kernel.FIXED`); the
     table of a policy that ignores the tasks left has no tasks, so that the loop does not
-    count them."""
+    count them; `tick(n)` after each chunk of n episodes, or None (see `_chunks`)."""
     _, T, K = join.shape
     by_tasks = not (join == join[:, :1]).all()
     join = join if by_tasks else join[:, :1]
