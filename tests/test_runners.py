@@ -140,6 +140,20 @@ def test_a_fresh_process_gives_the_same(tmp_path):
             assert_same(table, fresh[name][2][seed])
 
 
+@pytest.mark.parametrize("which", list(LEARNERS))
+def test_the_chunks_of_a_progress_bar_change_nothing(monkeypatch, which):
+    """With a bar, a seed's episodes run in calls of CHUNK decisions between its updates;
+    without one, in a single call: the same frames and tables to the last bit."""
+    monkeypatch.setattr(runners, "CHUNK", 7 * Scenario().episode_events)
+    s, chunked, whole = Scenario(), LEARNERS[which](), LEARNERS[which]()
+    assert_same(train(s, chunked, 50, seeds=[1, 2], progress=True),
+                train(s, whole, 50, seeds=[1, 2], progress=False))
+    assert_same_tables(chunked, whole)
+    assert_same(evaluate(s, chunked, 30, progress=True), evaluate(s, whole, 30, progress=False))
+    assert_same(evaluate(s, NaorPolicy(), 30, seeds=[4], progress=True),
+                evaluate(s, NaorPolicy(), 30, seeds=[4], progress=False))
+
+
 def short_runs():
     """A few episodes of every kind of loop: TL and IL-O trained on seed 1 and tested, a
     fixed policy under SJF with events striking any boat."""
