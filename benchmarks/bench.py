@@ -2,7 +2,8 @@
 
 Run with `make bench` (or `.venv/bin/python benchmarks/bench.py`). Everything runs in
 one process, side by side, each measurement repeated in turns and its best kept, after a
-warm-up that compiles or loads the cached kernel:
+warm-up that compiles or loads the cached kernel; on one core in the thread's CPU time
+(`CLOCK`), the step-by-step environments and the workload on every core in wall time:
 
 - one core: the minimal loop (below), the test phase of FIFO in a loop specialized to
   it (`specialized.py`, checked equal to the kernel), IL-O, IL-U and TL training, FIFO
@@ -63,13 +64,20 @@ def minimal_loop(rng_env, rng_agent, episodes, decisions, tasks, Q):
     return total + Q.sum()
 
 
+CLOCK = time.thread_time
+"""The clock of the one-core measurements: the calling thread's CPU time, in which every
+one of them runs (`train` and `evaluate` start no thread for one seed), so that the
+time others take of a shared machine's cores is not counted (their share of the caches
+and of the memory's bandwidth still is)."""
+
+
 def best(run, repeat: int) -> float:
-    """Best wall time over `repeat` calls of run()."""
+    """Best time by `CLOCK` over `repeat` calls of run()."""
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         run()
-        times.append(time.perf_counter() - t0)
+        times.append(CLOCK() - t0)
     return min(times)
 
 
@@ -144,7 +152,8 @@ def one_core(episodes: int, repeat: int) -> None:
     per = {name: min(ts) / (n_minimal if name == "minimal loop" else counts[name])
            for name, ts in times.items()}
     limit = per["minimal loop"]
-    print(f"one core, {episodes} episodes of the paper's scenario, best of {repeat} turns:")
+    print(f"one core, {episodes} episodes of the paper's scenario, best of {repeat} turns "
+          f"(CPU time of the thread):")
     print(f"  {'run':16s} {'ns/decision':>12s} {'million/s':>10s} {'of the limit':>13s} "
           f"{'of the kernel':>14s} {'of dedicated':>13s}")
     alone = {f"train {name}": f"kernel {name}" for name in learners}
@@ -202,7 +211,8 @@ def team(episodes: int, repeat: int) -> None:
         for name, run in runs.items():
             times[name].append(best(run, 1))
     per = {name: min(ts) / counts[name] for name, ts in times.items()}
-    print(f"TL against its own limit, {episodes} episodes, best of {repeat} turns: its table "
+    print(f"TL against its own limit, {episodes} episodes, best of {repeat} turns (CPU time "
+          f"of the thread): its table "
           f"{int(table.size[0])} states, {learner.tables[0].nbytes / 2**20:.1f} MiB")
     print(f"  {'run':16s} {'ns/decision':>12s} {'of the limit':>13s} {'of the team loop':>17s}")
     for name, p in per.items():
