@@ -1,7 +1,7 @@
 """IL-O training on the paper's scenario in a loop written for that one configuration.
 
-`train_ilo` is a second implementation of the model of `docs/model.md`, not sharing the
-kernel's code: the team's event stream (Poisson of rate lam while some boat works, each
+`train_ilo` is a second implementation of the model of `docs/model.md`, sharing none of
+the kernel's code (it reads only the scenario's numbers as the kernel packs them): the team's event stream (Poisson of rate lam while some boat works, each
 event striking a working boat drawn uniformly, its type from the event mix), the struck
 boat's tasks left counted from its work, its decision by epsilon-greedy on its own table
 over (boat, event, tasks left, N_q), the join's request or the balk's failure and
@@ -31,7 +31,8 @@ def train_ilo(par, tasks, capacity, episodes, events, alpha, gamma, epsilon, rng
               rng_agent, Q, out):
     """`episodes` episodes of IL-O training; each one's team reward, idle time, wait,
     service and decisions into out. Q (n boats x 3 events x (max tasks + 1) x capacity,
-    2) is the boats' tables, by the kernel's row index."""
+    2) holds the boats' tables, a state's row its (boat, event, tasks left, N_q) in mixed
+    radix; `par` is the scenario's row of `balking.model.kernel.environment`."""
     n, max_tasks = tasks.shape[0], 0
     for bt in range(n):
         max_tasks = max(max_tasks, tasks[bt])
@@ -41,7 +42,9 @@ def train_ilo(par, tasks, capacity, episodes, events, alpha, gamma, epsilon, rng
     p_fail = par[k.MIX + n_events:k.MIX + 2 * n_events]
     r_join = par[k.MIX + 2 * n_events:k.MIX + 2 * n_events + capacity + 1]
     r_fail = par[k.MIX + 2 * n_events + capacity + 1:]
-    s_boat, s_event, s_tasks = n_events * (max_tasks + 1) * capacity, (max_tasks + 1) * capacity, capacity
+    s_tasks = capacity
+    s_event = (max_tasks + 1) * s_tasks
+    s_boat = n_events * s_event
     cum = np.zeros((n, max_tasks + 1))
     work, since = np.zeros(n), np.zeros(n)
     task_no, working, place = np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.int64)
