@@ -2,12 +2,19 @@
 
 Run with `make bench` (or `.venv/bin/python benchmarks/bench.py`). Everything runs in
 one process, side by side, each measurement repeated in turns and its best kept, after a
-warm-up that compiles or loads the cached kernel:
+warm-up that compiles or loads the cached kernel; on one core in the thread's CPU time
+(`CLOCK`), the step-by-step environments and the workload on every core in wall time:
 
 - one core: the minimal loop (below), the test phase of FIFO in a loop specialized to
   it (`specialized.py`, checked equal to the kernel), IL-O, IL-U and TL training, FIFO
   and IL-O test phase, in nanoseconds per decision and as a fraction of the minimal
-  loop's speed;
+  loop's speed; each of IL-O, IL-U, TL training and the FIFO test phase both through
+  `train` or `evaluate` and as the compiled loop alone (`kernel_only`, `fixed_only`),
+  and the share of the loop's speed that the call keeps;
+- IL-O training in a dedicated loop of the paper's scenario (`dedicated.py`, checked for
+  the kernel's statistics), and the kernel's speed as a share of it;
+- TL against its own limit (`team_limit.py`): the minimal loop finding its rows in TL's
+  trained table;
 - scaling: IL-O and TL training and FIFO with 5, 20, 50 and 500 boats (6 tasks each), on
   as many decisions for each fleet (400 000 at most);
 - the step-by-step environments (PettingZoo with its usual wrappers, Gymnasium);
@@ -29,8 +36,14 @@ import numpy as np
 from numba import njit
 
 import balking as b
+import dedicated
 import specialized
+import team_limit
 from balking.env import TeamEnv, env
+from balking.model import kernel
+from balking.model.kernel import environment
+from balking.model.streams import streams
+from balking.simulation import runners
 
 
 @njit(cache=True, nogil=True)
@@ -51,18 +64,60 @@ def minimal_loop(rng_env, rng_agent, episodes, decisions, tasks, Q):
     return total + Q.sum()
 
 
+CLOCK = time.thread_time
+"""The clock of the one-core measurements: the calling thread's CPU time, in which every
+one of them runs (`train` and `evaluate` start no thread for one seed), so that the
+time others take of a shared machine's cores is not counted (their share of the caches
+and of the memory's bandwidth still is)."""
+
+
 def best(run, repeat: int) -> float:
-    """Best wall time over `repeat` calls of run()."""
+    """Best time by `CLOCK` over `repeat` calls of run()."""
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         run()
-        times.append(time.perf_counter() - t0)
+        times.append(CLOCK() - t0)
     return min(times)
 
 
 def decisions_of(run) -> int:
-    return int(run()["decisions"].sum())
+    """The decisions of run(): a table's column, or a count itself."""
+    result = run()
+    return result if isinstance(result, int) else int(result["decisions"].sum())
+
+
+def kernel_only(scenario: b.Scenario, make, episodes: int, seed: int = 0):
+    """A function that runs the compiled loop alone (`balking.model.kernel.run`, in one
+    call) on `episodes` training episodes of seed `seed` of a new learner `make()`, and
+    returns their decisions: what `train` adds around it (the checks, the chunks and
+    their progress, the result table, the threads) left out."""
+    env = environment(scenario)
+    phase, factors = np.zeros(episodes, np.int64), np.ones((episodes, 2))
+    out = np.empty((episodes, len(kernel.METRICS)))
+
+    def run():
+        learner = make()
+        table = learner.table(seed, scenario)
+        key = np.zeros(table.arrays.keys.shape[1], np.int64)
+        kernel.run(env, kernel.new_sim(env), phase, factors, *streams(seed, "train")[:3],
+                   table.arrays, table.spec, learner.rule, True, 0, key, out)
+        return int(out[:, kernel.METRICS.index("decisions")].sum())
+    return run
+
+
+def fixed_only(scenario: b.Scenario, policy: b.Policy, episodes: int, seed: int = 0):
+    """A function that runs the compiled loop of a fixed policy's test episodes
+    (`balking.simulation.runners.run_fixed`) without `evaluate`'s checks, table and
+    threads, and returns their decisions."""
+    env = environment(scenario)
+    join = runners.policy_array(policy, scenario)
+    phase, factors = np.zeros(episodes, np.int64), np.ones((episodes, 2))
+
+    def run():
+        out = runners.run_fixed(env, join, phase, factors, streams(seed, "test"))
+        return int(out[:, kernel.METRICS.index("decisions")].sum())
+    return run
 
 
 def one_core(episodes: int, repeat: int) -> None:
@@ -73,9 +128,14 @@ def one_core(episodes: int, repeat: int) -> None:
     b.train(s, trained, 4000, seeds=[0])
     fifo = replace(s, discipline="fifo")
     specialized.check(fifo, 1000, 0)
-    runs = {"FIFO specialized": lambda: specialized.run(fifo, episodes, 0)}
-    runs.update({f"train {name}": (lambda make=make: b.train(s, make(), episodes, seeds=[0]))
-                 for name, make in learners.items()})
+    print("the dedicated IL-O loop against train (means over 16 seeds x 2000 episodes):")
+    print(dedicated.check().to_string(index=False))
+    runs = {"FIFO specialized": lambda: specialized.run(fifo, episodes, 0),
+            "dedicated IL-O": lambda: dedicated.run(episodes, 0)}
+    for name, make in learners.items():
+        runs[f"kernel {name}"] = kernel_only(s, make, episodes)
+        runs[f"train {name}"] = lambda make=make: b.train(s, make(), episodes, seeds=[0])
+    runs["kernel FIFO"] = fixed_only(fifo, b.AlwaysJoin(), episodes)
     runs["test FIFO"] = lambda: b.evaluate(fifo, b.AlwaysJoin(), episodes, seeds=[0])
     runs["test IL-O"] = lambda: b.evaluate(s, trained, episodes, seeds=[0])
     counts = {name: decisions_of(run) for name, run in runs.items()}
@@ -89,14 +149,77 @@ def one_core(episodes: int, repeat: int) -> None:
             lambda: minimal_loop(*rngs, episodes, s.episode_events, s.n_locations, Q), 1))
         for name, run in runs.items():
             times[name].append(best(run, 1))
-    limit = min(times["minimal loop"]) / n_minimal
-    print(f"one core, {episodes} episodes of the paper's scenario, best of {repeat}:")
-    print(f"  {'run':16s} {'ns/decision':>12s} {'million/s':>10s} {'of the limit':>13s}")
-    for name, ts in times.items():
-        per = min(ts) / (n_minimal if name == "minimal loop" else counts[name])
-        print(f"  {name:16s} {per * 1e9:12.1f} {1e-6 / per:10.2f} {limit / per:13.2f}")
-    print("  (FIFO specialized: the same metrics as test FIFO, from a loop written for that "
-          "one configuration, its scalars in local variables)")
+    per = {name: min(ts) / (n_minimal if name == "minimal loop" else counts[name])
+           for name, ts in times.items()}
+    limit = per["minimal loop"]
+    print(f"one core, {episodes} episodes of the paper's scenario, best of {repeat} turns "
+          f"(CPU time of the thread):")
+    print(f"  {'run':16s} {'ns/decision':>12s} {'million/s':>10s} {'of the limit':>13s} "
+          f"{'of the kernel':>14s} {'of dedicated':>13s}")
+    alone = {f"train {name}": f"kernel {name}" for name in learners}
+    alone["test FIFO"] = "kernel FIFO"
+    for name, p in per.items():
+        of_kernel = f"{per[alone[name]] / p:14.2f}" if name in alone else " " * 14
+        of_dedicated = (f"{per['dedicated IL-O'] / p:13.2f}" if name.endswith(" IL-O")
+                        and name != "test IL-O" else "")
+        print(f"  {name:16s} {p * 1e9:12.1f} {1e-6 / p:10.2f} {limit / p:13.2f} {of_kernel} "
+              f"{of_dedicated}")
+    print("  (kernel X: the compiled loop alone, in one call; train/test X: the same "
+          "episodes through train or evaluate; FIFO specialized: the same metrics as test "
+          "FIFO, from a loop written for that one configuration, its scalars in local "
+          "variables; dedicated IL-O: IL-O training in a loop written for the paper's "
+          "scenario, its operator without events, checked for the same statistics above)")
+
+
+def team(episodes: int, repeat: int) -> None:
+    """TL against its own limit (`team_limit.team_loop`): the minimal loop, that loop
+    finding its rows in TL's table, TL's kernel training, and TL acting greedily on the
+    trained table (the compiled loop alone, one seed), alternated."""
+    s = b.Scenario()
+    learner = b.TeamLearner()
+    b.train(s, learner, episodes, seeds=[0])
+    table = learner.tables[0].arrays
+    n = episodes * s.episode_events
+    args = team_limit.setup(table, n)
+    rngs = [np.random.default_rng(k) for k in (1, 2)]
+    env = environment(s)
+    phase, factors = np.zeros(episodes, np.int64), np.ones((episodes, 2))
+    out = np.empty((episodes, len(kernel.METRICS)))
+    key = np.zeros(table.keys.shape[1], np.int64)
+
+    def acting():
+        kernel.run(env, kernel.new_sim(env), phase, factors, *streams(0, "test")[:3], table,
+                   learner.tables[0].spec, learner.rule, False, 0, key, out)
+        return int(out[:, kernel.METRICS.index("decisions")].sum())
+
+    Q = np.zeros((525, 2))
+
+    def limit():
+        minimal_loop(*rngs, episodes, s.episode_events, s.n_locations, Q)
+        return n
+
+    def team_loop():
+        team_limit.team_loop(*rngs, episodes, s.episode_events, s.n_locations, *args)
+        return n
+
+    runs = {"minimal loop": limit, "team loop": team_loop,
+            "kernel TL": kernel_only(s, b.TeamLearner, episodes),
+            "kernel test TL": acting}
+    counts = {name: run() for name, run in runs.items()}
+    times = {name: [] for name in runs}
+    for _ in range(repeat):
+        for name, run in runs.items():
+            times[name].append(best(run, 1))
+    per = {name: min(ts) / counts[name] for name, ts in times.items()}
+    print(f"TL against its own limit, {episodes} episodes, best of {repeat} turns (CPU time "
+          f"of the thread): its table "
+          f"{int(table.size[0])} states, {learner.tables[0].nbytes / 2**20:.1f} MiB")
+    print(f"  {'run':16s} {'ns/decision':>12s} {'of the limit':>13s} {'of the team loop':>17s}")
+    for name, p in per.items():
+        print(f"  {name:16s} {p * 1e9:12.1f} {per['minimal loop'] / p:13.2f} "
+              f"{per['team loop'] / p:17.2f}")
+    print("  (team loop: the minimal loop finding each decision's row in TL's trained "
+          "table, by TL's hashing, states drawn with TL's visit frequencies)")
 
 
 def scaling(repeat: int) -> None:
@@ -182,6 +305,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5, help="turns per measurement")
     args = parser.parse_args()
     one_core(args.episodes, args.repeat)
+    team(args.episodes, args.repeat)
     scaling(max(1, args.repeat // 2))
     print("step-by-step environments, one core:")
     environments(2.0)

@@ -29,8 +29,11 @@ from ..model.streams import streams
 
 CHUNK = 50_000
 """Decisions (episodes times `episode_events`) a thread simulates at most, but for one
-episode, in a call of the compiled loop, between two progress updates (results do not
-depend on it; each call costs some 30 microseconds of the arguments' checks)."""
+episode, in a call of the compiled loop, between two progress updates, when a progress
+bar is shown (results do not depend on it). Without a bar a seed's episodes are one
+call: each call costs some 30 microseconds of the arguments' checks, and the loop runs
+some 0.1 ms slower after each return to Python (80 calls of 250 episodes of the paper's
+scenario take 15 % longer than one)."""
 
 COUNTS = ("joins", "balks", "failures", "decisions", "max_in_system", "tasks_done")
 
@@ -103,12 +106,17 @@ def _check_horizon(schedule: Schedule, last: int) -> None:
 
 
 def _frame(out, env, phase, factors, first: int, seed: int, name: str) -> pd.DataFrame:
+    """The table of episodes `first` .. `first + len(out) - 1`: one row each, their
+    metrics `out` (one row per episode, as the compiled loop writes them) beside the
+    policy's name, the seed, the episode and its generating rates."""
     columns = {"policy": name, "seed": seed, "episode": np.arange(first, first + len(out)),
                "lam": env.par[phase, kernel.LAM] * factors[:, 0],
                "mu": env.par[phase, kernel.MU] * factors[:, 1]}
     for j, metric in enumerate(kernel.METRICS):
         columns[metric] = out[:, j].astype(np.int64) if metric in COUNTS else out[:, j]
-    return pd.DataFrame(columns)
+    # Columns as they are (views of `out`), not copied into blocks: a run of several
+    # seeds copies them once, when its frames are concatenated.
+    return pd.DataFrame(columns, copy=False)
 
 
 def _parallel(one, seeds: list[int], total: int, progress: bool | None, desc: str):
@@ -117,22 +125,29 @@ def _parallel(one, seeds: list[int], total: int, progress: bool | None, desc: st
     if _show_progress(progress):
         from tqdm.auto import tqdm
         bar = tqdm(total=total, desc=desc, leave=False)
-    tick = bar.update if bar is not None else (lambda n: None)
+    tick = bar.update if bar is not None else None
+    workers = min(len(seeds), os.cpu_count() or 1)
     try:
-        with ThreadPoolExecutor(max_workers=min(len(seeds), os.cpu_count() or 1)) as pool:
-            return pd.concat(list(pool.map(lambda seed: one(seed, tick), seeds)),
-                             ignore_index=True)
+        if workers == 1:  # no thread to start and join (most of a short call's cost)
+            frames = [one(seed, tick) for seed in seeds]
+        else:
+            with ThreadPoolExecutor(max_workers=workers) as pool:
+                frames = list(pool.map(lambda seed: one(seed, tick), seeds))
+        return frames[0] if len(frames) == 1 else pd.concat(frames, ignore_index=True)
     finally:
         if bar is not None:
             bar.close()
 
 
 def _chunks(n: int, env, tick):
-    size = max(1, CHUNK // int(env.cfg[kernel.EPISODE_EVENTS]))
+    """The episodes' ranges, one call each: of `CHUNK` decisions, `tick`ing after each,
+    or all in one if `tick` is None (no progress to show)."""
+    size = n if tick is None else max(1, CHUNK // int(env.cfg[kernel.EPISODE_EVENTS]))
     for start in range(0, n, size):
         stop = min(start + size, n)
         yield start, stop
-        tick(stop - start)
+        if tick is not None:
+            tick(stop - start)
 
 
 def _run(env, table, spec, rule, phase, factors, rngs, learn: bool, first: int, tick):
@@ -154,11 +169,11 @@ def _run_learner(env, learner: QLearner, table, phase, factors, rngs, learn: boo
     return out
 
 
-def run_fixed(env, join, phase, factors, rngs, tick):
+def run_fixed(env, join, phase, factors, rngs, tick=None):
     """A fixed policy's episodes, join = P(Join) by [event, tasks, N_q] (`policy_array`), as
     a dense table of those states with P(Join) in its Join column (`kernel.FIXED`); the
     table of a policy that ignores the tasks left has no tasks, so that the loop does not
-    count them."""
+    count them; `tick(n)` after each chunk of n episodes, or None (see `_chunks`)."""
     _, T, K = join.shape
     by_tasks = not (join == join[:, :1]).all()
     join = join if by_tasks else join[:, :1]
