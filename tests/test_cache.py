@@ -133,3 +133,96 @@ def test_the_source_digest_parses_in_one_thread_at_a_time(monkeypatch):
         digests = set(pool.map(fresh, range(8)))
     assert most[0] == 1, f"{most[0]} threads parsed at once"
     assert digests == {expected}
+
+
+def kept_files(output, name="study", inputs=None):
+    key = cache.digest(name, {} if inputs is None else inputs)
+    folder = output / "data" / "cache"
+    return folder / f"{name}-{key}.json", folder / f"{name}-{key}-runs.csv.gz"
+
+
+def never():
+    raise AssertionError("a corrupt entry must not be computed over silently")
+
+
+@pytest.mark.parametrize("damage, says", [
+    (lambda index, table: table.write_bytes(table.read_bytes()[:30]), "sha256 differs"),
+    (lambda index, table: table.write_bytes(cache._table(pd.DataFrame({"a": [1], "b": [2]}))),
+     "sha256 differs"),
+    (lambda index, table: index.write_text("{not json"), "the index is not"),
+    (lambda index, table: index.write_text('["runs", "summary"]'), "the index is not"),
+    (lambda index, table: table.unlink(), "cannot be read"),
+])
+def test_a_damaged_entry_is_refused_naming_its_file(output, damage, says):
+    """A truncated table, a valid gzip'd CSV of other columns, a garbage or old-format index
+    and a missing table: each raises CorruptCache naming the file and how to clear it,
+    and no table is returned or written."""
+    cache.stored("study", {}, tables)
+    index, table = kept_files(output)
+    damage(index, table)
+    before = {p.name: p.read_bytes() for p in index.parent.iterdir()}
+    with pytest.raises(cache.CorruptCache, match=says) as error:
+        cache.stored("study", {}, never)
+    message = str(error.value)
+    assert str(index) in message and "rm " in message and "git checkout" in message
+    assert {p.name: p.read_bytes() for p in index.parent.iterdir()} == before
+
+
+def test_a_table_that_does_not_match_its_index_is_refused(output):
+    """The sha256 of the index matches, but its columns and rows are not the table's: the
+    checks on the columns and the number of rows refuse it as well."""
+    import json
+
+    cache.stored("study", {}, tables)
+    index, table = kept_files(output)
+    listed = json.loads(index.read_text())
+    other = cache._table(pd.DataFrame({"a": [1, 2], "b": [3, 4]}))
+    table.write_bytes(other)
+    listed["tables"]["runs"]["sha256"] = __import__("hashlib").sha256(other).hexdigest()
+    index.write_text(json.dumps(listed))
+    with pytest.raises(cache.CorruptCache, match=r"holds columns \['a', 'b'\] and 2 rows"):
+        cache.stored("study", {}, never)
+
+
+def test_the_index_lists_each_tables_checksum_columns_and_rows(output):
+    import hashlib
+    import json
+
+    cache.stored("study", {}, tables)
+    index, table = kept_files(output)
+    listed = json.loads(index.read_text())
+    assert listed["format"] == cache.INDEX_FORMAT and set(listed["tables"]) == {"runs", "summary"}
+    assert listed["tables"]["runs"] == {"sha256": hashlib.sha256(table.read_bytes()).hexdigest(),
+                                        "columns": ["x", "n", "name", "flag", "gap"], "rows": 5}
+
+
+@pytest.fixture
+def runs(tmp_path, monkeypatch):
+    monkeypatch.setenv("BALKING_CACHE", str(tmp_path / "runs"))
+    return tmp_path / "runs"
+
+
+@pytest.mark.parametrize("damage", [
+    lambda data: data[: len(data) // 2],
+    lambda data: b"",
+    lambda data: __import__("zlib").compress(b"not a pickle"),
+    lambda data: __import__("zlib").compress(__import__("pickle").dumps([1, 2])),
+])
+def test_a_damaged_kept_run_is_dropped_with_a_warning_and_computed_again(runs, damage):
+    calls = []
+
+    def compute():
+        calls.append(1)
+        return {"value": len(calls)}
+
+    def call():
+        return ("run", 1)
+
+    assert cache.remembered(call, compute, keep=lambda v: True) == {"value": 1}
+    [path] = runs.rglob("*.pkl.z")
+    path.write_bytes(damage(path.read_bytes()))
+    with pytest.warns(cache.CorruptRunWarning, match=str(path)):
+        assert cache.remembered(call, compute, keep=lambda v: True) == {"value": 2}
+    assert cache.read_kept(path)["value"] == {"value": 2}
+    assert cache.remembered(call, compute, keep=lambda v: True) == {"value": 2}
+    assert len(calls) == 2

@@ -18,6 +18,13 @@ digest, so that a table computed by other code is never read. Floats are written
 all their digits, so a table read back equals the table computed; the files are gzip'd
 CSV with a fixed timestamp, so the same tables give the same bytes.
 
+Each table's file is listed in the study's index (`<name>-<digest>.json`, written last)
+with its sha256, its columns and its number of rows; a table is read only when its file
+matches all three. A file that does not (a truncated or edited table, an index that is not
+one) raises `CorruptCache`, naming the file and how to clear it: never is a wrong table
+read. A kept run that cannot be read back (truncated, or not a run) is dropped with a
+`CorruptRunWarning` and computed again.
+
 Tables are read from the output folder (`balking.store.paths.output_root()`) or, in a
 checkout, from the repository's `data/cache/`, and always written to the output folder:
 `make figures` moves them into the repository with the notebook's other outputs and drops
@@ -31,6 +38,7 @@ import contextlib
 import functools
 import gzip
 import hashlib
+import io
 import json
 import os
 import pickle
@@ -38,6 +46,7 @@ import platform
 import shutil
 import tempfile
 import threading
+import warnings
 import zlib
 from collections.abc import Callable
 from pathlib import Path
@@ -151,16 +160,102 @@ def _write(path: Path, data: bytes) -> None:
         Path(tmp).unlink(missing_ok=True)
 
 
+class CorruptCache(RuntimeError):
+    """A file of the caches that is not what was written there (truncated, edited, or not
+    written by `stored` or `remembered`); the message names it and how to clear it."""
+
+
+class CorruptRunWarning(RuntimeWarning):
+    """A kept run could not be read back: it was dropped and is computed again."""
+
+
+INDEX_FORMAT = 2
+"""Version of a study's index: {"format": 2, "tables": {table: {"sha256", "columns",
+"rows"}}} (an index of another format, or another shape, is refused)."""
+
+
+def _corrupt(path: Path, files: list[Path], why: str) -> CorruptCache:
+    """The error for the kept file `path` of a study whose files are `files`."""
+    listed = " ".join(dict.fromkeys(str(f) for f in [path, *files]))
+    return CorruptCache(
+        f"{path}: {why}: it is not what was kept, and no table was read. Remove the "
+        f"study's files (rm {listed}) to compute it again; in a checkout, "
+        f"`git checkout -- {FOLDER.as_posix()}` restores the committed ones")
+
+
+def _entry(folder: Path, name: str, key: str) -> dict[str, pd.DataFrame]:
+    """The tables kept in `folder` under `name` and `key`, each checked against the index
+    (its sha256, columns and number of rows); `CorruptCache` if any does not match."""
+    index = folder / f"{name}-{key}.json"
+    try:
+        listed = json.loads(index.read_bytes())
+        ok = (isinstance(listed, dict) and listed.get("format") == INDEX_FORMAT
+              and isinstance(listed.get("tables"), dict) and listed["tables"]
+              and all(isinstance(t, str) and t.isidentifier() and isinstance(v, dict)
+                      and isinstance(v.get("sha256"), str)
+                      and isinstance(v.get("columns"), list)
+                      and type(v.get("rows")) is int for t, v in listed["tables"].items()))
+    except (OSError, UnicodeDecodeError, ValueError):
+        ok = False
+    files = [index, *sorted(folder.glob(f"{name}-{key}-*.csv.gz"))]
+    if not ok:
+        raise _corrupt(index, files, f"the index is not a format-{INDEX_FORMAT} index of tables")
+    tables = {}
+    for t, expected in listed["tables"].items():
+        path = folder / f"{name}-{key}-{t}.csv.gz"
+        try:
+            data = path.read_bytes()
+        except OSError as error:
+            raise _corrupt(path, files, f"it cannot be read ({error.strerror})") from None
+        if hashlib.sha256(data).hexdigest() != expected["sha256"]:
+            raise _corrupt(path, files, "its sha256 differs from the one in its index")
+        try:
+            frame = _frame(data)
+        except (OSError, EOFError, zlib.error, UnicodeDecodeError, pd.errors.ParserError,
+                pd.errors.EmptyDataError) as error:
+            raise _corrupt(path, files, f"it is not a gzip'd CSV ({error})") from None
+        if list(frame.columns) != expected["columns"] or len(frame) != expected["rows"]:
+            raise _corrupt(path, files, f"it holds columns {list(frame.columns)} and "
+                           f"{len(frame)} rows, where its index lists "
+                           f"{expected['columns']} and {expected['rows']} rows")
+        tables[t] = frame
+    return tables
+
+
+def _frame(data: bytes) -> pd.DataFrame:
+    """The table of a file written by `_table`."""
+    return pd.read_csv(io.BytesIO(data), compression="gzip")
+
+
 def stored(name: str, inputs: dict,
            compute: Callable[[], dict[str, pd.DataFrame]]) -> dict[str, pd.DataFrame]:
-    """`compute()`'s tables (a dict of DataFrames by table name), or the copies kept
-    under the digest of `name` and `inputs` (see the module's docstring)."""
+    """`compute()`'s tables, or the copies kept under the digest of `name` and `inputs`.
+
+    Parameters
+    ----------
+    name : str
+        The study's name (letters, digits and '-').
+    inputs : dict
+        Everything the tables depend on but the code and the libraries' versions.
+    compute : callable
+        Returns the tables: a non-empty dict of DataFrames by identifier-like names.
+
+    Returns
+    -------
+    dict of str to pandas.DataFrame
+        The tables as read back from the files written to the output folder (see the
+        module's docstring).
+
+    Raises
+    ------
+    CorruptCache
+        If a kept file of this digest does not match its index (see the module's
+        docstring); the message names the file and how to clear it.
+    """
     key = digest(name, inputs)
     for folder in _folders():
-        index = folder / f"{name}-{key}.json"
-        if index.is_file():
-            tables = {t: pd.read_csv(folder / f"{name}-{key}-{t}.csv.gz")
-                      for t in json.loads(index.read_text())}
+        if (folder / f"{name}-{key}.json").is_file():
+            tables = _entry(folder, name, key)
             break
     else:
         with _studying():
@@ -170,11 +265,17 @@ def stored(name: str, inputs: dict,
                 and all(isinstance(f, pd.DataFrame) for f in tables.values())):
             raise TypeError("compute must return a non-empty dict of DataFrames by "
                             "identifier-like names")
-    out = _folders()[0]
+    out, index, read = _folders()[0], {}, {}
     for t, frame in tables.items():
-        _write(out / f"{name}-{key}-{t}.csv.gz", _table(frame))
-    _write(out / f"{name}-{key}.json", json.dumps(sorted(tables), indent=1).encode())
-    return {t: pd.read_csv(out / f"{name}-{key}-{t}.csv.gz") for t in tables}
+        data = _table(frame)
+        read[t] = _frame(data)
+        _write(out / f"{name}-{key}-{t}.csv.gz", data)
+        index[t] = {"sha256": hashlib.sha256(data).hexdigest(),
+                    "columns": list(read[t].columns), "rows": len(read[t])}
+    _write(out / f"{name}-{key}.json",
+           json.dumps({"format": INDEX_FORMAT, "tables": dict(sorted(index.items()))},
+                      indent=1).encode())
+    return read
 
 
 _STUDIES = [0]
@@ -214,15 +315,21 @@ def remembered(call: Callable[[], tuple], compute: Callable[[], object],
     run wholly: what it does and every input; a function, so that nothing is spent on it
     when no cache is set) on this source and these versions. A new value is kept if
     `keep(value)` and no study is computing its tables (`stored`); `spec`, if given, is
-    how to run it again (`balking.studies.rerun.run_again(spec)`), kept beside it so that a cached value can be
-    checked."""
+    how to run it again (`balking.studies.rerun.run_again(spec)`), kept beside it so that
+    a cached value can be checked. A kept value that cannot be read back (`read_kept`
+    raises `CorruptCache`) is removed, with a `CorruptRunWarning`, and computed again."""
     folder = memo_folder()
     if folder is None:
         return compute()
     text = json.dumps([list(call()), versions()], default=repr)
     path = folder / f"{hashlib.sha256(text.encode()).hexdigest()}.pkl.z"
     if path.is_file():
-        return read_kept(path)["value"]
+        try:
+            return read_kept(path)["value"]
+        except CorruptCache as error:
+            warnings.warn(f"{error}; it was removed and the run is computed again",
+                          CorruptRunWarning, stacklevel=2)
+            path.unlink(missing_ok=True)
     value = compute()
     if keep(value) and not _STUDIES[0]:
         if not folder.is_dir():
@@ -234,9 +341,36 @@ def remembered(call: Callable[[], tuple], compute: Callable[[], object],
 
 
 def read_kept(path: Path) -> dict:
-    """A run kept by `remembered`: {"spec": how to run it again or None, "value": it}."""
-    return pickle.loads(zlib.decompress(Path(path).read_bytes()))
+    """A run kept by `remembered`.
+
+    Parameters
+    ----------
+    path : path-like
+        A `.pkl.z` file of `memo_folder()`.
+
+    Returns
+    -------
+    dict
+        {"spec": how to run it again or None, "value": the run's value}.
+
+    Raises
+    ------
+    CorruptCache
+        If the file cannot be read back as a kept run (truncated, or another file): zlib's
+        checksum and length guard its bytes.
+    """
+    path = Path(path)
+    try:
+        kept = pickle.loads(zlib.decompress(path.read_bytes()))
+    # Unpickling other bytes may raise almost any exception; each means the same here.
+    except Exception as error:  # noqa: BLE001
+        raise CorruptCache(f"{path}: not a kept run ({type(error).__name__}: {error}); "
+                           f"remove it (or the folder {path.parent}) to run it again") from None
+    if not (isinstance(kept, dict) and set(kept) == {"spec", "value"}):
+        raise CorruptCache(f"{path}: not a kept run (no spec and value); remove it (or the "
+                           f"folder {path.parent}) to run it again")
+    return kept
 
 
-__all__ = ["source_files", "stored", "remembered", "read_kept", "memo_folder", "digest",
-           "source_digest", "versions"]
+__all__ = ["CorruptCache", "CorruptRunWarning", "source_files", "stored", "remembered",
+           "read_kept", "memo_folder", "digest", "source_digest", "versions"]
