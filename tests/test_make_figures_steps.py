@@ -1,10 +1,15 @@
-"""Two steps of tools/make_figures.py on their own: which kept tables a run supersedes,
-and merging the outputs of one stream."""
+"""Steps of tools/make_figures.py on their own: which kept tables a run supersedes,
+merging the outputs of one stream, stripping, and one run of a notebook at a time."""
 
 import importlib.util
+import os
+import subprocess
 import sys
+import time
+from pathlib import Path
 
 import nbformat
+import pytest
 
 from balking.store.paths import ROOT
 
@@ -57,3 +62,95 @@ def test_stripping_drops_the_volatile_keys_and_leaves_the_standard_streams_open(
     assert stripped.cells[0].execution_count == 1 and stripped.cells[0].outputs == cell.outputs
     assert not sys.stdout.buffer.closed and not sys.stdin.closed
     print("stdout still takes writes")
+
+
+# --- one run of a notebook at a time, and nothing cut short installed ---
+
+def small_notebook(path, *sources):
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(s) for s in sources])
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
+                                 "language": "python"}
+    nbformat.write(nb, path)
+    return path
+
+
+@pytest.fixture
+def checkout(tmp_path, monkeypatch):
+    """A folder standing for the repository: notebooks/ and its stamps."""
+    monkeypatch.setattr(make_figures, "ROOT", tmp_path)
+    (tmp_path / "notebooks" / ".stamps").mkdir(parents=True)
+    return tmp_path
+
+
+def test_a_second_run_of_a_notebook_is_refused_naming_the_run_that_holds_it(checkout, capsys):
+    notebook = small_notebook(checkout / "notebooks" / "nb.ipynb", "x = 1")
+    stamp = checkout / "notebooks" / ".stamps" / "nb"
+    before = notebook.read_bytes()
+    with make_figures.locked(stamp):
+        (make_figures.run_folder(stamp) / "output").mkdir(parents=True)
+        assert make_figures.run(notebook, stamp) == 75
+        assert make_figures.run_folder(stamp).is_dir()  # the other run's folder is kept
+    said = capsys.readouterr().err
+    assert f"pid {os.getpid()}" in said and str(make_figures.lock_file(stamp)) in said
+    assert notebook.read_bytes() == before and not stamp.exists()
+
+
+def test_check_leaves_the_folder_of_a_run_in_progress(checkout, capsys):
+    stamp = checkout / "notebooks" / ".stamps" / "nb"
+    folder = make_figures.run_folder(stamp)
+    folder.mkdir()
+    with make_figures.locked(stamp):
+        make_figures.check([stamp])
+        assert folder.is_dir()
+    assert f"pid {os.getpid()}" in capsys.readouterr().out
+    make_figures.check([stamp])
+    assert not folder.exists()
+
+
+def test_an_executed_notebook_cut_short_is_found(tmp_path):
+    notebook = small_notebook(tmp_path / "nb.ipynb", "x = 1", "", "y = 2")
+    executed = nbformat.read(notebook, as_version=4)
+    executed.cells[0].execution_count = 1
+    nbformat.write(executed, tmp_path / "run.ipynb")
+    assert make_figures.cut_short(notebook, tmp_path / "run.ipynb") == (
+        f"{tmp_path / 'run.ipynb'}'s code cells [2] were not executed")
+    executed.cells[2].execution_count = 2
+    nbformat.write(executed, tmp_path / "run.ipynb")
+    assert make_figures.cut_short(notebook, tmp_path / "run.ipynb") is None
+    executed.cells[2].source = ""
+    nbformat.write(executed, tmp_path / "run.ipynb")
+    assert "are not" in make_figures.cut_short(notebook, tmp_path / "run.ipynb")
+
+
+def test_a_path_that_is_not_utf8_is_refused_before_anything_is_written(checkout, capsys):
+    notebook = small_notebook(checkout / "notebooks" / "nb.ipynb", "x = 1")
+    bad = Path(os.fsdecode(os.fsencode(checkout / "notebooks" / ".stamps") + b"/nb\xff"))
+    assert make_figures.run(notebook, bad) == 2
+    assert "not valid UTF-8" in capsys.readouterr().err
+    assert list((checkout / "notebooks" / ".stamps").iterdir()) == []
+
+
+def test_two_runs_at_once_one_installs_a_whole_notebook_the_other_is_refused(tmp_path):
+    """The make step started twice on one notebook: the first runs it to its end and
+    installs it, every cell executed; the second is refused, naming the first's pid."""
+    (tmp_path / "tools").mkdir()
+    (tmp_path / "tools" / "make_figures.py").write_bytes(
+        (ROOT / "tools" / "make_figures.py").read_bytes())
+    (tmp_path / "notebooks" / ".stamps").mkdir(parents=True)
+    notebook = small_notebook(tmp_path / "notebooks" / "nb.ipynb", "import time",
+                              "time.sleep(4)", "print('done')")
+    command = [sys.executable, "tools/make_figures.py", "run", "notebooks/nb.ipynb",
+               "notebooks/.stamps/nb"]
+    first = subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+    lock = tmp_path / "notebooks" / ".stamps" / "nb.lock"
+    deadline = time.monotonic() + 60
+    while not (lock.is_file() and lock.read_text().strip()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    second = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True)
+    assert first.wait(timeout=300) == 0, first.communicate()[1]
+    assert second.returncode == 75
+    assert f"pid {first.pid}" in second.stderr
+    installed = nbformat.read(notebook, as_version=4)
+    assert all(c.execution_count for c in installed.cells)
+    assert installed.cells[2].outputs[0]["text"] == "done\n"

@@ -12,6 +12,15 @@ does not change the notebook. A failed run, or one stopped by
 SIGTERM or SIGINT (which stop papermill; the kernel is then killed and waited for),
 changes nothing there and removes its folder.
 
+One run of a notebook at a time: a run holds the lock `STAMP.lock` (an flock, released when
+its process ends, however it ends; the file holds the holder's pid) from before it makes its
+folder until it has installed its outputs. A second run of the same notebook is refused at
+once, naming the pid that holds it, and changes nothing; `check` leaves alone the folder of
+a run that holds its lock. Before installing, the executed notebook is checked to be the
+notebook, every code cell executed: a notebook cut short is never installed. A notebook or
+stamp path that is not valid UTF-8 (which a notebook cannot hold) is refused before
+anything is written.
+
 `make_figures.py check STAMP...` deletes each stamp whose recorded files are missing or
 changed, so that make runs its notebook again, and the folders of runs that were killed.
 It writes nothing when there is nothing to mend.
@@ -19,6 +28,8 @@ It writes nothing when there is nothing to mend.
 
 from __future__ import annotations
 
+import errno
+import fcntl
 import hashlib
 import io
 import json
@@ -61,15 +72,51 @@ def stale(stamp: Path) -> str | None:
     return None
 
 
+def lock_file(stamp: Path) -> Path:
+    return stamp.with_name(f"{stamp.name}.lock")
+
+
+class Busy(Exception):
+    """Another run holds the lock of this notebook (the message names its pid)."""
+
+
+@contextmanager
+def locked(stamp: Path):
+    """Hold the lock of `stamp`'s notebook; `Busy`, naming the holder's pid, if another
+    process holds it."""
+    path = lock_file(stamp)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as error:
+            if error.errno not in (errno.EAGAIN, errno.EACCES):
+                raise
+            holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "unknown"
+            raise Busy(f"{stamp.name} is being made by another run, pid {holder} (it holds "
+                       f"{path}); wait for it to end, or stop it (kill {holder})") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield
+    finally:
+        os.close(fd)
+
+
 def check(stamps: list[Path]) -> None:
-    """Delete the stamps whose outputs no longer stand, and the folders of killed runs."""
+    """Delete the stamps whose outputs no longer stand, and the folders of killed runs
+    (not those of runs that still hold their lock)."""
     for stamp in stamps:
         if stamp.is_file() and (reason := stale(stamp)):
             print(f"figures: {reason}: running {stamp.name} again")
             stamp.unlink()
     for folder in {stamp.parent for stamp in stamps}:
         for run in folder.glob("*.run"):
-            shutil.rmtree(run)
+            try:
+                with locked(run.with_name(run.name.removesuffix(".run"))):
+                    shutil.rmtree(run)
+            except Busy as error:
+                print(f"figures: {run} left alone: {error}")
 
 
 @contextmanager
@@ -155,6 +202,20 @@ def stop_children() -> None:
     psutil.wait_procs(children, timeout=10)
 
 
+def cut_short(notebook: Path, executed: Path) -> str | None:
+    """Why `executed` is not `notebook` run to its end, or None: its cells must be the
+    notebook's, and every code cell that holds code must have been executed."""
+    import nbformat
+
+    source, run = (nbformat.read(p, as_version=4) for p in (notebook, executed))
+    if [(c.cell_type, c.source) for c in run.cells] != [(c.cell_type, c.source)
+                                                         for c in source.cells]:
+        return f"{executed}'s cells are not {notebook}'s"
+    left = [i for i, c in enumerate(run.cells)
+            if c.cell_type == "code" and c.source.strip() and c.get("execution_count") is None]
+    return f"{executed}'s code cells {left} were not executed" if left else None
+
+
 def recorded(stamp: Path) -> set[str]:
     """The outputs `stamp` lists (none if there is no readable stamp)."""
     try:
@@ -187,8 +248,33 @@ def install(notebook: Path, executed: Path, output: Path, stamp: Path, start: fl
         os.utime(path, (start, start))
 
 
+def not_utf8(path: Path) -> bool:
+    try:
+        str(path.absolute()).encode("utf-8")
+    except UnicodeEncodeError:
+        return True
+    return False
+
+
 def run(notebook: Path, stamp: Path) -> int:
-    """Execute `notebook` and, if it succeeded, install its outputs; the exit status."""
+    """Execute `notebook`, if no other run holds its lock, and, if it succeeded, install
+    its outputs; the exit status."""
+    for what, path in (("notebook", notebook), ("stamp", stamp)):
+        if not_utf8(path):
+            print(f"figures: the {what} path {os.fsencode(path.absolute())!r} is not valid "
+                  f"UTF-8 (a notebook records its paths in UTF-8): rename it; nothing was "
+                  f"written", file=sys.stderr)
+            return 2
+    try:
+        with locked(stamp):
+            return run_locked(notebook, stamp)
+    except Busy as error:
+        print(f"figures: {notebook} not run: {error}", file=sys.stderr)
+        return 75  # EX_TEMPFAIL: try again later
+
+
+def run_locked(notebook: Path, stamp: Path) -> int:
+    """`run`, the notebook's lock held."""
     signal.signal(signal.SIGTERM, signal.default_int_handler)
     folder = run_folder(stamp).absolute()  # the kernel runs in the notebook's folder
     shutil.rmtree(folder, ignore_errors=True)
@@ -198,6 +284,8 @@ def run(notebook: Path, stamp: Path) -> int:
     print(f"figures: executing {notebook}", flush=True)
     try:
         execute(notebook, executed, output, log)
+        if why := cut_short(notebook, executed):
+            raise RuntimeError(f"the executed notebook is cut short: {why}")
         # From here on SIGINT and SIGTERM wait for the end: the moves are not cut short.
         signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
         install(notebook, executed, output, stamp, start)
