@@ -115,8 +115,17 @@ class Scenario:
     def __post_init__(self) -> None:
         for name in ("n_boats", "n_locations", "episode_events"):
             check_int(name, getattr(self, name), 1, SIZE_LIMITS[name])
-        require(self.n_locations >= self.n_boats, "n_locations",
-                 f"an integer >= n_boats ({self.n_boats})", self.n_locations)
+        if self.n_boats > self.n_locations:
+            # The field moved from its default is the one told: n_boats=50 is about the fleet.
+            if self.n_boats != Scenario.n_boats:
+                raise ValueError(
+                    f"n_boats must be an integer in [1, n_locations] = [1, {self.n_locations}] "
+                    f"(every boat has locations to visit; more boats, up to "
+                    f"{SIZE_LIMITS['n_boats']}, need as many locations), got {self.n_boats!r}")
+            raise ValueError(
+                f"n_locations must be an integer in [n_boats, {SIZE_LIMITS['n_locations']}] = "
+                f"[{self.n_boats}, {SIZE_LIMITS['n_locations']}] (every boat has locations to "
+                f"visit), got {self.n_locations!r}")
         for name in ("lam", "mu"):
             check_real(name, getattr(self, name), *RATE_RANGE, what="a finite rate",
                         note=" (> 0, and bounded so that every reward stays finite)")

@@ -21,11 +21,17 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-import matplotlib as mpl
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-import seaborn as sns
+
+try:
+    import matplotlib as mpl
+    import matplotlib.pyplot as plt
+    import seaborn as sns
+except ImportError as missing:
+    raise ImportError(f"balking.report.figures draws with matplotlib and seaborn, the "
+                      f"'figures' extra ({missing}): pip install \"balking[figures]\"",
+                      name=missing.name) from missing
 
 from ..store.paths import ROOT, output_root
 

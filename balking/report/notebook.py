@@ -10,8 +10,14 @@ with
     params = check_parameters(globals(), seeds=integer(1), reading=field("reading"), ...)
 
 which stops the run, before anything is computed or written, when an injected name is not
-a parameter, a value's type differs from its default's, or a value breaks its rule. Every
-bad parameter is named in one `ValueError`, with what it allows. `check` applies rules
+a parameter, a value's type differs from its default's, a value breaks its rule, or the
+output folder (`BALKING_OUTPUT`) is a file or cannot be written. Every bad parameter is
+named in one `ValueError`, with what it allows.
+
+Run All again in a live kernel works: the parameters are the names the parameters cell
+assigns (read from the cell's source, IPython's `In[-1]`), not whatever else the first
+run left in the namespace, and a name counts as injected only if it is new or bound to
+another object since `record_defaults`. `check` applies rules
 that depend on other, already checked, parameters (`check(params, last=integer(1,
 episodes))`).
 
@@ -27,19 +33,25 @@ comparisons worded by `versus` and `differs`, and the run named by `run_paramete
 
 from __future__ import annotations
 
+import ast
 import copy
 import math
+import os
 import re
+import tempfile
 import textwrap
 from collections.abc import Callable, Iterable
 
+from ..model.checks import check_choice, check_int, check_real, is_int, is_real
 from ..model.scenario import Scenario
-from ..model.checks import check_int, check_real, is_int, is_real
+from ..store.paths import output_root
 
 Rule = Callable[[str, object], None]
 
 _DEFAULTS = "__parameter_defaults__"
 """Where `record_defaults` keeps the defaults in the notebook's namespace."""
+_BOUND = "__parameter_bound__"
+"""Where `record_defaults` keeps the other names bound then, and their objects."""
 
 
 def _public(namespace: dict) -> dict:
@@ -48,9 +60,75 @@ def _public(namespace: dict) -> dict:
             and not callable(v) and type(v).__name__ != "module"}
 
 
+def _assigned(source: str) -> list[str] | None:
+    """The names a cell's top-level assignments bind, in order (None if it does not parse)."""
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:
+        return None
+    targets = []
+    for node in tree.body:
+        if isinstance(node, ast.Assign):
+            targets += node.targets
+        elif isinstance(node, ast.AnnAssign) and node.value is not None:
+            targets.append(node.target)
+    return list(dict.fromkeys(n.id for t in targets for n in ast.walk(t)
+                              if isinstance(n, ast.Name)))
+
+
+def _parameter_names(namespace: dict) -> list[str]:
+    """The names of the parameters cell: those its source assigns when IPython's `In[-1]`
+    is the cell calling `record_defaults`; else the ones recorded before; else every
+    public name (a namespace that is not a kernel's)."""
+    cells = namespace.get("In")
+    if isinstance(cells, list) and cells and isinstance(cells[-1], str) \
+            and "record_defaults" in cells[-1]:
+        names = _assigned(cells[-1])
+        if names is not None:
+            return [n for n in names if n in namespace]
+    if _DEFAULTS in namespace:
+        return [n for n in namespace[_DEFAULTS] if n in namespace]
+    return list(_public(namespace))
+
+
 def record_defaults(namespace: dict) -> None:
-    """Store the parameters defined so far and their default values in `namespace`."""
-    namespace[_DEFAULTS] = copy.deepcopy(_public(namespace))
+    """Store the parameters and their default values in `namespace`.
+
+    Parameters
+    ----------
+    namespace : dict
+        The notebook's `globals()`, at the end of its parameters cell. The parameters are
+        the names that cell assigns (see the module's docstring); the other names bound
+        now are noted too, so that `check_parameters` tells the names papermill injects
+        from those an earlier Run All left.
+    """
+    names = _parameter_names(namespace)
+    namespace[_DEFAULTS] = copy.deepcopy({n: namespace[n] for n in names})
+    namespace[_BOUND] = {n: v for n, v in _public(namespace).items() if n not in names}
+
+
+def output_problem() -> str | None:
+    """Why the output folder (`balking.store.paths.output_root()`) cannot take the run's
+    figures and tables, or None: it must be a folder, or a path where one can be made, in
+    which a file can be written (tried with a temporary file)."""
+    folder = output_root()
+    named = ("BALKING_OUTPUT" if os.environ.get("BALKING_OUTPUT")
+             else "BALKING_OUTPUT (not set: the default)")
+    existing = folder.absolute()
+    while not existing.is_dir() and existing != existing.parent:
+        if existing.exists() or existing.is_symlink():
+            what = "is" if existing == folder.absolute() else f"lies in {existing}, which is"
+            return (f"{named} must be a folder where the figures and tables can be written, "
+                    f"got {str(folder)!r}, which {what} not a folder")
+        existing = existing.parent
+    try:
+        fd, probe = tempfile.mkstemp(dir=existing, prefix=".balking-", suffix=".tmp")
+    except OSError as error:
+        return (f"{named} must be a folder where the figures and tables can be written, "
+                f"got {str(folder)!r}: {existing} cannot be written ({error.strerror})")
+    os.close(fd)
+    os.unlink(probe)
+    return None
 
 
 def _type_error(name: str, default, value) -> str | None:
@@ -89,8 +167,9 @@ def check_parameters(namespace: dict, **rules: Rule) -> dict:
     """The parameters' values after checking their names, types and `rules`.
 
     One `ValueError` names every name set after the parameters cell that is not a
-    parameter, and every parameter whose value has another type than its default or
-    breaks its rule (a rule is applied only to a value of the right type).
+    parameter, every parameter whose value has another type than its default or breaks
+    its rule (a rule is applied only to a value of the right type), and `BALKING_OUTPUT`
+    if the output folder cannot be written (`output_problem`).
     """
     if _DEFAULTS not in namespace:
         raise RuntimeError("the parameters cell must end with "
@@ -99,8 +178,10 @@ def check_parameters(namespace: dict, **rules: Rule) -> dict:
     not_parameters = sorted(set(rules) - set(defaults))
     if not_parameters:
         raise RuntimeError(f"rules for {not_parameters}, which are not parameters")
-    problems = []
-    unknown = sorted(set(_public(namespace)) - set(defaults))
+    bound = namespace.get(_BOUND, {})
+    problems = [problem] if (problem := output_problem()) else []
+    unknown = sorted(name for name, value in _public(namespace).items()
+                     if name not in defaults and (name not in bound or bound[name] is not value))
     if unknown:
         problems.append(f"unknown parameter(s) {unknown}; this notebook's parameters are "
                         f"{sorted(defaults)}")
@@ -129,6 +210,12 @@ def real(low: float, high: float = math.inf, *, open_low: bool = False,
     if `open_low` or `open_high`."""
     return lambda name, value: check_real(name, value, low, high, open_low=open_low,
                                            open_high=open_high)
+
+
+def one_of(choices: Iterable[str]) -> Rule:
+    """One of the strings `choices`."""
+    choices = tuple(choices)
+    return lambda name, value: check_choice(name, value, choices)
 
 
 def field(scenario_field: str) -> Rule:
@@ -218,8 +305,17 @@ def run_parameters(namespace: dict) -> str:
     their defaults, each with its default (`record_defaults` stored them in `namespace`)."""
     defaults = namespace[_DEFAULTS]
     changed = [f"{name} = {namespace[name]!r} (default {default!r})"
-               for name, default in defaults.items() if namespace[name] != default]
+               for name, default in defaults.items() if not _same(namespace[name], default)]
     return "the parameters " + ", ".join(changed) if changed else "the default parameters"
+
+
+def _same(value, default) -> bool:
+    """Whether a parameter's value is its default: by `==` where that gives one truth value
+    (an array's gives many), else by their text."""
+    try:
+        return bool(value == default)
+    except (TypeError, ValueError):
+        return repr(value) == repr(default)
 
 
 _LINE_BREAK = re.compile(r"[ \t]*\n(?![ \t]*(?:\n|- ))[ \t]*")

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Sized
 from dataclasses import fields
 from concurrent.futures import ThreadPoolExecutor
 
@@ -24,7 +24,7 @@ from ..store import cache
 from ..agents.learners import KeptArrays, QLearner, state_radices
 from ..agents.policies import Policy
 from ..model.scenario import SCHEDULABLE, Scenario, Schedule, is_int, is_real, as_schedule
-from ..model.checks import check_memory
+from ..model.checks import check_memory, int_text
 from ..model.streams import streams
 
 CHUNK = 50_000
@@ -47,7 +47,38 @@ _FRAME_BYTES = 8 * (5 + len(kernel.METRICS))
 """Bytes of one row of a runner's table."""
 
 
-def seed_list(seeds) -> list[int]:
+SEED_BYTES = 36
+"""Bytes a seed takes in a list of seeds (a pointer and an int object): `seed_list` checks
+the list's size against `MEMORY_LIMIT` before making it."""
+
+
+def seed_list(seeds, episodes: int | None = None) -> list[int]:
+    """The seeds of a run: 0 .. seeds - 1 for a count, else the given seeds.
+
+    Parameters
+    ----------
+    seeds : int or iterable of int
+        A count >= 1, or distinct non-negative integers.
+    episodes : int, optional
+        The run's episodes per seed: the size of its result table is then checked too
+        (`_check_size`), before the list of seeds is made.
+
+    Returns
+    -------
+    list of int
+
+    Raises
+    ------
+    ValueError
+        If `seeds` is neither, or if the list (or the run's table) would need more memory
+        than is allowed, with the memory it would need; nothing is allocated before.
+    """
+    count = seeds if is_int(seeds) else len(seeds) if isinstance(seeds, Sized) else None
+    if count is not None and count >= 1:
+        if episodes is not None:
+            _check_size(episodes, int(count))
+        given = f"seeds = {int_text(seeds)}" if is_int(seeds) else "seeds"
+        check_memory(int(count) * SEED_BYTES, f"{given} (a list of {int_text(count)} seeds)")
     if is_int(seeds):
         if seeds < 1:
             raise ValueError(f"seeds must be a count >= 1 or a list of seeds, got {seeds}")
@@ -57,6 +88,8 @@ def seed_list(seeds) -> list[int]:
             or len(set(out)) != len(out)):
         raise ValueError(f"seeds must be a count >= 1 or distinct non-negative integers, "
                          f"got {seeds!r}")
+    if episodes is not None and count is None:
+        _check_size(episodes, len(out))
     return [int(s) for s in out]
 
 
@@ -66,12 +99,13 @@ def _episodes(episodes) -> int:
     return int(episodes)
 
 
-def _check_size(episodes: int, seeds: list[int]) -> None:
-    """Refuse a run whose table would not fit in half the machine's memory."""
-    need = episodes * len(seeds) * _FRAME_BYTES
+def _check_size(episodes: int, n_seeds: int) -> None:
+    """Refuse a run of `n_seeds` seeds whose table would not fit in half the machine's
+    memory."""
+    need = episodes * n_seeds * _FRAME_BYTES
     limit = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") // 2
     if need > limit:
-        raise ValueError(f"episodes x seeds = {episodes} x {len(seeds)} rows need about "
+        raise ValueError(f"episodes x seeds = {episodes} x {n_seeds} rows need about "
                          f"{need / 2**30:.1f} GiB for the result table, more than half this "
                          f"machine's memory ({limit / 2**30:.1f} GiB): run fewer episodes "
                          f"or seeds per call")
@@ -180,8 +214,8 @@ def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,
     if not isinstance(learner, QLearner):
         raise TypeError(f"learner must be a QLearner, got {type(learner).__name__}")
     schedule = as_schedule(scenario)
-    episodes, seeds = _episodes(episodes), seed_list(seeds)
-    _check_size(episodes, seeds)
+    episodes = _episodes(episodes)
+    seeds = seed_list(seeds, episodes)
     _check_tables(learner, schedule.base, training=True)
     tables = {seed: learner.table(seed, schedule.base) for seed in seeds}
     for table in tables.values():
@@ -245,18 +279,17 @@ def evaluate(scenario: Scenario | Schedule, policy: Policy | QLearner, episodes:
     if isinstance(policy, QLearner):
         if not policy.tables:
             raise ValueError(f"{policy.name} has not been trained: call train() first")
-        seeds = seed_list(sorted(policy.tables) if seeds is None else seeds)
+        seeds = seed_list(sorted(policy.tables) if seeds is None else seeds, episodes)
         missing = [s for s in seeds if s not in policy.tables]
         if missing:
             raise ValueError(f"seeds {missing} were not trained; trained seeds are "
                              f"{sorted(policy.tables)}")
         _check_tables(policy, schedule.base)
     elif isinstance(policy, Policy):
-        seeds = seed_list(30 if seeds is None else seeds)
+        seeds = seed_list(30 if seeds is None else seeds, episodes)
         join = policy_array(policy, schedule)
     else:
         raise TypeError(f"policy must be a Policy or a QLearner, got {type(policy).__name__}")
-    _check_size(episodes, seeds)
     _check_horizon(schedule, episodes - 1)
     env = environment(schedule)
     phase = _phase_of(schedule, 0, episodes)
