@@ -124,7 +124,21 @@ PACKAGE_SOURCES := $(shell find balking -name "*.py" -not -path "*/__pycache__/*
 
 FIGURE_JOBS ?= 2
 
-.PHONY: figures executed-notebooks readme
+.PHONY: figures executed-notebooks readme explore
+
+# The explorer is stored without outputs: JupyterLab saves it through the pre-save hook of
+# tools/jupyter_explore_config.py, which empties them, and git's clean filter for it
+# (.gitattributes; set here in .git/config) strips those of a save made any other way.
+JUPYTER_ARGS ?=
+EXPLORER_FILTER := "$(abspath $(VENV_PY))" -m nbstripout --keep-id
+
+explore: venv ## Open notebooks/explore.ipynb in JupyterLab, saved without outputs (as root: make explore JUPYTER_ARGS=--allow-root)
+	@if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then \
+	  git config filter.explorer-outputs.clean '$(EXPLORER_FILTER)'; \
+	  echo "explore: git compares notebooks/explore.ipynb without its outputs" \
+	       "(filter.explorer-outputs in .git/config)"; fi
+	$(VENV)/bin/jupyter lab --config=tools/jupyter_explore_config.py $(JUPYTER_ARGS) \
+	  notebooks/explore.ipynb
 
 figures: venv ## Execute the notebooks (notebooks/NN_*.ipynb) whose source, package or outputs changed, writing figures/ and data/
 	@$(VENV_PY) tools/make_figures.py check $(NOTEBOOK_STAMPS)

@@ -218,3 +218,138 @@ def test_the_figures_without_matplotlib_name_the_extra_to_install():
     last = done.stderr.strip().splitlines()[-1]
     assert last.startswith("ImportError: balking.report.figures draws with matplotlib")
     assert last.endswith('pip install "balking[figures]"')
+
+
+# --- the explorer ---
+
+EXPLORER = ROOT / "notebooks" / "explore.ipynb"
+
+
+def test_starting_values_off_the_explorers_sliders_are_refused_by_name(tmp_path, monkeypatch):
+    """A slider would clamp them silently (lam 2.0 to 1.0, mu 1e-9 to 0.05), and the
+    reading's menu holds only the two main readings: each is named, before any run."""
+    import papermill
+
+    monkeypatch.setenv("PYTHONPATH", str(ROOT))
+    monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path / "out"))
+    bad = {"lam": 2.0, "mu": 1e-9, "n_boats": 11, "reading": "mixed"}
+    with pytest.raises(papermill.PapermillExecutionError) as error:
+        papermill.execute_notebook(EXPLORER, tmp_path / "run.ipynb", parameters=bad,
+                                   kernel_name="python3", cwd=EXPLORER.parent,
+                                   progress_bar=False, execution_timeout=120)
+    said = str(error.value)
+    assert "4 problems with the parameters" in said
+    for message in ("lam must be a number in [0.05, 1], got 2.0",
+                    "mu must be a number in [0.05, 1], got 1e-09",
+                    "n_boats must be an integer in [1, 10], got 11",
+                    "reading must be one of ('literal', 'rates'), got 'mixed'"):
+        assert message in said
+    assert not (tmp_path / "out").exists()
+
+
+def checkout_copy(tmp_path) -> Path:
+    for name in ("tools/jupyter_explore_config.py", "notebooks/explore.ipynb",
+                 ".gitattributes"):
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_bytes((ROOT / name).read_bytes())
+    return tmp_path
+
+
+def with_outputs(path: Path):
+    """The explorer as JupyterLab holds it after Run All: outputs, counts, widget state."""
+    import nbformat
+
+    nb = nbformat.read(path, as_version=4)
+    for i, cell in enumerate(c for c in nb.cells if c.cell_type == "code"):
+        cell.execution_count = i + 1
+        cell.outputs = [nbformat.v4.new_output("stream", name="stderr", text="Traceback\n")]
+    nb.metadata["widgets"] = {"application/vnd.jupyter.widget-state+json": {"state": {}}}
+    return nb
+
+
+def test_jupyterlab_saves_the_explorer_without_outputs(tmp_path):
+    """The contents manager `make explore` configures saves the run explorer as stored."""
+    import asyncio
+
+    from traitlets.config.loader import PyFileConfigLoader
+
+    root = checkout_copy(tmp_path)
+    config = PyFileConfigLoader("jupyter_explore_config.py", path=str(root / "tools")).load_config()
+    manager = config.ServerApp.contents_manager_class(root_dir=str(root))
+    stored = (root / "notebooks" / "explore.ipynb").read_bytes()
+    for path in ("notebooks/explore.ipynb", "other.ipynb"):
+        model = {"type": "notebook", "format": "json",
+                 "content": with_outputs(root / "notebooks" / "explore.ipynb")}
+        asyncio.run(manager.save(model, path))
+    assert (root / "notebooks" / "explore.ipynb").read_bytes() == stored
+    assert "Traceback" in (root / "other.ipynb").read_text()  # other notebooks as they are
+
+
+def test_git_compares_the_explorer_without_its_outputs(tmp_path):
+    """However the explorer was saved, with the clean filter `make explore` sets, git sees
+    no change (`git diff` is empty, and adding it stores the same blob: git status, which
+    takes a file of another size for changed without reading it, is clean once the file
+    is added); a change of its code still shows."""
+    import nbformat
+
+    root = checkout_copy(tmp_path)
+
+    def git(*args):
+        return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True,
+                              check=True).stdout
+
+    git("init", "-q")
+    git("config", "user.email", "a@b.c")
+    git("config", "user.name", "a")
+    git("config", "filter.explorer-outputs.clean",
+        f'"{sys.executable}" -m nbstripout --keep-id')
+    git("add", ".")
+    git("commit", "-qm", "stored")
+    path = root / "notebooks" / "explore.ipynb"
+    nbformat.write(with_outputs(path), path)
+    assert "Traceback" in path.read_text()
+    assert git("diff") == ""
+    git("add", "notebooks/explore.ipynb")
+    assert git("status", "--porcelain") == ""
+    nb = nbformat.read(path, as_version=4)
+    nb.cells[-1].source += "\n"
+    nbformat.write(nb, path)
+    assert git("status", "--porcelain") == " M notebooks/explore.ipynb\n"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("notebook, parameters", [
+    ("01_naor_analysis", {"episodes": 20, "seeds": 2, "sim_events": 500, "sim_seeds": 2,
+                          "rc_points": 50}),
+    ("03_test_phase", {"episodes": 20, "seeds": 2, "test_episodes": 2}),
+    ("explore", {"episodes": 20, "seeds": 2, "test_episodes": 2}),
+])
+def test_the_notebooks_run_all_twice_in_one_kernel(notebook, parameters, tmp_path):
+    """Every code cell of the notebook, the parameters injected after its parameters cell
+    as papermill does, twice in one live kernel: no cell fails either time."""
+    import nbformat
+
+    nb = nbformat.read(ROOT / "notebooks" / f"{notebook}.ipynb", as_version=4)
+    cells = []
+    for cell in nb.cells:
+        if cell.cell_type == "code":
+            cells.append(cell.source)
+            if "parameters" in cell.metadata.get("tags", []):
+                cells.append("\n".join(f"{k} = {v!r}" for k, v in parameters.items()))
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "BALKING_OUTPUT": str(tmp_path),
+           "MPLBACKEND": "agg"}
+    manager, client = start_new_kernel(kernel_name="python3", env=env,
+                                       cwd=str(ROOT / "notebooks"))
+    failed = []
+    try:
+        for run in (1, 2):
+            for i, source in enumerate(cells):
+                content = client.execute_interactive(source, timeout=600,
+                                                     output_hook=lambda m: None)["content"]
+                if content["status"] != "ok":
+                    failed.append(f"run {run}, cell {i}: {content['ename']}: "
+                                  f"{content['evalue']}")
+    finally:
+        client.stop_channels()
+        manager.shutdown_kernel(now=True)
+    assert failed == []
