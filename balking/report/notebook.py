@@ -12,18 +12,17 @@ with
 which stops the run, before anything is computed or written, when an injected name is not
 a parameter, a value's type differs from its default's, a value breaks its rule, or the
 output folder (`BALKING_OUTPUT`) is a file or cannot be written. Every bad parameter is
-named in one `ValueError`, with what it allows.
+named in one `ValueError`, with what it allows. `check` applies rules that depend on
+other, already checked, parameters (`check(params, last=integer(1, episodes))`).
 
 Run All again in a live kernel works: the parameters are the names the parameters cell
 assigns (read from the cell's source, IPython's `In[-1]`), not whatever else the first
 run left in the namespace, and a name counts as injected only if it is new or bound to
-another object since `record_defaults`. `check` applies rules
-that depend on other, already checked, parameters (`check(params, last=integer(1,
-episodes))`).
+another object since `record_defaults`.
 
 A rule is a function `rule(name, value)` that raises `ValueError` naming `name`:
-`integer` and `real` (the range checks of `balking.model.checks`), `field` (a `Scenario`
-field's own check) and `each` (every item of a list).
+`integer` and `real` (the range checks of `balking.model.checks`), `one_of` (one of some
+strings), `field` (a `Scenario` field's own check) and `each` (every item of a list).
 
 The commentary that quotes results is written by code, so that it says what this run
 gives: `prose` renders an f-string as Markdown (an output, which nbval compares), with the
@@ -51,7 +50,8 @@ Rule = Callable[[str, object], None]
 _DEFAULTS = "__parameter_defaults__"
 """Where `record_defaults` keeps the defaults in the notebook's namespace."""
 _BOUND = "__parameter_bound__"
-"""Where `record_defaults` keeps the other names bound then, and their objects."""
+"""Where `record_defaults` keeps the other names bound then, with their objects' ids (not
+the objects: an earlier run's tables are not kept alive)."""
 
 
 def _public(namespace: dict) -> dict:
@@ -104,7 +104,7 @@ def record_defaults(namespace: dict) -> None:
     """
     names = _parameter_names(namespace)
     namespace[_DEFAULTS] = copy.deepcopy({n: namespace[n] for n in names})
-    namespace[_BOUND] = {n: v for n, v in _public(namespace).items() if n not in names}
+    namespace[_BOUND] = {n: id(v) for n, v in _public(namespace).items() if n not in names}
 
 
 def output_problem() -> str | None:
@@ -181,7 +181,7 @@ def check_parameters(namespace: dict, **rules: Rule) -> dict:
     bound = namespace.get(_BOUND, {})
     problems = [problem] if (problem := output_problem()) else []
     unknown = sorted(name for name, value in _public(namespace).items()
-                     if name not in defaults and (name not in bound or bound[name] is not value))
+                     if name not in defaults and bound.get(name) != id(value))
     if unknown:
         problems.append(f"unknown parameter(s) {unknown}; this notebook's parameters are "
                         f"{sorted(defaults)}")
