@@ -73,6 +73,7 @@ def stale(stamp: Path) -> str | None:
 
 
 def lock_file(stamp: Path) -> Path:
+    """The lock of the runs of `stamp`'s notebook (see the module's docstring)."""
     return stamp.with_name(f"{stamp.name}.lock")
 
 
@@ -249,6 +250,8 @@ def install(notebook: Path, executed: Path, output: Path, stamp: Path, start: fl
 
 
 def not_utf8(path: Path) -> bool:
+    """Whether `path`, made absolute, is not valid UTF-8 (papermill writes a notebook's
+    paths into it, in UTF-8)."""
     try:
         str(path.absolute()).encode("utf-8")
     except UnicodeEncodeError:

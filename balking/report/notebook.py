@@ -108,9 +108,15 @@ def record_defaults(namespace: dict) -> None:
 
 
 def output_problem() -> str | None:
-    """Why the output folder (`balking.store.paths.output_root()`) cannot take the run's
-    figures and tables, or None: it must be a folder, or a path where one can be made, in
-    which a file can be written (tried with a temporary file)."""
+    """Why the output folder cannot take the run's figures and tables, if it cannot.
+
+    Returns
+    -------
+    str or None
+        None if `balking.store.paths.output_root()` (`BALKING_OUTPUT`) is a folder, or a
+        path where one can be made, in which a file can be written (tried with a temporary
+        file, removed at once; nothing is made); else a message naming BALKING_OUTPUT.
+    """
     folder = output_root()
     named = ("BALKING_OUTPUT" if os.environ.get("BALKING_OUTPUT")
              else "BALKING_OUTPUT (not set: the default)")
@@ -213,7 +219,7 @@ def real(low: float, high: float = math.inf, *, open_low: bool = False,
 
 
 def one_of(choices: Iterable[str]) -> Rule:
-    """One of the strings `choices`."""
+    """One of the strings `choices` (e.g. the options of a notebook's menu)."""
     choices = tuple(choices)
     return lambda name, value: check_choice(name, value, choices)
 
