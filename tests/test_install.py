@@ -54,10 +54,12 @@ def names(requirements) -> set[str]:
 
 
 def third_party_imports(path: Path) -> set[str]:
-    """Top-level names of the modules `path` imports at module level, its own package's
-    and the standard library's left out."""
+    """Top-level names of the modules `path` imports at module level (in a `try` too: an
+    optional import that names its extra), its own package's and the standard library's
+    left out."""
     found = set()
-    for node in ast.parse(path.read_text()).body:
+    body = ast.parse(path.read_text()).body
+    for node in body + [n for t in body if isinstance(t, ast.Try) for n in t.body]:
         if isinstance(node, ast.Import):
             found |= {alias.name.split(".")[0] for alias in node.names}
         elif isinstance(node, ast.ImportFrom) and node.level == 0:

@@ -300,7 +300,8 @@ def run_locked(notebook: Path, stamp: Path) -> int:
         print(f"figures: {notebook} FAILED (nothing changed): {error}", file=sys.stderr)
         return 1
     except Exception:
-        print(f"figures: {notebook} FAILED (nothing changed); its log:\n{log.read_text()}",
+        said = log.read_text() if log.is_file() else "(none: it failed before papermill ran)"
+        print(f"figures: {notebook} FAILED (nothing changed); its log:\n{said}",
               file=sys.stderr)
         raise
     finally:
