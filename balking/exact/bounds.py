@@ -1,0 +1,415 @@
+"""Upper bounds of what any policy can reach in the full model (tasks that end included).
+
+`bound(scenario, objective)` gives, for one objective of `balking.exact.optimal.OBJECTIVES`
+(the team reward, maximised; the idle or the waiting time, minimised), a value that no
+policy of the boats can pass in expectation over an episode. Two methods
+(`METHODS`, derived in docs/model.md, section "Upper bounds"):
+
+"exact optimum" (`full_optimum`)
+    The full model under a FIFO operator, with events striking working boats only
+    ("autonomy" or "per-boat"), is a finite-horizon Markov decision process once boats
+    are told apart only by their state. Its state after a decision is the content of the
+    system in FIFO order, each request with its kind (a join's or a repair) and its
+    boat's tasks left, and the tasks left of every boat in autonomy (a multiset); at a
+    decision, also the deciding boat's tasks left, the event type and the decisions left.
+    Task ends, services and events are exponential races, so this state is Markov, and
+    backward induction over it gives the best value of every policy that acts on the
+    model's history (the other boats' tasks, the queue's composition and order, the
+    decisions left, the clock: everything a boat or a team could observe), randomised or
+    not, shared by the boats or not. Between two decisions only task ends and service
+    ends happen until the next event; each lowers the total tasks left or the number of
+    requests, so the states form a directed acyclic graph, solved level by level. A
+    request's idle and waiting time are charged when it enters the system: under FIFO
+    its expected wait is the sum of the mean service times ahead of it (memorylessness),
+    and the drain after the last decision serves it whole.
+"decision-wise" (`decision_bound`)
+    For any operator and event process: each decision's expected reward is at most the
+    better action's with the most favourable N_q it can see, and each request idles its
+    boat at least for its own service; the number of decisions is at least the number of
+    events the event clock counts while the boats' total work is done
+    (Wald's identity over the decisions, whose event types are drawn independently of the
+    past). Much weaker, it is what `bound` gives where the exact optimum is not solved.
+
+`full_policy_value` evaluates, by the same recursion, a fixed policy table P(Join) by
+(event, tasks left, N_q) (`Policy.join_table`) shared by every boat: the expected values
+the simulator estimates.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import integrate, stats
+
+from ..model.checks import as_floats, check_choice, check_memory
+from ..model.scenario import Scenario, check_scenario
+from .optimal import OBJECTIVES
+
+METHODS = ("exact optimum", "decision-wise")
+"""The methods of a bound: the exact optimum of the full model, or the decision-wise
+relaxation (see the module's docstring)."""
+
+SOLVED_PROCESSES = ("autonomy", "per-boat")
+"""The event processes whose full model is solved exactly (FIFO operator)."""
+
+MAX_STATES = 3_000_000
+"""Most states of the full model solved exactly (5 boats of 6 tasks have 457 446):
+building the state space is a Python loop of a few microseconds per state, so this keeps
+one solution within about a minute; larger fleets get the decision-wise bound."""
+
+_METRICS = tuple(OBJECTIVES)
+
+
+@dataclass(frozen=True, eq=False)
+class Bound:
+    """A bound of one objective over every policy of a scenario.
+
+    `value` is the most team reward, or the least idle or waiting time, that any policy
+    can reach in expectation over an episode (starting with all boats in autonomy and an
+    empty queue). With `method` "exact optimum" it is reached, by the optimal policy,
+    whose expected team reward, idle and waiting time are `team_reward`, `idle_time` and
+    `wait_time`; with "decision-wise" these are NaN.
+    """
+
+    scenario: Scenario
+    objective: str
+    method: str
+    value: float
+    team_reward: float = math.nan
+    idle_time: float = math.nan
+    wait_time: float = math.nan
+    states: int = 0
+    """Post-decision states of the exact solution (0 for the decision-wise bound)."""
+
+
+def _compositions(total: int, parts: int):
+    """Every tuple of `parts` non-negative integers summing to `total`."""
+    for bars in itertools.combinations(range(total + parts - 1), parts - 1):
+        edges = (-1,) + bars + (total + parts - 1,)
+        yield tuple(edges[i + 1] - edges[i] - 1 for i in range(parts))
+
+
+def state_count(n_boats: int, max_tasks: int) -> int:
+    """Post-decision states of the full model's exact solution: for k = 0 .. n_boats
+    requests in the system, (2 max_tasks)**k ordered contents (kind and tasks left of
+    each) times the multisets of tasks left 0 .. max_tasks of the n_boats - k others."""
+    return sum((2 * max_tasks) ** k * math.comb(n_boats - k + max_tasks, max_tasks)
+               for k in range(n_boats + 1))
+
+
+class _Space:
+    """The states of the full model for `n_boats` boats of at most `max_tasks` tasks, and
+    the index of each state's successors. A request is coded kind * max_tasks + (t - 1),
+    kind 0 a join's, 1 a repair, t its boat's tasks left (a queued boat has at least 1)."""
+
+    def __init__(self, n_boats: int, max_tasks: int):
+        n, T = n_boats, max_tasks
+        keys = [(queue, counts) for k in range(n + 1)
+                for counts in _compositions(n - k, T + 1)
+                for queue in itertools.product(range(2 * T), repeat=k)]
+        index = {key: i for i, key in enumerate(keys)}
+        S = len(keys)
+        dummy = S  # a row of zeros: the successor of an impossible move
+        self.n_boats, self.max_tasks, self.n_states = n, T, S
+        self.length = np.array([len(q) for q, _ in keys])
+        self.counts = np.array([c for _, c in keys])  # (S, T + 1), tasks left 0 .. T
+        kinds = [[code // T for code in q] for q, _ in keys]
+        self.repairs = np.array([sum(k) for k in kinds])
+        self.head_repair = np.array([bool(k) and k[0] == 1 for k in kinds])
+        queued = np.array([sum(code % T + 1 for code in q) for q, _ in keys])
+        self.total_tasks = self.counts @ np.arange(T + 1) + queued
+        self.service = np.full(S, dummy)
+        self.task = np.full((S, T + 1), dummy)
+        pairs = []  # (state, tasks left of the deciding boat, after a join, after a failure)
+        for i, (queue, counts) in enumerate(keys):
+            if queue:
+                back = list(counts)
+                back[queue[0] % T + 1] += 1
+                self.service[i] = index[(queue[1:], tuple(back))]
+            for t in range(1, T + 1):
+                if counts[t] == 0:
+                    continue
+                done = list(counts)
+                done[t] -= 1
+                done[t - 1] += 1
+                self.task[i, t] = index[(queue, tuple(done))]
+                if len(queue) < n:
+                    left = list(counts)
+                    left[t] -= 1
+                    left = tuple(left)
+                    pairs.append((i, t, index[(queue + (t - 1,), left)],
+                                  index[(queue + (T + t - 1,), left)]))
+        self.pair_state, self.pair_tasks, self.pair_join, self.pair_fail = (
+            np.array(column) for column in zip(*pairs))
+        order = self.total_tasks * (n + 1) + self.length
+        levels = np.unique(order)
+        sort = np.argsort(order, kind="stable")
+        bounds = np.searchsorted(order[sort], levels)
+        self.levels = np.split(sort, bounds[1:])
+        self.index = index
+
+
+@functools.lru_cache(maxsize=4)
+def _space(n_boats: int, max_tasks: int) -> _Space:
+    return _Space(n_boats, max_tasks)
+
+
+def _check_exact(scenario: Scenario) -> None:
+    check_scenario(scenario)
+    if scenario.discipline != "fifo":
+        raise ValueError(f"discipline must be 'fifo' for the exact optimum, got "
+                         f"{scenario.discipline!r}")
+    if scenario.event_process not in SOLVED_PROCESSES:
+        raise ValueError(f"event_process must be one of {SOLVED_PROCESSES} for the exact "
+                         f"optimum, got {scenario.event_process!r}")
+    states = state_count(scenario.n_boats, max(scenario.tasks))
+    if states > MAX_STATES:
+        raise ValueError(f"the full model with n_boats = {scenario.n_boats} and "
+                         f"{max(scenario.tasks)} tasks per boat has {states} states; "
+                         f"the exact optimum is solved up to MAX_STATES = {MAX_STATES}")
+    # W (two stages), U and the level sums of (S, 3) floats, and the pairs' Q-values.
+    pairs = states * max(scenario.tasks)
+    check_memory(8 * 3 * (6 * states + 6 * pairs),
+                 f"the exact optimum of {states} states")
+
+
+def _solve(s: Scenario, objective: str | None, table: np.ndarray | None) -> tuple[np.ndarray, int]:
+    """Backward induction on the full model: the (team reward, idle time, waiting time) of
+    an episode under the optimal policy for `objective`, or under the fixed `table`
+    P(Join)[event, tasks left, N_q]; and the number of states."""
+    n, T = s.n_boats, max(s.tasks)
+    sp = _space(n, T)
+    S = sp.n_states
+    working = sp.counts[:, 1:].sum(axis=1)
+    if s.event_process == "per-boat":
+        rho = s.lam * working / n
+    else:
+        rho = np.where(working > 0, s.lam, 0.0)
+    head_rate = np.where(sp.length == 0, 0.0,
+                         np.where(sp.head_repair, s.mu / s.repair_factor, s.mu))
+    task_rate = 0.0 if s.task_time == math.inf else 1.0 / s.task_time
+    total = rho + head_rate + task_rate * working
+    inverse = np.divide(1.0, total, out=np.zeros(S), where=total > 0)
+    # Per pair (decision): N_q and the costs of a join, a failure and a balk that ends well.
+    x, t = sp.pair_state, sp.pair_tasks
+    k = sp.length[x]
+    n_q = k if s.nq_counts == "system" else np.maximum(k - 1, 0)
+    ahead = ((k - sp.repairs[x]) + sp.repairs[x] * s.repair_factor) / s.mu
+    r_join = np.column_stack([s.reward_join(n_q), ahead + 1 / s.mu, ahead])
+    r_fail = np.column_stack([s.reward_fail(n_q), ahead + s.repair_factor / s.mu, ahead])
+    r_ok = np.array([s.R_T, 0.0, 0.0])
+    share = sp.counts[x, t] / working[x]  # P(the event strikes a boat of t tasks left)
+    if objective is not None:
+        column, sense = _METRICS.index(objective), OBJECTIVES[objective]
+    start = sp.index[((), tuple(np.bincount(s.tasks, minlength=T + 1)))]
+    W = np.zeros((S + 1, 3))
+    for _ in range(s.episode_events):
+        V = np.zeros((len(x), 3))
+        for e in range(s.n_events):
+            p = s.p_fail[e]
+            qj = r_join + W[sp.pair_join]
+            qb = p * (r_fail + W[sp.pair_fail]) + (1 - p) * (r_ok + W[x])
+            if table is None:
+                join = (sense * qj[:, column] >= sense * qb[:, column]).astype(float)
+            else:
+                join = table[e, t, n_q]
+            V += s.event_mix[e] * (join[:, None] * qj + (1 - join[:, None]) * qb)
+        U = np.column_stack([np.bincount(x, weights=share * V[:, c], minlength=S)
+                             for c in range(3)])
+        W = np.zeros((S + 1, 3))
+        for level in sp.levels:
+            acc = rho[level, None] * U[level] + head_rate[level, None] * W[sp.service[level]]
+            for tasks in range(1, T + 1):
+                rate = task_rate * sp.counts[level, tasks]
+                acc += rate[:, None] * W[sp.task[level, tasks]]
+            W[level] = acc * inverse[level, None]
+    return W[start], S
+
+
+def full_optimum(scenario: Scenario, objective: str = "team_reward") -> Bound:
+    """The exact optimum of `objective` over every policy of the full model.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A scenario with a FIFO operator and events that strike working boats only
+        (`SOLVED_PROCESSES`), of at most `MAX_STATES` states (`state_count`).
+    objective : str
+        "team_reward" (maximised), "idle_time" or "wait_time" (minimised).
+
+    Returns
+    -------
+    Bound
+        Method "exact optimum": the optimal expected value of an episode, and the team
+        reward, idle and waiting time of the policy that reaches it (ties go to Join).
+
+    Raises
+    ------
+    ValueError
+        For another operator or event process, too many states or an unknown objective.
+
+    Examples
+    --------
+    >>> from balking import Scenario
+    >>> b = full_optimum(Scenario(n_boats=2, n_locations=2, episode_events=3), "idle_time")
+    >>> b.method, b.value <= b.idle_time + 1e-12
+    ('exact optimum', True)
+    """
+    _check_exact(scenario)
+    check_choice("objective", objective, _METRICS)
+    values, states = _solve(scenario, objective, None)
+    return Bound(scenario, objective, METHODS[0], float(values[_METRICS.index(objective)]),
+                 *(float(v) for v in values), states=states)
+
+
+def full_policy_value(scenario: Scenario, join_prob) -> dict[str, float]:
+    """The expected team reward, idle and waiting time of an episode of the full model
+    under a fixed policy shared by every boat.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        As for `full_optimum`.
+    join_prob : array_like
+        P(Join) by [event, tasks left, N_q], of shape (n_events, max(tasks) + 1,
+        n_boats + 1), or by [event, N_q] for a policy blind to the tasks left, of shape
+        (n_events, n_boats + 1): `Policy.join_table(scenario)`.
+
+    Returns
+    -------
+    dict
+        {"team_reward": ..., "idle_time": ..., "wait_time": ...}.
+
+    Raises
+    ------
+    ValueError
+        As `full_optimum`, or for a table of another shape or not of probabilities.
+    """
+    _check_exact(scenario)
+    shape = (scenario.n_events, max(scenario.tasks) + 1, scenario.n_boats + 1)
+    table = as_floats("join_prob", join_prob, f"an array of probabilities of shape {shape}")
+    if table.shape == (shape[0], shape[2]):
+        table = np.broadcast_to(table[:, None, :], shape)
+    if table.shape != shape:
+        raise ValueError(f"join_prob must have shape {shape} (n_events, max(tasks) + 1, "
+                         f"n_boats + 1) or {(shape[0], shape[2])}, got {table.shape}")
+    if not np.all((table >= 0) & (table <= 1)):
+        raise ValueError("join_prob must hold probabilities in [0, 1]")
+    values, _ = _solve(scenario, None, table)
+    return dict(zip(_METRICS, (float(v) for v in values)))
+
+
+def decisions_reached(scenario: Scenario) -> np.ndarray:
+    """P(a decision i is reached) is at least the i-th entry, i = 1 .. episode_events,
+    whatever the policy.
+
+    The event clock runs while some boat works ("autonomy"), while some boat has tasks
+    left ("any-boat"), or at lam / n_boats per working boat ("per-boat"). Until the last
+    task ends it has run at least S = max_b W_b (the first two) or sum_b W_b / n_boats
+    (the third), W_b the total work of boat b's tasks, a Gamma(tasks_b, task_time). The
+    i-th event comes when the clock reaches a Gamma(i, 1/lam) time A_i independent of
+    the works; so P(decision i) >= P(A_i < S). Tasks that never end: every decision is
+    reached.
+    """
+    s = check_scenario(scenario)
+    D = s.episode_events
+    if s.task_time == math.inf:
+        return np.ones(D)
+    if s.event_process == "per-boat":
+        def survival(a):
+            return stats.gamma.sf(a, sum(s.tasks), scale=s.task_time / s.n_boats)
+    else:
+        def survival(a):
+            return 1.0 - math.prod(stats.gamma.cdf(a, k, scale=s.task_time)
+                                   for k in s.tasks)
+    out = np.empty(D)
+    for i in range(1, D + 1):
+        arrival = stats.gamma(i, scale=1 / s.lam)
+        low, high = arrival.ppf(1e-12), arrival.isf(1e-12)
+        value, _ = integrate.quad(lambda a: arrival.pdf(a) * survival(a), low, high,
+                                  limit=200, epsabs=1e-12)
+        out[i - 1] = min(1.0, max(0.0, value - 1e-9))
+    return out
+
+
+def decision_bound(scenario: Scenario, objective: str = "team_reward") -> Bound:
+    """The decision-wise bound of `objective`, valid for any operator and event process.
+
+    Decision i (i = 1 .. episode_events) sees N_q <= i - 1 requests in the system (at
+    most n_boats - 1 unless events strike waiting boats; one fewer when N_q counts the
+    queue only). Its expected reward is at most r_i = sum_j mix_j max(R_S - t_serv,
+    p_fail_j (R_F mu_bar / lam_bar + N_q max) + (1 - p_fail_j) R_T); a request idles its
+    boat at least for its own service, so its expected idle time is at least
+    c = sum_j mix_j min(1 / mu, p_fail_j repair_factor / mu); a wait is at least 0. With
+    P(decision i) between `decisions_reached` and 1 (the event types independent of
+    whether it is reached), an episode's team reward is at most sum_i max(r_i, P_i r_i)
+    and its idle time at least c sum_i P_i.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Any scenario.
+    objective : str
+        "team_reward" (an upper bound), "idle_time" or "wait_time" (lower bounds).
+
+    Returns
+    -------
+    Bound
+        Method "decision-wise".
+    """
+    s = check_scenario(scenario)
+    check_choice("objective", objective, _METRICS)
+    if objective == "wait_time":
+        return Bound(s, objective, METHODS[1], 0.0)
+    reached = decisions_reached(s)
+    p, mix = np.asarray(s.p_fail), np.asarray(s.event_mix)
+    if objective == "idle_time":
+        cost = float(mix @ np.minimum(1 / s.mu, p * s.repair_factor / s.mu))
+        return Bound(s, objective, METHODS[1], cost * float(reached.sum()))
+    i = np.arange(1, s.episode_events + 1)
+    most = np.minimum(i - 1, s.capacity - 1)
+    n_q = most if s.nq_counts == "system" else np.maximum(most - 1, 0)
+    join = s.R_S - s.reward_terms["t_serv"]
+    balk = p[None, :] * s.reward_fail(n_q)[:, None] + (1 - p[None, :]) * s.R_T
+    best = np.maximum(join, balk) @ mix
+    return Bound(s, objective, METHODS[1], float(np.maximum(best, reached * best).sum()))
+
+
+def exactly_solved(scenario: Scenario) -> bool:
+    """Whether `bound` solves `scenario` exactly (FIFO, `SOLVED_PROCESSES`, at most
+    `MAX_STATES` states)."""
+    s = check_scenario(scenario)
+    return (s.discipline == "fifo" and s.event_process in SOLVED_PROCESSES
+            and state_count(s.n_boats, max(s.tasks)) <= MAX_STATES)
+
+
+@functools.lru_cache(maxsize=256)
+def bound(scenario: Scenario, objective: str = "team_reward") -> Bound:
+    """The sharpest bound of `objective` available for `scenario`: the exact optimum of
+    the full model where it is solved (`exactly_solved`), else the decision-wise bound.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Any scenario.
+    objective : str
+        "team_reward" (no policy earns more in expectation), "idle_time" or "wait_time"
+        (no policy idles or waits less).
+
+    Returns
+    -------
+    Bound
+    """
+    check_choice("objective", objective, _METRICS)
+    if exactly_solved(scenario):
+        return full_optimum(scenario, objective)
+    return decision_bound(scenario, objective)
+
+
+__all__ = ["METHODS", "SOLVED_PROCESSES", "MAX_STATES", "Bound", "state_count",
+           "full_optimum", "full_policy_value", "decisions_reached", "decision_bound",
+           "exactly_solved", "bound"]
