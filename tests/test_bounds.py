@@ -17,9 +17,13 @@ from balking.exact.bounds import (MAX_STATES, bound, decision_bound, decisions_r
                                   exactly_solved, full_optimum, full_policy_value,
                                   state_count)
 from balking.exact.optimal import OBJECTIVES, policy_value, queue_only, solve
-from balking.studies.experiments import per_seed
 
 METRICS = tuple(OBJECTIVES)
+
+
+def seed_means(frame):
+    """Each seed's mean of every metric: the independent replicates."""
+    return frame.groupby("seed").mean(numeric_only=True)
 
 # Two boats of one task, two decisions, one event type: small enough to enumerate every
 # deterministic policy of labelled boats (12 decision keys), with tasks that end.
@@ -206,7 +210,7 @@ def test_the_simulator_meets_the_exact_values(policy, assert_mean):
     """The simulator's means of a fixed policy agree with `full_policy_value` within 5
     standard errors (fixed seeds 0..39, 50 episodes each), in each metric."""
     exact = full_policy_value(SMALL, policy.join_table(SMALL))
-    means = per_seed(evaluate(SMALL, policy, 50, range(40)))
+    means = seed_means(evaluate(SMALL, policy, 50, range(40)))
     for metric in METRICS:
         assert_mean(means[metric], exact[metric], n_se=5.0, max_rel_se=0.05)
 
@@ -239,7 +243,7 @@ def test_no_simulated_policy_passes_the_bound_of_the_paper_scenario():
     optimum = {m: bound(s, m) for m in METRICS}
     assert all(b.method == "exact optimum" for b in optimum.values())
     for policy in (AlwaysJoin(), NaorPolicy(), AlwaysBalk(), best_idle):
-        means = per_seed(evaluate(s, policy, 30, range(10)))
+        means = seed_means(evaluate(s, policy, 30, range(10)))
         for objective, sense in OBJECTIVES.items():
             se = means[objective].std(ddof=1) / math.sqrt(len(means))
             assert sense * means[objective].mean() <= sense * optimum[objective].value + 4 * se
@@ -277,7 +281,7 @@ def test_the_decision_wise_bound_holds_where_events_strike_waiting_boats(variant
     bounds = {m: bound(s, m) for m in METRICS}
     assert {b.method for b in bounds.values()} == {"decision-wise"}
     for policy in (AlwaysJoin(), AlwaysBalk(), ThresholdPolicy((0, 1, 7)), RandomPolicy(0.3)):
-        means = per_seed(evaluate(s, policy, 40, range(20)))
+        means = seed_means(evaluate(s, policy, 40, range(20)))
         for objective, sense in OBJECTIVES.items():
             se = means[objective].std(ddof=1) / math.sqrt(len(means))
             assert sense * means[objective].mean() <= sense * bounds[objective].value + 4 * se

@@ -43,6 +43,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy import integrate, stats
 
 from ..model.checks import as_floats, check_choice, check_memory
@@ -145,11 +146,9 @@ class _Space:
                                   index[(queue + (T + t - 1,), left)]))
         self.pair_state, self.pair_tasks, self.pair_join, self.pair_fail = (
             np.array(column) for column in zip(*pairs))
-        order = self.total_tasks * (n + 1) + self.length
-        levels = np.unique(order)
-        sort = np.argsort(order, kind="stable")
-        bounds = np.searchsorted(order[sort], levels)
-        self.levels = np.split(sort, bounds[1:])
+        # Every move between decisions lowers the total tasks left or the requests: in this
+        # order each state comes after the states it moves to.
+        self.order = np.argsort(self.total_tasks * (n + 1) + self.length, kind="stable")
         self.index = index
 
 
@@ -177,10 +176,54 @@ def _check_exact(scenario: Scenario) -> None:
                  f"the exact optimum of {states} states")
 
 
+@njit(cache=True)
+def _backward(episode_events, pair_state, pair_join, pair_fail, share, r_join, r_fail, r_ok,
+              p_fail, mix, join_prob, column, sense, rho, head_rate, task_rate, counts,
+              service, task, order, inverse):  # pragma: no cover (compiled)
+    """W after `episode_events` stages of backward induction (see `_solve`); the optimal
+    action when `column` >= 0, else P(Join) `join_prob[pair, event]`."""
+    n_rows = len(rho) + 1
+    W = np.zeros((n_rows, 3))
+    qj, qb = np.zeros(3), np.zeros(3)
+    for _ in range(episode_events):
+        U = np.zeros((n_rows, 3))
+        for i in range(len(pair_state)):
+            x = pair_state[i]
+            for e in range(len(mix)):
+                p = p_fail[e]
+                for c in range(3):
+                    qj[c] = r_join[i, c] + W[pair_join[i], c]
+                    qb[c] = (p * (r_fail[i, c] + W[pair_fail[i], c])
+                             + (1 - p) * (r_ok[c] + W[x, c]))
+                if column >= 0:
+                    j = 1.0 if sense * qj[column] >= sense * qb[column] else 0.0
+                else:
+                    j = join_prob[i, e]
+                w = share[i] * mix[e]
+                for c in range(3):
+                    U[x, c] += w * (j * qj[c] + (1 - j) * qb[c])
+        new = np.zeros((n_rows, 3))
+        for x in order:
+            for c in range(3):
+                acc = rho[x] * U[x, c] + head_rate[x] * new[service[x], c]
+                for t in range(1, task.shape[1]):
+                    acc += task_rate * counts[x, t] * new[task[x, t], c]
+                new[x, c] = acc * inverse[x]
+        W = new
+    return W
+
+
 def _solve(s: Scenario, objective: str | None, table: np.ndarray | None) -> tuple[np.ndarray, int]:
     """Backward induction on the full model: the (team reward, idle time, waiting time) of
     an episode under the optimal policy for `objective`, or under the fixed `table`
-    P(Join)[event, tasks left, N_q]; and the number of states."""
+    P(Join)[event, tasks left, N_q]; and the number of states.
+
+    W_d(x) is the expected sum, over the d decisions left and the drain, of the three
+    from the post-decision state x; U_d(x) the same at a decision in x, averaged over the
+    deciding boat (a working boat, uniformly) and the event type, the better action (or
+    the table's) taken. Between decisions, W_d(x) = (rho U_d(x) + head_rate W_d(served)
+    + sum_t task_rate m_t W_d(x, a boat of t tasks has t - 1)) / (their sum): the states
+    in the order of (total tasks left, requests), which every move lowers."""
     n, T = s.n_boats, max(s.tasks)
     sp = _space(n, T)
     S = sp.n_states
@@ -203,30 +246,18 @@ def _solve(s: Scenario, objective: str | None, table: np.ndarray | None) -> tupl
     r_fail = np.column_stack([s.reward_fail(n_q), ahead + s.repair_factor / s.mu, ahead])
     r_ok = np.array([s.R_T, 0.0, 0.0])
     share = sp.counts[x, t] / working[x]  # P(the event strikes a boat of t tasks left)
-    if objective is not None:
+    if table is None:
         column, sense = _METRICS.index(objective), OBJECTIVES[objective]
-    start = sp.index[((), tuple(np.bincount(s.tasks, minlength=T + 1)))]
-    W = np.zeros((S + 1, 3))
-    for _ in range(s.episode_events):
-        V = np.zeros((len(x), 3))
-        for e in range(s.n_events):
-            p = s.p_fail[e]
-            qj = r_join + W[sp.pair_join]
-            qb = p * (r_fail + W[sp.pair_fail]) + (1 - p) * (r_ok + W[x])
-            if table is None:
-                join = (sense * qj[:, column] >= sense * qb[:, column]).astype(float)
-            else:
-                join = table[e, t, n_q]
-            V += s.event_mix[e] * (join[:, None] * qj + (1 - join[:, None]) * qb)
-        U = np.column_stack([np.bincount(x, weights=share * V[:, c], minlength=S)
-                             for c in range(3)])
-        W = np.zeros((S + 1, 3))
-        for level in sp.levels:
-            acc = rho[level, None] * U[level] + head_rate[level, None] * W[sp.service[level]]
-            for tasks in range(1, T + 1):
-                rate = task_rate * sp.counts[level, tasks]
-                acc += rate[:, None] * W[sp.task[level, tasks]]
-            W[level] = acc * inverse[level, None]
+        join_prob = np.zeros((1, 1))
+    else:
+        column, sense = -1, 1.0
+        join_prob = np.ascontiguousarray(table[:, t, n_q].T)
+    W = _backward(s.episode_events, x, sp.pair_join, sp.pair_fail, share,
+                  np.ascontiguousarray(r_join), np.ascontiguousarray(r_fail), r_ok,
+                  np.asarray(s.p_fail, float), np.asarray(s.event_mix, float), join_prob,
+                  column, float(sense), rho, head_rate, task_rate, sp.counts, sp.service,
+                  sp.task, sp.order, inverse)
+    start = sp.index[((), tuple(int(c) for c in np.bincount(s.tasks, minlength=T + 1)))]
     return W[start], S
 
 

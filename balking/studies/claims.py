@@ -8,10 +8,13 @@ fixed before any result was seen.
 
 Verdicts. "reproduced": the paper's figure lies inside the measured 95 % interval, or,
 for a claim without a figure, every condition of its direction holds (significantly);
-"direction only": the paper's direction is significant, its size outside the interval;
-"out of reach": the paper's figure lies beyond the model's ceiling (above the ceiling's
-95 % interval), so that no policy found reaches it; "not reproduced": otherwise (for a
-claim of several conditions, the note says how many hold); "not applicable". These
+"out of reach": the paper's figure lies above the proven upper bound's 95 % interval, so
+that no policy of the model can reach it; "beyond best found": it lies above the
+ceiling's 95 % interval (the best policy found) but not above the bound's, so that no
+policy found reaches it while the model may allow one that does; "direction only": the
+paper's direction is significant, its size outside the interval; "not reproduced":
+otherwise (for a claim of several conditions, the note says how many hold); "not
+applicable". These
 replace an earlier "partly", which covered a size far below the paper's (17 % against
 68 %) as well as one within a few points of it, and a claim of which only some
 conditions held; the measured numbers and intervals are the same.
@@ -26,6 +29,14 @@ policy is chosen by its point estimate, then its interval is bootstrapped like t
 claim's. It is a lower bound of the best any policy could do: how far below the optimum
 it may stay is measured on the queue-only problem (`balking.studies.ceilings.exact`).
 
+Upper bounds. The upper bound of a size claim is the claim's statistic of the best value
+that any policy can reach in expectation (`balking.exact.bounds.bound`: the exact optimum
+of the full model where it is solved, else a decision-wise bound), against the claim's
+reference as measured; its interval comes from the reference's seeds alone. The idle
+and waiting times do not depend on the reward's reading: `claims_table` gives C1's and
+C3's ceilings the policies of every reading's runs of the same dynamics (`pooled`), so
+that a time ceiling does not depend on which reading's runs found its policy.
+
 Statistics: the seeds are the independent replications. Each seed's episodes are averaged
 first (`per_seed`); an interval is a percentile bootstrap over seeds (`bootstrap`): the
 seeds are resampled with replacement, the same resample for every model (the models share
@@ -36,19 +47,21 @@ interval (it excludes 0); a size threshold ("within 10 %") is read off the point
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import pandas as pd
 
 from ..store import cache
+from ..exact.bounds import Bound, bound
 from .experiments import Runs, one_at_a_time, per_seed
 from ..model.scenario import READINGS, Scenario
 from .stats import moving_average
 from ..model.checks import (as_floats, check_choice, check_int, check_memory, check_real,
                          require)
 
-VERDICTS = ("reproduced", "direction only", "out of reach", "not reproduced", "not applicable")
+VERDICTS = ("reproduced", "direction only", "beyond best found", "out of reach", "not reproduced",
+            "not applicable")
 
 CEILING_EXCLUDED = ("SJF",)
 """Models of a test phase that are no candidates for a ceiling: SJF changes the operator's
@@ -95,6 +108,13 @@ class Claim:
     ceiling_high: float = np.nan
     ceiling_policy: str = ""
     """The policy that reaches the ceiling."""
+    upper_bound: float = np.nan
+    """The claim's statistic of the best value any policy can reach (`upper_bound`), against
+    the reference as measured (NaN for a claim without a figure)."""
+    upper_bound_low: float = np.nan
+    upper_bound_high: float = np.nan
+    bound_method: str = ""
+    """How the bound is obtained: a `balking.exact.bounds.METHODS` entry."""
 
     def __post_init__(self):
         if self.verdict not in VERDICTS:
@@ -186,17 +206,43 @@ def _fmt(point, low, high, digits=2):
     return f"{point:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
-def size_verdict(paper: float, estimate, ceiling) -> str:
-    """The verdict of a size claim: "reproduced" if the paper's figure lies in the
-    measured interval; else "out of reach" if it lies above the ceiling's interval; else
-    "direction only" if the measured interval lies above 0; else "not reproduced".
-    `estimate` and `ceiling` are (point, low, high)."""
+def size_verdict(paper: float, estimate, ceiling, upper=None) -> str:
+    """The verdict of a size claim.
+
+    Parameters
+    ----------
+    paper : float
+        The paper's figure.
+    estimate, ceiling : tuple of float
+        (point, low, high) of the measured statistic and of its ceiling (best found).
+    upper : tuple of float, optional
+        (point, low, high) of the proven upper bound; None: no bound known.
+
+    Returns
+    -------
+    str
+        "reproduced" if the paper's figure lies in the measured interval; else "out of
+        reach" if it lies above the upper bound's interval; else "beyond best found" if it
+        lies above the ceiling's interval; else "direction only" if the measured interval
+        lies above 0; else "not reproduced". Without a bound, a figure above the
+        ceiling's interval is "beyond best found": nothing proves it out of reach.
+    """
     _, low, high = estimate
     if low <= paper <= high:
         return "reproduced"
-    if paper > ceiling[2]:
+    if upper is not None and paper > upper[2]:
         return "out of reach"
+    if paper > ceiling[2]:
+        return "beyond best found"
     return "direction only" if low > 0 else "not reproduced"
+
+
+def upper_bound(scenario: Scenario, objective: str) -> Bound:
+    """`balking.exact.bounds.bound` of `objective` under `scenario`; a time's bound under the
+    first main reading, since the idle and waiting times do not depend on the reward."""
+    if objective != "team_reward":
+        scenario = replace(scenario, reading=READINGS[0])
+    return bound(scenario, objective)
 
 
 def ceiling(test: pd.DataFrame, reference: str, metric: str,
@@ -216,8 +262,12 @@ def _size_claim(claim: str, paper: float, runs: Runs, reference: str, metric: st
                 statistic, note: str) -> Claim:
     """IL-O's `statistic` against `reference` in `metric`, its ceiling and verdict."""
     est = bootstrap(_wide(runs.test, ["IL-O", reference], metric), statistic)
-    bound, policy = ceiling(runs.test, reference, metric, statistic)
-    return Claim(claim, paper, *est, size_verdict(paper, est, bound), note, *bound, policy)
+    best, policy = ceiling(runs.test, reference, metric, statistic)
+    most = upper_bound(runs.scenario, metric)
+    ref = _wide(runs.test, [reference], metric)[:, 0]
+    upper = bootstrap(np.column_stack([np.full(len(ref), most.value), ref]), statistic)
+    return Claim(claim, paper, *est, size_verdict(paper, est, best, upper), note, *best,
+                 policy, *upper, most.method)
 
 
 def _all_verdict(met: int, total: int) -> str:
@@ -240,10 +290,11 @@ def c1(runs: Runs, metric: str = "idle_time") -> Claim:
     """C1: idle decrease of IL-O vs FIFO, 100 (1 - I_ILO / I_FIFO), paper 68 %.
 
     `metric` "wait_time" reads the idle time as the waiting time alone. Ceiling: the
-    least idle time of the test phase's policies, 100 (1 - I_best / I_FIFO).
+    least idle time of the test phase's policies, 100 (1 - I_best / I_FIFO); upper
+    bound: the same of the least idle time any policy can reach (`upper_bound`).
     Rule (`size_verdict`): "reproduced" if the interval covers 68 %; "out of reach" if
-    68 % lies above the ceiling's interval; "direction only" if the interval lies above
-    0; else "not reproduced".
+    68 % lies above the upper bound's interval; "beyond best found" if it lies above the
+    ceiling's; "direction only" if the interval lies above 0; else "not reproduced".
     """
     _time_metric(metric)
     return _size_claim("C1", 68.0, runs, "FIFO", metric, percent_decrease,
@@ -501,11 +552,58 @@ CLAIMS = {"C1": c1, "C2": c2, "C3": c3, "C4": c4, "C5": c5, "C6": c6, "C7": c7, 
           "C9": c9, "C10": c10, "C11": c11}
 
 COLUMNS = ["claim", "statement", "reading", "paper", "measured", "ci_low", "ci_high",
-           "ceiling", "ceiling_low", "ceiling_high", "ceiling_policy", "verdict", "note"]
+           "ceiling", "ceiling_low", "ceiling_high", "ceiling_policy", "upper_bound",
+           "upper_bound_low", "upper_bound_high", "bound_method", "verdict", "note"]
+
+TIME_CLAIMS = ("C1", "C3")
+"""The size claims on a time, whose ceilings take the policies of every reading (`pooled`)."""
+
+
+def _dynamics(runs: Runs):
+    """What the policies' times depend on: the scenario but its reading, and the test
+    phase's seeds and episodes (None for a schedule: never pooled)."""
+    if not isinstance(runs.scenario, Scenario):
+        return None
+    test = runs.test
+    return (replace(runs.scenario, reading=READINGS[0]),
+            tuple(sorted(test.seed.unique())), int(test.episode.max()))
+
+
+def pooled(runs_by_reading: dict[str, Runs], reading: str) -> Runs:
+    """The runs of `reading`, their test phase joined by the policies of the other
+    readings' runs of the same dynamics, named "<model> [<reading>]" (those of
+    `CEILING_EXCLUDED` left out).
+
+    The reward's reading changes no time: a policy found under one reading is a policy of
+    every reading, with the same idle and waiting time on the same episodes. These are
+    the candidates of C1's and C3's ceilings, the same for every reading.
+
+    Parameters
+    ----------
+    runs_by_reading : dict of Runs
+        Runs by reading, as `claims_table` takes them.
+    reading : str
+        A key of `runs_by_reading`.
+
+    Returns
+    -------
+    Runs
+        The runs of `reading` with the other readings' policies in their test phase.
+    """
+    own = runs_by_reading[reading]
+    key = _dynamics(own)
+    frames = [own.test]
+    for other, runs in runs_by_reading.items():
+        if other == reading or key is None or _dynamics(runs) != key:
+            continue
+        test = runs.test[~runs.test.model.isin(CEILING_EXCLUDED)]
+        frames.append(test.assign(model=test.model + f" [{other}]"))
+    return replace(own, test=pd.concat(frames, ignore_index=True))
 
 
 def claims_table(runs_by_reading: dict[str, Runs]) -> pd.DataFrame:
-    """Every claim for every reading's runs: one row per (claim, reading)."""
+    """Every claim for every reading's runs: one row per (claim, reading); C1's and C3's
+    ceilings over the policies of every reading (`pooled`)."""
     if not (isinstance(runs_by_reading, dict)
             and all(isinstance(runs, Runs) for runs in runs_by_reading.values())):
         raise TypeError(f"runs_by_reading must be a dict of Runs by reading, got "
@@ -513,6 +611,8 @@ def claims_table(runs_by_reading: dict[str, Runs]) -> pd.DataFrame:
     rows = []
     for claim, measure in CLAIMS.items():
         for reading, runs in runs_by_reading.items():
+            if claim in TIME_CLAIMS:
+                runs = pooled(runs_by_reading, reading)
             row = asdict(measure(runs))
             rows.append({**row, "statement": STATEMENTS[claim], "reading": reading})
     return pd.DataFrame(rows)[COLUMNS]
@@ -572,6 +672,6 @@ def headline_sensitivity(readings: Iterable[str], factors: dict[str, Iterable],
 
 
 __all__ = ["VERDICTS", "CEILING_EXCLUDED", "SIZE_METRICS", "STATEMENTS", "Claim", "bootstrap",
-           "size_verdict", "ceiling", "convergence_episode", "CLAIMS", "claims_table",
+           "size_verdict", "upper_bound", "TIME_CLAIMS", "pooled", "ceiling", "convergence_episode", "CLAIMS", "claims_table",
            "HEADLINES", "headline", "factor_label", "headline_sensitivity", "c1", "c2", "c3",
            "c4", "c5", "c6", "c7", "c8", "c9", "c10", "c11"]

@@ -4,7 +4,10 @@
 counts (`Scenario` fields) and whether C1 and C3 compare the idle or the waiting time;
 at each combination it trains IL-U and IL-O, runs them beside FIFO and the best rules
 found for each objective (`balking.studies.ceilings.with_best_rules`), and measures C1-C3 with
-their ceilings and verdicts (`balking.studies.claims`). On each scenario's queue-only version
+their ceilings, upper bounds and verdicts (`balking.studies.claims`). C1's and C3's
+ceilings take the policies of every reading's runs of the same combination
+(`balking.studies.claims.pooled`): a time does not depend on the reward's reading, so C1's
+ceiling is one number per combination of the other choices. On each scenario's queue-only version
 (where the event process allows it) it also solves each objective exactly
 (`balking.studies.ceilings.exact`): how far the best threshold rule stays below the optimum
 there, in the claim's points, bounds what the searched ceilings may miss.
@@ -26,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from .ceilings import SEARCH_EPISODES, SEARCH_SEEDS, SIZE_CLAIMS, best_rules, exact, with_best_rules
-from .claims import SIZE_METRICS, c1, c2, c3, c10
+from .claims import SIZE_METRICS, c1, c2, c3, c10, pooled
 from .experiments import Runs, items_of, tagged, noise_test, per_seed
 from ..agents.learners import IndependentLearners
 from ..exact.optimal import SOLVED_PROCESSES
@@ -75,9 +78,10 @@ def _gaps(table: pd.DataFrame | None, runs: Runs, metric: str) -> dict[str, floa
     return out
 
 
-def _claim_rows(runs: Runs, metric: str, gaps: dict, where: dict) -> list[dict]:
+def _claim_rows(runs: Runs, timed: Runs, metric: str, gaps: dict, where: dict) -> list[dict]:
+    """C1-C3 of `runs`, C1's and C3's ceilings over the policies of `timed` (`pooled`)."""
     return [{**where, "metric": metric, **asdict(claim), "ceiling_gap": gaps[claim.claim]}
-            for claim in (c1(runs, metric), c2(runs), c3(runs, metric))]
+            for claim in (c1(timed, metric), c2(runs), c3(timed, metric))]
 
 
 def _choices(name, values, allowed) -> list:
@@ -93,9 +97,11 @@ def landscape(readings: Iterable[str] = tuple(READING_TERMS),
               search_seeds: int | Iterable[int] = SEARCH_SEEDS,
               search_episodes: int = SEARCH_EPISODES) -> dict[str, pd.DataFrame]:
     """C1-C3 at every combination of the choices: {"claims": one row per (combination,
-    claim) with the `Claim`'s fields and `ceiling_gap` (the best threshold rule's
-    shortfall from the optimum on the queue-only version, in the claim's points; NaN
-    where it is not solved), "exact": `exact` of each scenario, with its choices}."""
+    claim) with the `Claim`'s fields (the ceiling, best found, and the upper bound, what
+    no policy passes) and `ceiling_gap` (the best threshold rule's shortfall from the
+    optimum on the queue-only version, in the claim's points; NaN where it is not
+    solved), "exact": `exact` of each scenario, with its choices}. C1's and C3's
+    ceilings are taken over the policies of every reading's runs (`pooled`)."""
     readings = _choices("readings", readings, tuple(READING_TERMS))
     processes = _choices("event_processes", event_processes, EVENT_PROCESSES)
     repairs = items_of("repair_factors", repair_factors, lambda n, v: check_real(
@@ -114,6 +120,7 @@ def landscape(readings: Iterable[str] = tuple(READING_TERMS),
         base = Scenario(event_process=process, repair_factor=repair, nq_counts=count)
         timed = [rule for m in metrics for rule in best_rules(base, m, search_seeds,
                                                               search_episodes)]
+        cell = {}
         for reading in readings:
             s = replace(base, reading=reading)
             where = {"reading": reading, "event_process": process, "repair_factor": repair,
@@ -123,8 +130,13 @@ def landscape(readings: Iterable[str] = tuple(READING_TERMS),
                 exacts.append(table.assign(**where))
             runs = with_best_rules(learner_runs(s, episodes, seeds, test_episodes),
                                    ("team_reward",), search_seeds, search_episodes, timed)
+            cell[reading] = runs, table, where
+        by_reading = {reading: runs for reading, (runs, _, _) in cell.items()}
+        for reading, (runs, table, where) in cell.items():
+            timed_runs = pooled(by_reading, reading)
             for metric in metrics:
-                claims += _claim_rows(runs, metric, _gaps(table, runs, metric), where)
+                claims += _claim_rows(runs, timed_runs, metric, _gaps(table, runs, metric),
+                                      where)
     return {"claims": pd.DataFrame(claims),
             "exact": pd.concat(exacts, ignore_index=True) if exacts else pd.DataFrame()}
 
