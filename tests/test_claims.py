@@ -1,5 +1,7 @@
 """Tests of the claims' rules and intervals on synthetic runs with known answers (no training)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -7,7 +9,8 @@ import pytest
 from balking import Scenario
 from balking.studies.claims import (CLAIMS, COLUMNS, HEADLINES, VERDICTS, bootstrap, c1, c2, c3, c4,
                             c5, c6, c7, c8, c9, c10, c11, claims_table, convergence_episode,
-                            headline, headline_sensitivity, size_verdict)
+                            headline, headline_sensitivity, pooled, size_verdict)
+from balking.exact.bounds import bound
 from balking.store.paths import ROOT
 from balking.studies.experiments import Runs, e1_mix, one_at_a_time, per_seed
 from balking.studies.stats import moving_average
@@ -60,8 +63,14 @@ def rise(start, end, tau):
     return lambda t: end - (end - start) * np.exp(-t / tau)
 
 
-def runs_of(test=None, training=None, **parts):
-    return Runs(Scenario(), training, test, **parts)
+FREE = Scenario(n_boats=2, n_locations=2, p_fail=(0.0, 0.0, 0.0))
+"""The scenario of the synthetic runs: balks never fail, so that no policy need idle or
+wait (C1's and C3's upper bounds 100 %) and a balk earns R_T > 0 (C2's bound above 100 %
+against the synthetic IL-U's -100): the bounds stay above every synthetic figure."""
+
+
+def runs_of(test=None, training=None, scenario=FREE, **parts):
+    return Runs(scenario, training, test, **parts)
 
 
 BASE = {"TL": (-120.0, 120.0), "IL-U": (-100.0, 100.0), "FIFO": (-150.0, 100.0),
@@ -74,7 +83,8 @@ BEST = {"best rule": (-40.0, 20.0)}
 
 @pytest.mark.parametrize("idle, others, verdict", [
     (32.0, {}, "reproduced"), (30.0, {}, "direction only"), (70.0, BEST, "direction only"),
-    (70.0, {}, "out of reach"), (110.0, {}, "out of reach"), (110.0, BEST, "not reproduced")])
+    (70.0, {}, "beyond best found"), (110.0, {}, "beyond best found"),
+    (110.0, BEST, "not reproduced")])
 def test_c1_rule(idle, others, verdict):
     claim = c1(runs_of(episodes_frame({**BASE, **others, "IL-O": (-90.0, idle)})))
     assert claim.measured == pytest.approx(100 - idle)
@@ -108,8 +118,8 @@ def test_c1_reads_the_waiting_time():
 
 
 @pytest.mark.parametrize("reward, others, verdict", [
-    (-44.0, {}, "reproduced"), (-80.0, {}, "out of reach"), (-80.0, BEST, "direction only"),
-    (-120.0, BEST, "not reproduced")])
+    (-44.0, {}, "reproduced"), (-80.0, {}, "beyond best found"),
+    (-80.0, BEST, "direction only"), (-120.0, BEST, "not reproduced")])
 def test_c2_rule(reward, others, verdict):
     claim = c2(runs_of(episodes_frame({**BASE, **others, "IL-O": (reward, 50.0)})))
     assert claim.measured == pytest.approx((reward + 100) / 100 * 100)
@@ -125,8 +135,8 @@ def test_c2_gain_is_relative_to_the_size_of_a_positive_reward():
 
 
 @pytest.mark.parametrize("idle, others, verdict", [
-    (60.0, {}, "reproduced"), (80.0, {}, "out of reach"), (80.0, BEST, "direction only"),
-    (100.0, BEST, "not reproduced")])
+    (60.0, {}, "reproduced"), (80.0, {}, "beyond best found"),
+    (80.0, BEST, "direction only"), (100.0, BEST, "not reproduced")])
 def test_c3_rule(idle, others, verdict):
     claim = c3(runs_of(episodes_frame({**BASE, **others, "IL-O": (-90.0, idle)})))
     assert claim.measured == pytest.approx(100 - idle)
@@ -145,12 +155,53 @@ def test_a_measured_interval_never_lies_above_its_ceiling():
 
 
 def test_size_verdict_order():
-    """Inside the interval wins; then beyond the ceiling's interval; then the direction."""
-    assert size_verdict(50, (40, 30, 50), (45, 40, 49)) == "reproduced"
-    assert size_verdict(50, (40, 30, 45), (45, 40, 49)) == "out of reach"
-    assert size_verdict(50, (40, 30, 45), (45, 40, 50)) == "direction only"
-    assert size_verdict(50, (10, -1, 20), (45, 40, 60)) == "not reproduced"
-    assert size_verdict(50, (60, 55, 65), (60, 55, 65)) == "direction only"
+    """Inside the interval wins; then beyond the bound's interval; then beyond the
+    ceiling's; then the direction. Without a bound nothing is out of reach."""
+    assert size_verdict(50, (40, 30, 50), (45, 40, 49), (46, 45, 47)) == "reproduced"
+    assert size_verdict(50, (40, 30, 45), (45, 40, 49), (47, 46, 49.9)) == "out of reach"
+    assert size_verdict(50, (40, 30, 45), (45, 40, 49), (48, 47, 50)) == "beyond best found"
+    assert size_verdict(50, (40, 30, 45), (45, 40, 49)) == "beyond best found"
+    assert size_verdict(50, (40, 30, 45), (45, 40, 50), (60, 55, 65)) == "direction only"
+    assert size_verdict(50, (10, -1, 20), (45, 40, 60), (70, 65, 75)) == "not reproduced"
+    assert size_verdict(50, (60, 55, 65), (60, 55, 65), (60, 55, 65)) == "direction only"
+
+
+@pytest.mark.parametrize("bound_at, verdict", [(50.0, "out of reach"),
+                                               (80.0, "beyond best found")])
+def test_c1_upper_bound_is_the_least_idle_time_any_policy_reaches(bound_at, verdict):
+    """On a scenario with failing balks, C1's upper bound is 100 (1 - I* / I_FIFO), I* the
+    exact least idle time (`balking.exact.bounds.bound`): FIFO's synthetic idle time set
+    so that it is `bound_at` %, the paper's 68 % is out of reach below and beyond the
+    best found (40 %) above."""
+    s = Scenario(n_boats=2, n_locations=2)
+    least = bound(s, "idle_time").value
+    fifo = least / (1 - bound_at / 100)
+    frame = episodes_frame({"FIFO": (-150.0, fifo), "IL-U": (-100.0, fifo),
+                            "IL-O": (-90.0, 0.6 * fifo)}, sd=0.01 * fifo)
+    claim = c1(runs_of(frame, scenario=s))
+    assert claim.upper_bound == pytest.approx(bound_at, abs=1e-6)
+    assert claim.upper_bound_low <= claim.upper_bound <= claim.upper_bound_high
+    assert claim.ceiling == pytest.approx(40.0, abs=1e-6)
+    assert claim.bound_method == "exact optimum" and claim.verdict == verdict
+
+
+def test_time_ceilings_take_every_readings_policies():
+    """`pooled`: a policy of the other reading's runs of the same dynamics is a candidate of
+    C1's ceiling (named with its reading), SJF is not; C2 keeps its own runs."""
+    literal = runs_of(episodes_frame({**BASE, "IL-O": (-90.0, 60.0)}))
+    rates = runs_of(episodes_frame({**BASE, "IL-O": (-95.0, 40.0)}, seed=1),
+                    scenario=replace(FREE, reading="rates"))
+    by_reading = {"literal": literal, "rates": rates}
+    c1s = {r: c1(pooled(by_reading, r)) for r in by_reading}
+    assert c1s["literal"].ceiling_policy == "IL-O [rates]"
+    assert c1s["rates"].ceiling_policy == "IL-O"
+    assert c1s["literal"].ceiling == pytest.approx(60.0) == c1s["rates"].ceiling
+    assert c1(literal).ceiling == pytest.approx(40.0) and c2(literal).ceiling_policy == "IL-O"
+    models = set(pooled({"literal": literal, "rates": rates}, "literal").test.model)
+    assert "SJF [rates]" not in models and "FIFO [rates]" in models
+    other = runs_of(literal.test, scenario=replace(FREE, repair_factor=4.0))
+    assert set(pooled({"literal": literal, "rates": other}, "literal").test.model) == set(
+        literal.test.model)
 
 
 @pytest.mark.parametrize("ilo, verdict", [((-100.0, 100.0), "reproduced"),
@@ -445,14 +496,20 @@ def test_e1_mix_and_factor_checks():
 @pytest.mark.parametrize("name, rows", [("claims", 6), ("landscape", 432)])
 def test_the_committed_claims_respect_their_ceilings(name, rows):
     """data/claims.csv and data/landscape.csv: every size claim has a ceiling that its
-    measured interval does not lie above, and says "out of reach" exactly when the paper's
-    figure lies above the ceiling's interval and outside the measured one."""
+    measured interval does not lie above and an upper bound not below the ceiling's
+    interval; it says "out of reach" exactly when the paper's figure lies above the
+    bound's interval and outside the measured one, "beyond best found" when it lies
+    between the ceiling's interval and the bound's."""
     table = pd.read_csv(ROOT / "data" / f"{name}.csv")
     sizes = table[table.claim.isin(["C1", "C2", "C3"])]
     assert len(sizes) == rows and sizes.ceiling.notna().all()
     assert (sizes.ci_low <= sizes.ceiling_high).all()
     assert (sizes.measured <= sizes.ceiling + 1e-9).all()
+    assert sizes.upper_bound.notna().all()
+    assert (sizes.upper_bound >= sizes.ceiling_low).all()
     inside = (sizes.ci_low <= sizes.paper) & (sizes.paper <= sizes.ci_high)
-    beyond = ~inside & (sizes.paper > sizes.ceiling_high)
-    assert ((sizes.verdict == "out of reach") == beyond).all()
+    out = ~inside & (sizes.paper > sizes.upper_bound_high)
+    beyond = ~inside & ~out & (sizes.paper > sizes.ceiling_high)
+    assert ((sizes.verdict == "out of reach") == out).all()
+    assert ((sizes.verdict == "beyond best found") == beyond).all()
     assert set(table.verdict) <= set(VERDICTS)
