@@ -6,11 +6,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from balking import Scenario
+from balking import AlwaysJoin, Scenario
 from balking.studies.claims import (CLAIMS, COLUMNS, HEADLINES, VERDICTS, bootstrap, c1, c2, c3, c4,
                             c5, c6, c7, c8, c9, c10, c11, claims_table, convergence_episode,
-                            headline, headline_sensitivity, pooled, size_verdict)
-from balking.exact.bounds import bound
+                            exact_reference, headline, headline_sensitivity, pooled,
+                            size_verdict)
+from balking.exact.bounds import bound, full_policy_value
 from balking.store.paths import ROOT
 from balking.studies.experiments import Runs, e1_mix, one_at_a_time, per_seed
 from balking.studies.stats import moving_average
@@ -166,23 +167,40 @@ def test_size_verdict_order():
     assert size_verdict(50, (60, 55, 65), (60, 55, 65), (60, 55, 65)) == "direction only"
 
 
-@pytest.mark.parametrize("bound_at, verdict", [(50.0, "out of reach"),
-                                               (80.0, "beyond best found")])
-def test_c1_upper_bound_is_the_least_idle_time_any_policy_reaches(bound_at, verdict):
-    """On a scenario with failing balks, C1's upper bound is 100 (1 - I* / I_FIFO), I* the
-    exact least idle time (`balking.exact.bounds.bound`): FIFO's synthetic idle time set
-    so that it is `bound_at` %, the paper's 68 % is out of reach below and beyond the
-    best found (40 %) above."""
+@pytest.mark.parametrize("bound_at, verdict", [(30.0, "out of reach"),
+                                               (60.0, "beyond best found")])
+def test_c3_upper_bound_is_the_least_idle_time_any_policy_reaches(bound_at, verdict):
+    """On a scenario with failing balks, C3's upper bound is 100 (1 - I* / I_ILU), I* the
+    exact least idle time (`balking.exact.bounds.bound`), IL-U's measured: IL-U's synthetic
+    idle time set so that it is `bound_at` %, the paper's 40 % is out of reach below it
+    and beyond the best found (IL-O's 20 %) above."""
     s = Scenario(n_boats=2, n_locations=2)
     least = bound(s, "idle_time").value
-    fifo = least / (1 - bound_at / 100)
-    frame = episodes_frame({"FIFO": (-150.0, fifo), "IL-U": (-100.0, fifo),
-                            "IL-O": (-90.0, 0.6 * fifo)}, sd=0.01 * fifo)
-    claim = c1(runs_of(frame, scenario=s))
+    ilu = least / (1 - bound_at / 100)
+    frame = episodes_frame({"FIFO": (-150.0, ilu), "IL-U": (-100.0, ilu),
+                            "IL-O": (-90.0, 0.8 * ilu)}, sd=0.001 * ilu)
+    claim = c3(runs_of(frame, scenario=s))
     assert claim.upper_bound == pytest.approx(bound_at, abs=1e-6)
     assert claim.upper_bound_low <= claim.upper_bound <= claim.upper_bound_high
-    assert claim.ceiling == pytest.approx(40.0, abs=1e-6)
+    assert claim.ceiling == pytest.approx(20.0, abs=1e-6)
     assert claim.bound_method == "exact optimum" and claim.verdict == verdict
+
+
+def test_c1_upper_bound_against_fifo_valued_exactly():
+    """C1's reference, FIFO, is valued exactly where the model is solved: the bound is
+    100 (1 - I* / I_FIFO) of exact values, one number, whatever FIFO's runs measured."""
+    s = Scenario(n_boats=2, n_locations=2)
+    least = bound(s, "idle_time").value
+    fifo = full_policy_value(s, AlwaysJoin().join_table(s))["idle_time"]
+    assert exact_reference(s, "FIFO", "idle_time") == fifo
+    assert exact_reference(s, "IL-U", "idle_time") is None
+    assert exact_reference(replace(s, event_process="any-boat"), "FIFO", "idle_time") is None
+    frame = episodes_frame({"FIFO": (-150.0, 2 * fifo), "IL-U": (-100.0, fifo),
+                            "IL-O": (-90.0, fifo)})
+    claim = c1(runs_of(frame, scenario=replace(s, reading="rates")))
+    expected = 100 * (1 - least / fifo)
+    assert claim.upper_bound == claim.upper_bound_low == claim.upper_bound_high
+    assert claim.upper_bound == pytest.approx(expected, rel=1e-12)
 
 
 def test_time_ceilings_take_every_readings_policies():

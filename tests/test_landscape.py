@@ -26,6 +26,24 @@ def test_one_row_per_combination_and_claim(small):
     assert (claims.ceiling_low <= claims.ceiling).all()
 
 
+def test_upper_bounds_and_reading_free_time_ceilings(small):
+    """Every size claim has an upper bound, exact where the full model is solved and
+    decision-wise under "any-boat", not below the best found's interval; C1's ceiling, a
+    time against FIFO, is one number for both readings of each combination."""
+    claims = small["claims"]
+    assert claims.upper_bound.notna().all()
+    assert (claims.upper_bound_low <= claims.upper_bound).all()
+    assert (claims.upper_bound >= claims.ceiling_low).all()
+    methods = claims.groupby("event_process").bound_method.unique()
+    assert list(methods["autonomy"]) == ["exact optimum"]
+    assert list(methods["any-boat"]) == ["decision-wise"]
+    c1 = claims[claims.claim == "C1"].pivot_table(
+        index=["event_process", "metric"], columns="reading", values="ceiling")
+    np.testing.assert_array_equal(c1["literal"], c1["times"])
+    out = claims.verdict == "out of reach"
+    assert (claims[out].paper > claims[out].upper_bound_high).all()
+
+
 def test_c2_does_not_depend_on_the_time_metric(small):
     c2 = small["claims"][small["claims"].claim == "C2"]
     by_metric = c2.pivot_table(index=["reading", "event_process"], columns="metric",

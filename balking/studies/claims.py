@@ -32,7 +32,9 @@ it may stay is measured on the queue-only problem (`balking.studies.ceilings.exa
 Upper bounds. The upper bound of a size claim is the claim's statistic of the best value
 that any policy can reach in expectation (`balking.exact.bounds.bound`: the exact optimum
 of the full model where it is solved, else a decision-wise bound), against the claim's
-reference as measured; its interval comes from the reference's seeds alone. The idle
+reference: C1's, FIFO, valued exactly where the model is solved (`exact_reference`), so
+that the bound is one number; otherwise as measured, its interval from the reference's
+seeds alone. The idle
 and waiting times do not depend on the reward's reading: `claims_table` gives C1's and
 C3's ceilings the policies of every reading's runs of the same dynamics (`pooled`), so
 that a time ceiling does not depend on which reading's runs found its policy.
@@ -46,6 +48,7 @@ interval (it excludes 0); a size threshold ("within 10 %") is read off the point
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import asdict, dataclass, replace
 
@@ -53,7 +56,8 @@ import numpy as np
 import pandas as pd
 
 from ..store import cache
-from ..exact.bounds import Bound, bound
+from ..agents.policies import AlwaysJoin
+from ..exact.bounds import Bound, bound, exactly_solved, full_policy_value
 from .experiments import Runs, one_at_a_time, per_seed
 from ..model.scenario import READINGS, Scenario
 from .stats import moving_average
@@ -110,7 +114,8 @@ class Claim:
     """The policy that reaches the ceiling."""
     upper_bound: float = np.nan
     """The claim's statistic of the best value any policy can reach (`upper_bound`), against
-    the reference as measured (NaN for a claim without a figure)."""
+    the reference, exact or measured (`exact_reference`; NaN for a claim without a
+    figure)."""
     upper_bound_low: float = np.nan
     upper_bound_high: float = np.nan
     bound_method: str = ""
@@ -237,12 +242,30 @@ def size_verdict(paper: float, estimate, ceiling, upper=None) -> str:
     return "direction only" if low > 0 else "not reproduced"
 
 
+def _time_scenario(scenario: Scenario, objective: str) -> Scenario:
+    """`scenario` under the first main reading for a time, which no reading changes."""
+    return scenario if objective == "team_reward" else replace(scenario, reading=READINGS[0])
+
+
 def upper_bound(scenario: Scenario, objective: str) -> Bound:
-    """`balking.exact.bounds.bound` of `objective` under `scenario`; a time's bound under the
-    first main reading, since the idle and waiting times do not depend on the reward."""
-    if objective != "team_reward":
-        scenario = replace(scenario, reading=READINGS[0])
-    return bound(scenario, objective)
+    """`balking.exact.bounds.bound` of `objective` under `scenario` (a time's under the
+    first main reading, since the idle and waiting times do not depend on the reward)."""
+    return bound(_time_scenario(scenario, objective), objective)
+
+
+@functools.lru_cache(maxsize=64)
+def _fifo_value(scenario: Scenario, metric: str) -> float:
+    return full_policy_value(scenario, AlwaysJoin().join_table(scenario))[metric]
+
+
+def exact_reference(scenario: Scenario, reference: str, metric: str) -> float | None:
+    """The exact expected `metric` of an episode of the claim's `reference` where it is a
+    fixed policy of a model solved exactly (FIFO without balking: `full_policy_value`),
+    else None (a learner's, or a model not solved: measured)."""
+    if reference != "FIFO" or not isinstance(scenario, Scenario):
+        return None
+    scenario = _time_scenario(scenario, metric)
+    return _fifo_value(scenario, metric) if exactly_solved(scenario) else None
 
 
 def ceiling(test: pd.DataFrame, reference: str, metric: str,
@@ -264,8 +287,13 @@ def _size_claim(claim: str, paper: float, runs: Runs, reference: str, metric: st
     est = bootstrap(_wide(runs.test, ["IL-O", reference], metric), statistic)
     best, policy = ceiling(runs.test, reference, metric, statistic)
     most = upper_bound(runs.scenario, metric)
-    ref = _wide(runs.test, [reference], metric)[:, 0]
-    upper = bootstrap(np.column_stack([np.full(len(ref), most.value), ref]), statistic)
+    exact = exact_reference(runs.scenario, reference, metric)
+    if exact is not None:
+        point = float(_apply(statistic, np.array([[most.value, exact]]))[0])
+        upper = (point, point, point)
+    else:
+        ref = _wide(runs.test, [reference], metric)[:, 0]
+        upper = bootstrap(np.column_stack([np.full(len(ref), most.value), ref]), statistic)
     return Claim(claim, paper, *est, size_verdict(paper, est, best, upper), note, *best,
                  policy, *upper, most.method)
 
@@ -672,6 +700,6 @@ def headline_sensitivity(readings: Iterable[str], factors: dict[str, Iterable],
 
 
 __all__ = ["VERDICTS", "CEILING_EXCLUDED", "SIZE_METRICS", "STATEMENTS", "Claim", "bootstrap",
-           "size_verdict", "upper_bound", "TIME_CLAIMS", "pooled", "ceiling", "convergence_episode", "CLAIMS", "claims_table",
+           "size_verdict", "upper_bound", "exact_reference", "TIME_CLAIMS", "pooled", "ceiling", "convergence_episode", "CLAIMS", "claims_table",
            "HEADLINES", "headline", "factor_label", "headline_sensitivity", "c1", "c2", "c3",
            "c4", "c5", "c6", "c7", "c8", "c9", "c10", "c11"]
