@@ -19,6 +19,8 @@ The classes may stay below the optimum. `exact` measures by how much on the queu
 version of a scenario (`balking.exact.optimal.queue_only`), where the optimum of each objective
 is known exactly: the exact optimum, the best threshold rule (exactly evaluated) and FIFO.
 `exact_claims` gives the size claims' exact ceilings there beside the learners' values.
+On the full model, what no policy can pass is `balking.exact.bounds.bound`, which the
+claims give beside their ceilings (`balking.studies.claims.Claim.upper_bound`).
 """
 
 from __future__ import annotations
