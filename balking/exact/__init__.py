@@ -1,2 +1,3 @@
-"""Exact analysis: Naor's M/M/1 balking queue (`naor`) and the exact optimum of the
-queue-only problem by backward induction (`optimal`)."""
+"""Exact analysis: Naor's M/M/1 balking queue (`naor`), the exact optimum of the
+queue-only problem by backward induction (`optimal`), and the bounds of what any policy
+reaches in the full model (`bounds`)."""

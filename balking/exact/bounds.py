@@ -18,7 +18,7 @@ policy of the boats can pass in expectation over an episode. Two methods
     decisions left, the clock: everything a boat or a team could observe), randomised or
     not, shared by the boats or not. Between two decisions only task ends and service
     ends happen until the next event; each lowers the total tasks left or the number of
-    requests, so the states form a directed acyclic graph, solved level by level. A
+    requests, so the states form a directed acyclic graph, solved in one pass per stage. A
     request's idle and waiting time are charged when it enters the system: under FIFO
     its expected wait is the sum of the mean service times ahead of it (memorylessness),
     and the drain after the last decision serves it whole.
