@@ -49,7 +49,8 @@ def test_tasks_that_never_end_give_the_queue_only_optimum(reading, process, nq_c
     rule = ThresholdPolicy((1, 0, -1))
     full = full_policy_value(s, rule.join_table(s))
     np.testing.assert_allclose([full[m] for m in METRICS],
-                               policy_value(s, rule.join_table(s), METRICS), rtol=1e-12, atol=1e-12)
+                               policy_value(s, rule.join_table(s), METRICS),
+                               rtol=1e-12, atol=1e-12)
 
 
 class Labelled:
@@ -159,7 +160,8 @@ class Labelled:
                     key = (state, b, e)
                     p = s.p_fail[e]
                     if policy[key]:
-                        v = self._costs(key, True, False) + between(self._after(key, True, False))
+                        v = (self._costs(key, True, False)
+                             + between(self._after(key, True, False)))
                     else:
                         v = (p * (self._costs(key, False, True)
                                   + between(self._after(key, False, True)))

@@ -213,7 +213,8 @@ def _backward(episode_events, pair_state, pair_join, pair_fail, share, r_join, r
     return W
 
 
-def _solve(s: Scenario, objective: str | None, table: np.ndarray | None) -> tuple[np.ndarray, int]:
+def _solve(s: Scenario, objective: str | None,
+           table: np.ndarray | None) -> tuple[np.ndarray, int]:
     """Backward induction on the full model: the (team reward, idle time, waiting time) of
     an episode under the optimal policy for `objective`, or under the fixed `table`
     P(Join)[event, tasks left, N_q]; and the number of states.

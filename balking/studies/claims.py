@@ -64,8 +64,8 @@ from .stats import moving_average
 from ..model.checks import (as_floats, check_choice, check_int, check_memory, check_real,
                          require)
 
-VERDICTS = ("reproduced", "direction only", "beyond best found", "out of reach", "not reproduced",
-            "not applicable")
+VERDICTS = ("reproduced", "direction only", "beyond best found", "out of reach",
+            "not reproduced", "not applicable")
 
 CEILING_EXCLUDED = ("SJF",)
 """Models of a test phase that are no candidates for a ceiling: SJF changes the operator's

@@ -7,10 +7,10 @@ found for each objective (`balking.studies.ceilings.with_best_rules`), and measu
 their ceilings, upper bounds and verdicts (`balking.studies.claims`). C1's and C3's
 ceilings take the policies of every reading's runs of the same combination
 (`balking.studies.claims.pooled`): a time does not depend on the reward's reading, so C1's
-ceiling is one number per combination of the other choices. On each scenario's queue-only version
-(where the event process allows it) it also solves each objective exactly
-(`balking.studies.ceilings.exact`): how far the best threshold rule stays below the optimum
-there, in the claim's points, bounds what the searched ceilings may miss.
+ceiling is one number per combination of the other choices. On each scenario's queue-only
+version (where the event process allows it) it also solves each objective exactly
+(`balking.studies.ceilings.exact`): how far the best threshold rule stays below the
+optimum there, in the claim's points, bounds what the searched ceilings may miss.
 
 `learner_choices` measures, at the default scenario, the choices of the learners and of
 the noise that the landscape holds fixed: how ties are broken, the successor s' of Eq. 2,
