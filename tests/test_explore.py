@@ -25,9 +25,10 @@ NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 EXPLORER = NOTEBOOKS / "explore.ipynb"
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
-CELL_TIMEOUT = 60
-"""Seconds a cell of the explorer may take headless: a few normally, some 20 more where it
-compiles the kernel on a loaded machine."""
+CELL_TIMEOUT = 300
+"""Seconds a cell of the explorer may take headless before the run fails: a few normally,
+some 20 more where it compiles the kernel, and several times that on a machine whose cores
+other processes share (60 s failed there). A hang still fails, after five minutes."""
 SLICE = 0.5
 """Seconds the kernel's client waits on its shell socket at a time (`SlicedChannel`)."""
 
@@ -95,6 +96,7 @@ def test_nbval_does_not_collect_the_explorer():
     assert "explore.ipynb" not in run.stdout
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("parameters", [{}, {"reading": "rates", "n_boats": 3, "lam": 0.4}],
                          ids=["defaults", "rates-3-boats"])
 def test_the_explorer_shows_the_package_numbers(parameters, tmp_path, monkeypatch):

@@ -117,6 +117,7 @@ def installed(tmp_path_factory):
     return target
 
 
+@pytest.mark.slow
 def test_the_installed_copy_runs_the_readme_example_and_stays_unchanged(installed,
                                                                         tmp_path):
     before = listing(installed)
@@ -134,6 +135,7 @@ def test_the_installed_copy_runs_the_readme_example_and_stays_unchanged(installe
     assert not written, f"the run wrote into the installed package: {written}"
 
 
+@pytest.mark.slow
 def test_the_installed_copy_carries_the_license_and_the_extras(installed):
     (info,) = installed.glob("balking-*.dist-info")
     metadata = (info / "METADATA").read_text()

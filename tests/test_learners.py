@@ -218,6 +218,38 @@ def test_successor_and_target_of_a_decision(successor, target):
         np.testing.assert_allclose(Q.loc[0], first + 0.5 * value, rtol=1e-12)
 
 
+ONE_BOAT = Scenario(n_boats=1, n_locations=1, lam=1.0, mu=1e6, episode_events=3,
+                    task_time=math.inf, event_names=("E",), p_fail=(1.0,), event_mix=(1.0,))
+"""One boat, which decides three times an episode in one state (its one event type, its
+one task that never ends); served within about 1e-6 of joining, it always sees N_q = 0,
+where joining earns about R_S."""
+
+
+@pytest.mark.parametrize("observe_queue", [False, True], ids=["IL-U", "IL-O"])
+@pytest.mark.parametrize("gamma", [0.0, 0.5, 0.9])
+def test_an_independent_learner_discounts_its_own_successor(observe_queue, gamma):
+    """Eq. 2 with alpha = 0.5 for a greedy IL (epsilon = 0, ties to join) on `ONE_BOAT`:
+    it joins at every decision (Q_join > 0 = Q_balk after the first), and each join's
+    target is r + gamma Q_join, the boat's own next decision, but the last, whose target is
+    r. The table equals that recursion run here, to rounding."""
+    s, alpha = ONE_BOAT, 0.5
+    learner = IndependentLearners(observe_queue=observe_queue, alpha=alpha, epsilon=0.0,
+                                  gamma=gamma, ties="join")
+    f = train(s, learner, 40, seeds=[0])
+    assert (f.joins == s.episode_events).all()
+    r, q_join = s.reward_join(0), 0.0
+    assert r > 0
+    for _ in range(40):
+        for _ in range(s.episode_events - 1):
+            q_join += alpha * (r + gamma * q_join - q_join)
+        q_join += alpha * (r - q_join)
+    table = learner.tables[0]
+    visited = table.visits.sum(axis=1) > 0
+    assert visited.sum() == 1
+    np.testing.assert_allclose(table.Q[visited][0], [q_join, 0.0], rtol=1e-12, atol=0)
+    assert table.visits[visited][0].tolist() == [40 * s.episode_events, 0]
+
+
 @pytest.mark.parametrize("ties, action", [("join", "joins"), ("balk", "balks")])
 def test_ties_go_as_the_rule_says(ties, action):
     """A greedy learner (epsilon = 0) meets its first state with both Q-values at q_init."""

@@ -19,6 +19,9 @@ import pytest
 
 from clones import VENV, clone_repository, git_status, snapshot, user_environment
 
+pytestmark = pytest.mark.slow
+"""Every test here runs `make figures` in a fresh clone."""
+
 TINY = """from balking.report.notebook import record_defaults
 
 label: str = "{label}"  # the label of the figure and its table

@@ -197,9 +197,12 @@ BAD = {  # per notebook, runs of bad values: each run's values fail together
          "episodes": 0, "seeds": 0, "test_episodes": 0},
     ],
 }
-CASES = [(name, run, i == 0) for name, runs in BAD.items() for i, run in enumerate(runs)]
+CASES = [pytest.param(name, run, i == 0, marks=[pytest.mark.slow] if i == 0 else [],
+                      id=f"{name}-{i}{'-papermill' * (i == 0)}")
+         for name, runs in BAD.items() for i, run in enumerate(runs)]
 """Each run of bad values, and whether papermill runs it in a kernel (a notebook's first
-run) or its cells are run in this process as papermill gives them (`run_in_process`)."""
+run, slow) or its cells are run in this process as papermill gives them
+(`run_in_process`)."""
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
@@ -226,8 +229,7 @@ def run_in_process(path, bad) -> tuple[int, BaseException]:
     pytest.fail(f"no cell up to {index + 2} raised")
 
 
-@pytest.mark.parametrize("name, bad, kernel", CASES,
-                         ids=[f"{n}-{i}{'-papermill' * k}" for i, (n, _, k) in enumerate(CASES)])
+@pytest.mark.parametrize("name, bad, kernel", CASES)
 def test_bad_parameters_stop_the_notebook_in_its_check_cell(tmp_path, monkeypatch, name, bad,
                                                             kernel):
     path = ROOT / "notebooks" / f"{name}.ipynb"

@@ -111,6 +111,26 @@ def test_policy_value_matches_simulator(policy, reading, nq_counts):
         assert abs(mean - value) <= 4 * sem, (metric, mean, sem, value)
 
 
+@pytest.mark.parametrize("policy", [AlwaysBalk(), NaorPolicy(), RandomPolicy(0.5)],
+                         ids=lambda p: p.name)
+def test_a_non_uniform_event_mix_matches_the_simulator(policy):
+    """With most events of the type that fails most (mix 0.6, 0.3, 0.1 over p_fail 0.9,
+    0.4, 0.2) the exact values still match the simulator (4 SEM), and their team reward
+    differs from that of the uniform mix by more than 10 SEM: a mix ignored on either
+    side fails the comparison."""
+    s = replace(paper("literal"), event_mix=(0.6, 0.3, 0.1))
+    exact = policy_value(s, policy.join_table(s), METRICS)
+    frame = evaluate(s, policy, episodes=4000, seeds=[0, 1])
+    for metric, value in zip(METRICS, exact):
+        mean, sem = frame[metric].mean(), frame[metric].sem()
+        assert sem > 0
+        assert abs(mean - value) <= 4 * sem, (metric, mean, sem, value)
+    uniform = paper("literal")
+    assert uniform.event_mix != s.event_mix
+    exact_uniform = policy_value(uniform, policy.join_table(uniform), ("team_reward",))[0]
+    assert abs(exact_uniform - exact[0]) > 10 * frame.team_reward.sem()
+
+
 @pytest.mark.parametrize("policy", [AlwaysJoin(), NaorPolicy()], ids=lambda p: p.name)
 def test_per_boat_events_match_the_simulator(policy):
     """With a clock per working boat the exact values still match the simulator (4 SEM),

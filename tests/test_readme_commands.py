@@ -4,6 +4,8 @@ leave `git status` clean, and a notebook that fails leaves figures/ and data/ al
 import re
 import subprocess
 
+import pytest
+
 from balking.store.paths import ROOT
 from clones import clone_repository, git_status, snapshot, user_environment
 
@@ -28,6 +30,7 @@ def test_the_readme_has_notebook_commands():
     assert any("BALKING_OUTPUT=" not in c for c in commands)
 
 
+@pytest.mark.slow
 def test_the_readme_commands_work_and_leave_git_status_clean(tmp_path):
     repo = clone_repository(tmp_path)
     for command in notebook_commands():
@@ -40,6 +43,7 @@ def test_the_readme_commands_work_and_leave_git_status_clean(tmp_path):
         assert git_status(repo) == "", f"{command} changed the clone"
 
 
+@pytest.mark.slow
 def test_a_failing_notebook_writes_nothing_even_into_the_repository(tmp_path):
     repo = clone_repository(tmp_path)
     before = snapshot(repo, "figures", "data")
