@@ -131,7 +131,7 @@ figures: venv ## Execute the notebooks (notebooks/NN_*.ipynb) whose source, pack
 	@$(MAKE) --no-print-directory -j$(FIGURE_JOBS) --output-sync=target executed-notebooks
 	@$(MAKE) --no-print-directory readme
 
-readme: venv ## Rewrite the README's computed tables from data/claims.csv and data/learning-gaps.csv (only if they changed)
+readme: venv ## Rewrite the computed tables of the README, docs/claims.md and docs/learning.md from data/ (only if they changed)
 	@$(VENV_PY) tools/readme.py
 
 # Two notebooks at a time: each spends much of its run in one thread (kernel start,

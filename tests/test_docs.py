@@ -1,5 +1,6 @@
 """The documentation keeps up with the repository: docs/data.md has a section for every
-table in data/, and the relative links of the README and docs/ lead to files that exist."""
+table in data/, and the relative links of the READMEs, CONTRIBUTING.md and docs/ lead to
+files that exist."""
 
 import re
 from pathlib import Path
@@ -8,7 +9,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = sorted((ROOT / "docs").glob("*.md"))
-PAGES = [ROOT / "README.md", *DOCS]
+PAGES = [ROOT / "README.md", ROOT / "CONTRIBUTING.md", ROOT / "benchmarks" / "README.md", *DOCS]
 
 PRODUCED = ("figures/", "data/")
 """Folders whose files `make figures` writes: a link into them is not checked here (a
@@ -64,3 +65,29 @@ def test_the_link_finder_sees_the_pages_links():
     """The checks above would pass on a finder that finds nothing."""
     found = {path for page in PAGES for _, path in repository_links(page)}
     assert {"docs/model.md", "docs/data.md", "docs/ambiguity-ledger.md", "LICENSE"} <= found
+
+
+def anchors(page: Path) -> set[str]:
+    """The anchors GitHub gives the headings of a Markdown page: lower case, punctuation
+    dropped, spaces as hyphens."""
+    text = FENCE.sub("", page.read_text(encoding="utf-8"))
+    headings = re.findall(r"^#+ (.+)$", text, flags=re.MULTILINE)
+    return {re.sub(r"[^\w\- ]", "", h.strip().lower()).replace(" ", "-") for h in headings}
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_links_to_a_heading_find_it(page):
+    broken = []
+    for link in links(page):
+        if re.match(r"[a-z][a-z0-9+.-]*:", link, re.IGNORECASE) or "#" not in link:
+            continue
+        target, anchor = link.split("#", 1)
+        target = (page.parent / target).resolve() if target else page
+        if target.suffix == ".md" and anchor not in anchors(target):
+            broken.append(link)
+    assert not broken, f"{page.relative_to(ROOT)} links to missing headings: {broken}"
+
+
+def test_anchors_are_github_s():
+    assert {"the-papers-claims", "random-streams-and-common-random-numbers"} <= anchors(
+        ROOT / "docs" / "model.md")

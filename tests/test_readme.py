@@ -1,6 +1,8 @@
-"""The README's computed tables are those data/claims.csv and data/learning-gaps.csv hold."""
+"""The computed tables of the README and docs/ are those data/claims.csv and
+data/learning-gaps.csv hold, and the README is one a newcomer reads in a few minutes."""
 
 import importlib.util
+import re
 
 import pandas as pd
 import pytest
@@ -12,21 +14,74 @@ spec = importlib.util.spec_from_file_location("readme", ROOT / "tools" / "readme
 readme = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(readme)
 
+README_WORDS = 2000
+"""Most words the README may hold outside code blocks and comments (tables included)."""
+COMMANDS_WITHIN = 40
+"""Line of the README by which `make figures` and `make test` must both have come."""
 
-def test_the_readme_tables_match_data():
-    text = (ROOT / "README.md").read_text()
-    assert readme.updated(text, readme.tables()) == text, "run `make readme` after `make figures`"
+
+@pytest.mark.parametrize("page", sorted(readme.PAGES))
+def test_the_computed_tables_match_data(page):
+    text = (ROOT / page).read_text()
+    assert readme.updated(text, readme.tables(readme.PAGES[page])) == text, (
+        "run `make readme` after `make figures`")
 
 
-def test_the_table_has_every_claim_under_both_readings():
+def test_the_tables_have_every_claim_under_both_readings():
     claims = pd.read_csv(ROOT / "data" / "claims.csv")
     assert len(claims) == 22
     assert set(claims.claim) == {f"C{i}" for i in range(1, 12)}
     assert set(claims.reading) == {"literal", "rates"}
     assert set(claims.verdict) <= set(VERDICTS)
-    text = (ROOT / "README.md").read_text()
+    detail = (ROOT / "docs" / "claims.md").read_text()
     for row in claims.itertuples():
-        assert f"| {row.claim} | {row.statement} | {row.reading} |" in text
+        assert f"| {row.claim} | {row.statement} | {row.reading} |" in detail
+    summary = (ROOT / "README.md").read_text()
+    for claim, rows in claims.groupby("claim"):
+        line = next(li for li in summary.splitlines()
+                    if li.startswith(f"| {claim} | {rows.statement.iloc[0]} |"))
+        assert [f"**{v}**" in cell for v, cell in
+                zip(rows.verdict, line.split(" | ")[2:])] == [True, True], line
+
+
+def test_the_verdicts_give_each_size_claim_its_value_and_best_found():
+    claims = pd.DataFrame([
+        {"claim": "C1", "statement": "s", "reading": "literal", "paper": 68.0,
+         "measured": 17.26, "ci_low": 15.8, "ci_high": 18.6, "ceiling": 39.37,
+         "ceiling_low": 36.7, "ceiling_high": 41.9, "ceiling_policy": "p",
+         "verdict": "out of reach", "note": "n"},
+        {"claim": "C1", "statement": "s", "reading": "rates", "paper": 68.0,
+         "measured": 10.75, "ci_low": 8.62, "ci_high": 13.0, "ceiling": 39.37,
+         "ceiling_low": 36.7, "ceiling_high": 41.9, "ceiling_policy": "p",
+         "verdict": "direction only", "note": "n"},
+        {"claim": "C4", "statement": "a | b", "reading": "literal", "paper": float("nan"),
+         "measured": 71.2, "ci_low": 68.0, "ci_high": 74.4, "ceiling": float("nan"),
+         "ceiling_low": float("nan"), "ceiling_high": float("nan"),
+         "ceiling_policy": float("nan"), "verdict": "reproduced", "note": "n"}])
+    lines = readme.verdicts_markdown(claims).splitlines()
+    assert lines[0] == "| claim | the paper says | literal reading | rates reading |"
+    assert lines[2] == ("| C1 | s | **out of reach**: 17.3 % [15.8, 18.6], best found 39.4 % "
+                        "| **direction only**: 10.8 % [8.62, 13], best found 39.4 % |")
+    assert lines[3] == "| C4 | a \\| b | **reproduced** |  |"
+
+
+def prose(text: str) -> str:
+    """`text` without its fenced code blocks and HTML comments."""
+    text = re.sub(r"^(```|~~~).*?^\1", "", text, flags=re.S | re.M)
+    return re.sub(r"<!--.*?-->", "", text, flags=re.S)
+
+
+def test_the_readme_is_short_and_starts_with_the_two_commands():
+    text = (ROOT / "README.md").read_text()
+    words = len(prose(text).split())
+    assert 500 < words <= README_WORDS, f"the README holds {words} words outside code"
+    head = text.splitlines()[:COMMANDS_WITHIN]
+    for command in ("make figures", "make test"):
+        assert any(line.startswith(command) for line in head), command
+
+
+def test_prose_drops_code_and_comments():
+    assert prose("a b\n```sh\nc d e\n```\n<!-- f\ng -->h").split() == ["a", "b", "h"]
 
 
 def test_the_table_shows_each_size_claims_ceiling_and_policy():
@@ -41,32 +96,39 @@ def test_the_table_shows_each_size_claims_ceiling_and_policy():
          "ceiling_policy": float("nan"), "verdict": "not applicable", "note": "n"}])
     lines = readme.claims_markdown(claims).splitlines()
     assert lines[0].count("|") == lines[3].count("|") == lines[2].count("|") - 1 == 10
+    assert "best found [95 % CI]" in lines[0]
     assert lines[2] == ("| C1 | s | literal | 68 | 17.3 [15.8, 18.6] | 39.4 [36.7, 41.9] | "
                         "thresholds (4, -1, -1) | **out of reach** | a \\| b |")
     assert lines[3] == "| C11 | t | rates |  | 7.96e+04 |  |  | **not applicable** | n |"
 
 
-def test_a_readme_without_markers_is_refused():
+def test_a_page_without_markers_is_refused():
     with pytest.raises(ValueError, match="claims:start"):
         readme.updated("# no table here\n", {"claims": pd.DataFrame()})
 
 
 def test_make_readme_writes_only_a_changed_table(tmp_path, monkeypatch):
     (tmp_path / "data").mkdir()
-    for csv in ("claims.csv", "learning-gaps.csv"):
+    for csv in {csv for csv, _ in readme.BLOCKS.values()}:
         (tmp_path / "data" / csv).write_bytes((ROOT / "data" / csv).read_bytes())
-    current = (ROOT / "README.md").read_text()
-    (tmp_path / "README.md").write_text(current)
+    current = {}
+    for page in readme.PAGES:
+        current[page] = (ROOT / page).read_text()
+        (tmp_path / page).parent.mkdir(exist_ok=True)
+        (tmp_path / page).write_text(current[page])
     monkeypatch.setattr(readme, "ROOT", tmp_path)
-    before = (tmp_path / "README.md").stat().st_mtime_ns
+    before = {page: (tmp_path / page).stat().st_mtime_ns for page in readme.PAGES}
     readme.main()
-    assert (tmp_path / "README.md").stat().st_mtime_ns == before
-    stale = current.replace("| C1 | IL-O", "| C1 | old IL-O", 1)
-    assert stale != current
-    (tmp_path / "README.md").write_text(stale)
+    assert {page: (tmp_path / page).stat().st_mtime_ns for page in readme.PAGES} == before
+    for page, old in (("README.md", "| C1 | IL-O"), ("docs/claims.md", "| C1 | IL-O"),
+                      ("docs/learning.md", "| full | TL |")):
+        stale = current[page].replace(old, f"{old} (stale)", 1)
+        assert stale != current[page]
+        (tmp_path / page).write_text(stale)
     readme.main()
-    assert (tmp_path / "README.md").read_text() == current
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["README.md", "data"]
+    assert {page: (tmp_path / page).read_text() for page in readme.PAGES} == current
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["README.md", "data", "docs"]
+    assert sorted(p.name for p in (tmp_path / "docs").iterdir()) == ["claims.md", "learning.md"]
 
 
 def test_the_learning_table_shows_the_paper_and_the_best_rule_of_each_learner():

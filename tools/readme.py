@@ -1,9 +1,10 @@
-"""Write the README's computed tables (`make readme`), if they changed.
+"""Write the computed tables of the README and docs/ (`make readme`), if they changed.
 
-Each table stands between the lines `<!-- NAME:start -->` and `<!-- NAME:end -->` and is
-rendered from a table of `data/` (`BLOCKS`): the claims (`data/claims.csv`) and the
-learning study's gaps (`data/learning-gaps.csv`). `tests/test_readme.py` fails when the
-README differs from what this script would write.
+Each table stands between the lines `<!-- NAME:start -->` and `<!-- NAME:end -->` of its
+page (`PAGES`) and is rendered from a table of `data/` (`BLOCKS`): the claims' verdicts in
+the README and the claims in detail in docs/claims.md (both from `data/claims.csv`), and
+the learning study's gaps in docs/learning.md (`data/learning-gaps.csv`).
+`tests/test_readme.py` fails when a page differs from what this script would write.
 """
 
 from __future__ import annotations
@@ -32,15 +33,39 @@ def _text(x) -> str:
 
 
 def claims_markdown(claims: pd.DataFrame) -> str:
-    """The claims table as Markdown: one row per claim and reading."""
-    lines = ["| claim | statement | reading | paper | measured [95 % CI] | ceiling [95 % CI] "
-             "| ceiling policy | verdict | note |",
+    """The claims table as Markdown: one row per claim and reading. The ceiling of a size
+    claim is the best value found (a lower bound on what the model allows)."""
+    lines = ["| claim | statement | reading | paper | measured [95 % CI] "
+             "| best found [95 % CI] | best-found policy | verdict | note |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for row in claims.itertuples(index=False):
         cells = [row.claim, row.statement, row.reading, _number(row.paper),
                  _interval(row.measured, row.ci_low, row.ci_high),
                  _interval(row.ceiling, row.ceiling_low, row.ceiling_high),
                  _text(row.ceiling_policy), f"**{row.verdict}**", row.note]
+        lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines)
+
+
+def _verdict(row) -> str:
+    """A claim's verdict under one reading; for a size claim (a percentage), with its
+    measured value, interval and best found value."""
+    verdict = f"**{row.verdict}**"
+    if not _number(row.ceiling):
+        return verdict
+    ci = f" [{_number(row.ci_low)}, {_number(row.ci_high)}]" if _number(row.ci_low) else ""
+    return f"{verdict}: {_number(row.measured)} %{ci}, best found {_number(row.ceiling)} %"
+
+
+def verdicts_markdown(claims: pd.DataFrame) -> str:
+    """The claims' verdicts as Markdown: one row per claim, a column per reading (in the
+    order of `claims`), the size claims with their measured value and best found value."""
+    readings = list(dict.fromkeys(claims.reading))
+    lines = ["| claim | the paper says | " + " | ".join(f"{r} reading" for r in readings) + " |",
+             "| --- | --- | " + " | ".join("---" for _ in readings) + " |"]
+    for claim, rows in claims.groupby("claim", sort=False):
+        by_reading = {row.reading: _verdict(row) for row in rows.itertuples(index=False)}
+        cells = [claim, rows.statement.iloc[0], *(by_reading.get(r, "") for r in readings)]
         lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
     return "\n".join(lines)
 
@@ -68,39 +93,46 @@ def learning_markdown(gaps: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-BLOCKS = {"claims": ("claims.csv", claims_markdown),
+BLOCKS = {"verdicts": ("claims.csv", verdicts_markdown),
+          "claims": ("claims.csv", claims_markdown),
           "learning": ("learning-gaps.csv", learning_markdown)}
-"""Each computed block of the README: the table of data/ it is rendered from, and how."""
+"""Each computed block: the table of data/ it is rendered from, and how."""
+
+PAGES = {"README.md": ("verdicts",), "docs/claims.md": ("claims",),
+         "docs/learning.md": ("learning",)}
+"""The blocks of each page, by its path from the repository's root."""
 
 
-def updated(readme: str, tables: dict[str, pd.DataFrame]) -> str:
-    """`readme` with the text of each block of `tables` (by block name) rendered anew."""
+def updated(text: str, tables: dict[str, pd.DataFrame]) -> str:
+    """`text` with the text of each block of `tables` (by block name) rendered anew."""
     for name, table in tables.items():
         start, end = f"<!-- {name}:start -->", f"<!-- {name}:end -->"
-        head, sep, rest = readme.partition(start)
+        head, sep, rest = text.partition(start)
         _, sep2, tail = rest.partition(end)
         if not sep or not sep2:
-            raise ValueError(f"the README has no {start} ... {end} block")
-        readme = f"{head}{start}\n{BLOCKS[name][1](table)}\n{end}{tail}"
-    return readme
+            raise ValueError(f"the page has no {start} ... {end} block")
+        text = f"{head}{start}\n{BLOCKS[name][1](table)}\n{end}{tail}"
+    return text
 
 
-def tables() -> dict[str, pd.DataFrame]:
-    """The tables of data/ that the README's blocks are rendered from."""
-    return {name: pd.read_csv(ROOT / "data" / csv) for name, (csv, _) in BLOCKS.items()}
+def tables(names) -> dict[str, pd.DataFrame]:
+    """The tables of data/ that the blocks `names` are rendered from, by block name."""
+    return {name: pd.read_csv(ROOT / "data" / BLOCKS[name][0]) for name in names}
 
 
 def main() -> None:
-    """Rewrite README.md (through a temporary file) if a block differs from its table."""
-    readme = ROOT / "README.md"
-    current = readme.read_text()
-    text = updated(current, tables())
-    if text == current:
-        return
-    tmp = readme.with_name(".README.md.tmp")
-    tmp.write_text(text)
-    tmp.replace(readme)
-    print(f"readme: rewrote the computed tables of {readme.name} from data/")
+    """Rewrite each page of `PAGES` (through a temporary file) if a block differs from
+    its table."""
+    for page, names in PAGES.items():
+        path = ROOT / page
+        current = path.read_text()
+        text = updated(current, tables(names))
+        if text == current:
+            continue
+        tmp = path.with_name(f".{path.name}.tmp")
+        tmp.write_text(text)
+        tmp.replace(path)
+        print(f"readme: rewrote the computed tables of {page} from data/")
 
 
 if __name__ == "__main__":

@@ -1,21 +1,12 @@
-"""Random streams: what a seed drives, and what two runs on the same seed share.
+"""Random streams: the generators a seed drives.
 
-Seed s drives `SeedSequence(s)`, spawned into a training and a test sequence, so that a
-test never replays a training episode; each of the two is spawned into four generators:
-
-- environment: every draw of the model (event gaps, struck boat, event type, failure,
-  service and repair lengths, task lengths), a fixed count per episode
-  (`balking.model.kernel.start`), so episode e of a seed is the same whatever policy acts;
-- overflow: the same draws for an episode's decisions beyond its first
-  `balking.model.kernel.PAGE` (256), a page at a time;
-- agent: the learner's exploration and ties, a random policy's draws;
-- noise: the test phase's noise on lam and mu, one pair of uniforms per episode, scaled
-  by the noise level.
-
-So on the same seed every learner is trained on the same environment and every policy is
-tested on the same one (common random numbers), at every noise level with the same
-uniforms; only which boat an event strikes, and when, depends on the policy (the k-th
-event strikes the boat at the same place of the list of those it can strike).
+Seed s drives `SeedSequence(s)`, spawned into a training and a test sequence; each of the
+two is spawned into four generators: environment (every draw of the model, a fixed count
+per episode, `balking.model.kernel.start`), overflow (the same draws for an episode's
+decisions beyond its first `balking.model.kernel.PAGE`), agent (exploration, ties, a
+random policy's draws) and noise (the test phase's noise on lam and mu). What each stream
+draws, and what two runs on the same seed share (common random numbers): docs/model.md,
+"Random streams and common random numbers".
 """
 
 from __future__ import annotations

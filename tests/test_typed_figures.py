@@ -1,0 +1,125 @@
+"""Every figure typed in the prose of the README and docs/claims.md and docs/learning.md
+(outside their computed tables) is the one the data file it comes from holds: each
+sentence is written here with the figure as it comes out of data/, and must appear, so
+that new data with other figures fails until the prose is updated."""
+
+import re
+
+import pandas as pd
+import pytest
+
+from balking.store.paths import ROOT
+
+DATA = ROOT / "data"
+
+
+def claim(name: str, reading: str) -> pd.Series:
+    claims = pd.read_csv(DATA / "claims.csv")
+    (row,) = claims[(claims.claim == name) & (claims.reading == reading)].itertuples()
+    return row
+
+
+def landscape_row(claim_: str, metric: str, reading="literal", repair_factor=2.0):
+    """The landscape's row at the defaults but `reading`, `repair_factor`, `metric`."""
+    d = pd.read_csv(DATA / "landscape.csv")
+    (row,) = d[(d.claim == claim_) & (d.metric == metric) & (d.reading == reading)
+               & (d.event_process == "autonomy") & (d.repair_factor == repair_factor)
+               & (d.nq_counts == "system")].itertuples()
+    return row
+
+
+def queue_only(claim_: str, metric="idle_time", reading="literal"):
+    d = pd.read_csv(DATA / "claims-queue-only.csv")
+    (row,) = d[(d.claim == claim_) & (d.metric == metric) & (d.reading == reading)].itertuples()
+    return row
+
+
+def c1_c3_sentences() -> list[str]:
+    """The sentences on C1 and C3 of the README and docs/claims.md."""
+    c1 = {r: claim("C1", r) for r in ("literal", "rates")}
+    c3 = {r: claim("C3", r) for r in ("literal", "rates")}
+    assert c1["literal"].ceiling == c1["rates"].ceiling  # idle time does not read the reward
+    wait = landscape_row("C3", "wait_time")
+    return [
+        f"{c1['literal'].ceiling:.0f} % less than FIFO",
+        f"({queue_only('C1').ceiling:.0f} % on the queue-only problem, exactly)",
+        f"IL-O reaches {c1['literal'].measured:.0f} % and {c1['rates'].measured:.0f} %",
+        f"(best found {c3['literal'].ceiling:.0f} %)",
+        f"IL-O reaches {wait.measured:.1f} % against a best found of {wait.ceiling:.1f} %",
+    ]
+
+
+def flat(text: str) -> str:
+    """`text` with its line breaks and runs of spaces as single spaces."""
+    return re.sub(r"\s+", " ", text)
+
+
+@pytest.mark.parametrize("page", ["README.md", "docs/claims.md"])
+def test_the_c1_and_c3_figures_are_the_data(page):
+    text = flat((ROOT / page).read_text())
+    missing = [s for s in c1_c3_sentences() if flat(s) not in text]
+    assert not missing, f"{page} does not say {missing}: update its prose to data/"
+
+
+def test_the_c3_waiting_time_reading_is_direction_only_and_c2_reproduces_under_rates():
+    assert landscape_row("C3", "wait_time").verdict == "direction only"
+    assert claim("C2", "rates").verdict == "reproduced"
+    assert claim("C2", "rates").paper == 56
+    text = flat((ROOT / "README.md").read_text())
+    assert "direction only" in text.split("read as the waiting time")[1][:200]
+
+
+def test_the_details_of_the_claims_are_the_data():
+    text = flat((ROOT / "docs" / "claims.md").read_text())
+    c1 = {r: claim("C1", r) for r in ("literal", "rates")}
+    c3 = {r: claim("C3", r) for r in ("literal", "rates")}
+    gap = pd.read_csv(DATA / "claims-queue-only.csv").threshold_gap.max()
+    assert f"within {gap:.3f} points of each exact optimum" in text
+    assert c3["rates"].ceiling_low <= 40 <= c3["rates"].ceiling_high  # "just within"
+    assert f"best found's interval under the rates reading ({c3['rates'].ceiling:.0f} %)" in text
+    assert f"where IL-O reaches {c3['rates'].measured:.0f} %" in text
+    left = [row.ceiling - row.measured for row in (*c1.values(), *c3.values())]
+    assert 20 <= min(left) and max(left) <= 30
+    assert "leave 20 to 30 points" in text
+    assert f"another {68 - c1['literal'].ceiling:.0f} points short" in text
+
+
+def test_the_landscape_figures_are_the_data():
+    d = pd.read_csv(DATA / "landscape.csv")
+    keys = ["reading", "event_process", "repair_factor", "nq_counts", "metric"]
+    n = d.groupby(keys).ngroups
+    size = d[d.claim.isin(["C1", "C2", "C3"])]
+    most = size.groupby(keys).verdict.apply(lambda v: (v == "reproduced").sum()).max()
+    assert most <= 1
+    within = d[(d.claim == "C1") & (d.verdict != "out of reach")]
+    assert len(within) and (within.metric == "wait_time").all()
+    assert (within.repair_factor == 1).all()
+    for page in ("README.md", "docs/claims.md"):
+        assert f"{n} combinations" in flat((ROOT / page).read_text()), page
+
+
+def test_the_learning_study_figures_are_the_data():
+    study = pd.read_csv(DATA / "learning-study.csv")
+    gaps = pd.read_csv(DATA / "learning-gaps.csv")
+    optimal = pd.read_csv(DATA / "optimal-gap.csv")
+    text = flat((ROOT / "docs" / "learning.md").read_text())
+    assert f"under {study.setting.nunique()} learning rules" in text
+    assert f"{study.seeds.unique().item()} seeds each" in text
+    assert f"to {study.episodes.max():,}".replace(",", " ") in text
+    naor = optimal[optimal.model == "Naor"]
+    assert (naor.gap < 1).all() and "within a point of the exact optimum" in text
+    best = gaps.groupby(["problem", "learner"], sort=False).nth(-1).set_index(
+        ["problem", "learner"])
+    first = gaps.groupby(["problem", "learner"], sort=False).nth(0).set_index(
+        ["problem", "learner"])
+    il_o = best.loc[("full", "IL-O")]
+    assert abs(il_o.gap) < 2 * il_o.reward_sem and "IL-O comes level with" in text
+    assert best.loc[("full", "TL")].gap > first.loc[("full", "TL")].gap / 2
+    assert "closes less than half of its gap" in text
+    full = best.loc["full"].reward
+    assert full["IL-O"] > full["IL-U"] > full["TL"]
+    assert best.loc[("queue-only", "TL")].reward > best.loc[("queue-only", "IL-O")].reward
+    readme = flat((ROOT / "README.md").read_text())
+    assert (f"trained {study.episodes.max() // 4000} times longer with a visit-count step, "
+            "IL-O comes level with the best fixed rule found") in readme
+    assert best.loc[("full", "IL-O")].setting.startswith("visits")
