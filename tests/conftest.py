@@ -11,7 +11,10 @@ LONGEST_FIRST = ("tests/test_make_figures.py", "tests/test_readme_commands.py",
                  "notebooks/09_learning_study.ipynb", "notebooks/02_learning_phase.ipynb",
                  "tests/test_figures.py", "tests/test_memo.py", "tests/test_study.py",
                  "notebooks/03_test_phase.ipynb", "notebooks/01_naor_analysis.ipynb",
-                 "notebooks/08_landscape.ipynb", "tests/test_simulator.py")
+                 "notebooks/08_landscape.ipynb", "tests/test_simulator.py",
+                 "tests/test_ceilings.py", "tests/test_optimal.py", "tests/test_landscape.py",
+                 "tests/test_cache.py", "tests/test_runners.py", "tests/test_env.py",
+                 "tests/test_analysis.py")
 """The modules that take longest, in that order, run before the others (which keep their
 order): xdist (`make test`: --dist loadscope --no-loadscope-reorder) hands out whole
 modules in this order, so that the short ones fill in beside the long ones at the end."""

@@ -88,6 +88,7 @@ def test_the_explorer_is_stored_without_outputs():
     assert nb.metadata["kernelspec"]["name"] == "python3"
 
 
+@pytest.mark.slow
 def test_nbval_does_not_collect_the_explorer():
     run = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "--nbval",
                           "-p", "no:cacheprovider", str(NOTEBOOKS)],

@@ -82,6 +82,7 @@ for i in range(15):
 """
 
 
+@pytest.mark.slow
 def test_two_processes_saving_one_label_both_succeed(out):
     runs = [subprocess.Popen([sys.executable, "-c", SAVE_MANY, str(k)],
                              stderr=subprocess.PIPE, text=True) for k in (1, 2)]

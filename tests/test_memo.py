@@ -179,6 +179,7 @@ def sampled(folder, k: int) -> list:
     return out
 
 
+@pytest.mark.slow
 def test_a_sampled_kept_run_is_computed_again_the_same_in_a_fresh_process(memo):
     """Runs kept by this test's own calls (a training, a test phase and a search), and
     (when `make test` runs after `make figures`) two of the notebooks' runs in

@@ -82,7 +82,8 @@ def test_the_classes_hold_every_deterministic_policy_once():
     assert queue.shape == (2**12, 3, 6)
 
 
-@pytest.mark.parametrize("scenario", [QUEUE, SMALL, replace(SMALL, reading="rates")],
+@pytest.mark.parametrize("scenario", [pytest.param(QUEUE, marks=pytest.mark.slow), SMALL,
+                                      replace(SMALL, reading="rates")],
                          ids=["paper", "small", "small-rates"])
 def test_the_representational_best_lies_between_the_threshold_rules_and_the_optimum(scenario):
     optimum = solve(scenario).value
