@@ -104,6 +104,8 @@ def test_the_learning_study_figures_are_the_data():
     optimal = pd.read_csv(DATA / "optimal-gap.csv")
     text = flat((ROOT / "docs" / "learning.md").read_text())
     assert f"under {study.setting.nunique()} learning rules" in text
+    assert f"under {study.setting.nunique()} learning rules" in flat(
+        (ROOT / "README.md").read_text())
     assert f"{study.seeds.unique().item()} seeds each" in text
     assert f"to {study.episodes.max():,}".replace(",", " ") in text
     naor = optimal[optimal.model == "Naor"]
@@ -123,3 +125,10 @@ def test_the_learning_study_figures_are_the_data():
     assert (f"trained {study.episodes.max() // 4000} times longer with a visit-count step, "
             "IL-O comes level with the best fixed rule found") in readme
     assert best.loc[("full", "IL-O")].setting.startswith("visits")
+
+
+def test_tl_trained_longer_is_the_data():
+    tl = pd.read_csv(DATA / "tl-long.csv")
+    longest = tl[tl.model == "TL"].trained_episodes.max()
+    times = int(round(longest / 4000))
+    assert f"TL trained {times} times longer" in flat((ROOT / "README.md").read_text())
