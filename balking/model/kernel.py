@@ -36,22 +36,12 @@ Actions and rewards (the paper's Problem Formulation)
     of length Exp(mu / repair_factor) enters the queue, otherwise it carries on. The
     rewards are the scenario's own, tabulated by N_q (`Scenario.reward_join`,
     `Scenario.reward_fail` and R_T, in the blocks of `Env.par` that `columns` names).
-Random numbers (common random numbers)
-    `start` draws the episode's randomness at once from the environment's generator, a
-    fixed count per episode whatever the policy: for each of its first `PAGE` decisions
-    (all of them unless an episode has more), its event's gap (a standard exponential,
-    over lam, in the event process's time), the uniform that picks the struck boat (its
-    place in the list of those it can strike), the uniform of its type, the uniform of
-    the failure draw if it balks, and a standard exponential that is its request's
-    length (over mu for a join, times repair_factor over mu for a repair); and for each
-    boat the work of as many tasks as the boat with most has (standard exponentials
-    times task_time; none when tasks never end). Decisions beyond the first page draw
-    theirs a page at a time (`turn_page`) from a second generator. So, on one seed, every
-    policy meets the same k-th event of the same episode, with the same type, the same
-    service or repair length and the same failure draw, and every boat the same task
-    lengths; which boat an event strikes, and when, depends on the policy. (Beyond the
-    first page, the same holds within an episode, and across episodes while the
-    policies have made as many decisions.)
+Random numbers
+    `start` draws an episode's randomness at once from the environment's generator, a
+    fixed count per episode whatever the policy; decisions beyond the first `PAGE` draw
+    theirs a page at a time (`turn_page`) from a second generator. What each draw is,
+    and what runs on one seed share (common random numbers): docs/model.md, "Random
+    streams and common random numbers".
 Arrays
     The functions take the arrays themselves: the model `cfg, par` and the state
     `boats, clocks, queue, qtimes, draws, ints, floats` (the fields of `Env` and `Sim`).
