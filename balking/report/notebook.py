@@ -22,7 +22,8 @@ field's own check) and `each` (every item of a list).
 The commentary that quotes results is written by code, so that it says what this run
 gives: `prose` renders an f-string as Markdown (an output, which nbval compares), with the
 numbers formatted by `number`, `pm` (mean +- SEM), `percent` and `interval`, the
-comparisons worded by `versus` and `differs`, and the run named by `run_parameters`.
+comparisons worded by `versus` and `differs`, the readings listed by `readings_text`, and
+the run named by `run_parameters`.
 """
 
 from __future__ import annotations
@@ -211,6 +212,31 @@ def differs(x: float, words: tuple[str, str] = ("above", "below"), unit: str = "
     if float(size) == 0:
         return "level with"
     return f"{size}{unit} {words[0] if x > 0 else words[1]}"
+
+
+def readings_text(names) -> str:
+    """The reward readings `names` in words.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Names of readings ("literal", "rates").
+
+    Returns
+    -------
+    str
+        "neither reading" if `names` is empty, else "the literal reading" or "the literal
+        and rates readings".
+
+    Examples
+    --------
+    >>> readings_text(["literal", "rates"])
+    'the literal and rates readings'
+    """
+    names = list(names)
+    if not names:
+        return "neither reading"
+    return "the " + " and ".join(names) + " reading" + "s" * (len(names) > 1)
 
 
 def run_parameters(namespace: dict) -> str:

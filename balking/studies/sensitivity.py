@@ -1,0 +1,285 @@
+"""The tables of the sensitivity study beyond the paper's headline ratios: the fixed
+policies beside the learners, the gap of every model to the exact optimum of the
+queue-only problem, and TL trained much longer than the paper, with the trend of its
+learning curve.
+
+Every function takes the runs of one scenario per reward reading (a dict keyed by the
+reading's name) and returns tidy frames with a `reading` column; the seeds are the
+replications (`per_seed`), summarised by `balking.studies.stats.summary`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..agents.policies import AlwaysBalk, AlwaysJoin, NaorPolicy, Policy
+from ..exact.optimal import policy_value, queue_only, solve
+from ..model.checks import check_choice, check_real, require
+from ..model.scenario import Scenario, check_scenario
+from .experiments import LEARNERS, Runs, long_training, per_seed, test_phase
+from .stats import check_frame, summary
+
+PAPER = {"idle IL-O vs FIFO": 68.0, "reward IL-O vs IL-U": 56.0, "idle IL-O vs IL-U": 40.0}
+"""The paper's figures (in %) for the headline ratios it quantifies
+(`balking.studies.claims.HEADLINES`): C1, C2 and C3."""
+
+FIXED = {"FIFO": AlwaysJoin(), "Naor": NaorPolicy(), "always-balk": AlwaysBalk()}
+"""The fixed policies whose exact value `optimal_gap` computes, by model name."""
+
+OPTIMAL_COLUMNS = ["reading", "model", "reward", "reward_sem", "reward_exact", "idle",
+                   "idle_sem", "idle_exact", "gap"]
+"""The columns of `optimal_gap`'s table."""
+
+
+def _by_reading(name: str, value, kind: type) -> dict:
+    """`value` checked: a non-empty dict of `kind` by reading name."""
+    ok = (isinstance(value, Mapping) and len(value) > 0
+          and all(isinstance(k, str) and isinstance(v, kind) for k, v in value.items()))
+    require(ok, name, f"a non-empty dict of {kind.__name__} by reading", value)
+    return dict(value)
+
+
+def model_summary(runs: Mapping[str, Runs]) -> pd.DataFrame:
+    """Mean and SEM over seeds of each model's per-seed test team reward and idle time,
+    for the runs of each reading.
+
+    Parameters
+    ----------
+    runs : dict of str to Runs
+        A test phase (`test_phase`) by reading.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows of `summary` (model, metric, n, mean, sem, ci_low, ci_high) of each
+        reading, with a column `reading`, in the order of `runs`.
+
+    Raises
+    ------
+    ValueError
+        If `runs` is not a non-empty dict of Runs by reading.
+    """
+    runs = _by_reading("runs", runs, Runs)
+    return pd.concat([summary(per_seed(r.test), "model", ("team_reward", "idle_time"))
+                      .assign(reading=reading) for reading, r in runs.items()],
+                     ignore_index=True)
+
+
+def optimal_gap(scenarios: Mapping[str, Scenario], episodes: int = 4000,
+                seeds: int | Iterable[int] = 30, test_episodes: int = 30,
+                fixed: Mapping[str, Policy] | None = None
+                ) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
+    """Every model's test phase on the queue-only problem beside that problem's exact
+    optimum and the exact values of the fixed policies.
+
+    For each reading, the queue-only problem of its scenario (`queue_only`: tasks never
+    end, FIFO operator) is solved exactly (`solve`), each of `fixed` is evaluated exactly
+    (`policy_value`), and TL, IL-U, IL-O, FIFO, SJF, Naor and always-balk are trained and
+    tested on it (`test_phase`).
+
+    Parameters
+    ----------
+    scenarios : dict of str to Scenario
+        The default scenario of each reading, by reading.
+    episodes, seeds, test_episodes
+        As in `test_phase`.
+    fixed : dict of str to Policy, optional
+        The policies evaluated exactly, by model name (default `FIXED`).
+
+    Returns
+    -------
+    table : pandas.DataFrame
+        Columns `OPTIMAL_COLUMNS`: per reading and model the mean and SEM over seeds of
+        the test reward and idle time per episode, their exact values (NaN for the
+        learners and SJF), then a row `optimal` with the optimum's exact values; `gap` is
+        the optimum's value minus the model's mean test reward (its exact value for the
+        optimum, so 0).
+    seed_means : dict of str to pandas.DataFrame
+        The per-seed test means (`per_seed`) of each reading.
+
+    Raises
+    ------
+    ValueError
+        If `scenarios` is not a non-empty dict of Scenario, or a run's argument is out
+        of range.
+
+    Examples
+    --------
+    >>> table, _ = optimal_gap({"literal": Scenario()}, episodes=50, seeds=2,
+    ...                        test_episodes=2)  # doctest: +SKIP
+    """
+    scenarios = _by_reading("scenarios", scenarios, Scenario)
+    fixed = dict(FIXED if fixed is None else fixed)
+    require(all(isinstance(k, str) and isinstance(p, Policy) for k, p in fixed.items()),
+            "fixed", "a dict of Policy by model name", fixed)
+    rows, seed_means = [], {}
+    for reading, base in scenarios.items():
+        check_scenario(base, f"scenarios[{reading!r}]")
+        problem = queue_only(base)
+        optimum = solve(problem)
+        exact = {name: policy_value(problem, p.join_table(problem)) for name, p in fixed.items()}
+        seed_means[reading] = per_seed(test_phase(problem, episodes, seeds, test_episodes).test)
+        stats = summary(seed_means[reading], "model", ("team_reward", "idle_time"))
+        for model, group in stats.groupby("model", sort=False):
+            reward, idle = group.set_index("metric").loc[["team_reward", "idle_time"]].itertuples()
+            value, time = exact.get(model, (np.nan, np.nan))
+            rows.append((reading, model, reward.mean, reward.sem, value, idle.mean, idle.sem,
+                         time))
+        rows.append((reading, "optimal", np.nan, np.nan, optimum.value, np.nan, np.nan,
+                     optimum.idle_time))
+    table = pd.DataFrame(rows, columns=OPTIMAL_COLUMNS[:-1])
+    best = table[table.model == "optimal"].set_index("reading").reward_exact
+    table["gap"] = table.reading.map(best) - table.reward.fillna(table.reward_exact)
+    return table, seed_means
+
+
+def fixed_agreement(table: pd.DataFrame, models: Iterable[str] = tuple(FIXED)
+                    ) -> tuple[float, float]:
+    """How far the simulated values of the fixed policies lie from their exact values.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The table of `optimal_gap`.
+    models : iterable of str
+        The fixed policies compared (default those of `FIXED`).
+
+    Returns
+    -------
+    tuple of float
+        The largest |z| over `models` and readings of the reward and of the idle time,
+        z being (simulated mean - exact value) / SEM over seeds.
+
+    Raises
+    ------
+    ValueError
+        If `table` lacks a column of `OPTIMAL_COLUMNS` or holds none of `models`.
+    """
+    check_frame(table, OPTIMAL_COLUMNS, "table")
+    rows = table[table.model.isin(list(models))]
+    require(len(rows) > 0, "models", "models of table", models)
+    z_reward = ((rows.reward - rows.reward_exact) / rows.reward_sem).abs().max()
+    z_idle = ((rows.idle - rows.idle_exact) / rows.idle_sem).abs().max()
+    return float(z_reward), float(z_idle)
+
+
+@dataclass
+class LongRuns:
+    """What `long_runs` returns: a learner trained long, beside another's usual runs."""
+
+    blocks: pd.DataFrame
+    """Learning curves per reading, model, seed and block of episodes (block_start,
+    team_reward, idle_time: means per episode over the block)."""
+    curve: pd.DataFrame
+    """Mean and SEM over seeds of `blocks` per reading, model and block (columns
+    team_reward_mean, team_reward_sem, idle_time_mean, idle_time_sem)."""
+    seed_means: pd.DataFrame
+    """Per-seed test means per reading, model and `trained_episodes`."""
+    test: pd.DataFrame
+    """`summary` of `seed_means` by reading, model and trained_episodes."""
+
+
+def long_runs(scenarios: Mapping[str, Scenario], runs: Mapping[str, Runs],
+              checkpoints: Iterable[int] = (4000, 20000, 100000),
+              seeds: int | Iterable[int] = 30, test_episodes: int = 30, block: int = 100,
+              learner: str = "TL", beside: str = "IL-O") -> LongRuns:
+    """`learner` trained up to the largest of `checkpoints` episodes (`long_training`)
+    on each reading's scenario, beside `beside`'s learning phase and test phase in `runs`.
+
+    Parameters
+    ----------
+    scenarios : dict of str to Scenario
+        The scenario of each reading.
+    runs : dict of str to Runs
+        The usual test phase of each reading (`test_phase` of the same scenario), whose
+        `beside` rows are shown at the length they were trained for (`episodes`, read off
+        their learning phase).
+    checkpoints, seeds, test_episodes, block, learner
+        As in `long_training`.
+    beside : str
+        The learner of `runs` shown beside (default IL-O).
+
+    Returns
+    -------
+    LongRuns
+
+    Raises
+    ------
+    ValueError
+        If `runs` lacks a reading of `scenarios`, `beside` is not a learner, or an
+        argument of `long_training` is out of range.
+    """
+    scenarios = _by_reading("scenarios", scenarios, Scenario)
+    runs = _by_reading("runs", runs, Runs)
+    check_choice("beside", beside, tuple(LEARNERS))
+    missing = [r for r in scenarios if r not in runs]
+    require(not missing, "runs", f"the runs of every reading of scenarios {missing}", runs)
+    curves, tests = [], []
+    for reading, base in scenarios.items():
+        curve, test = long_training(base, learner, checkpoints, seeds, test_episodes, block)
+        usual = runs[reading]
+        other = usual.training.query("model == @beside").copy()
+        episodes = int(other.episode.max()) + 1
+        other["block_start"] = other.episode // block * block
+        other = other.groupby(["model", "seed", "block_start"])[["team_reward", "idle_time"]].mean()
+        curves.append(pd.concat([curve, other.reset_index()]).assign(reading=reading))
+        other_test = usual.test.query("model == @beside").assign(trained_episodes=episodes)
+        tests.append(pd.concat([test, other_test]).assign(reading=reading))
+    blocks = pd.concat(curves, ignore_index=True)
+    long_curve = (blocks.groupby(["reading", "model", "block_start"])
+                  [["team_reward", "idle_time"]].agg(["mean", "sem"]))
+    long_curve.columns = [f"{m}_{s}" for m, s in long_curve.columns]
+    long_curve = long_curve.reset_index()
+    keys = ["reading", "model", "trained_episodes"]
+    seed_means = per_seed(pd.concat(tests), keys)
+    return LongRuns(blocks, long_curve, seed_means,
+                    summary(seed_means, keys, ("team_reward", "idle_time")))
+
+
+def trend(blocks: pd.DataFrame, reading: str, model: str = "TL", tail: float = 0.2,
+          per: float = 1e4) -> tuple[float, float]:
+    """Mean and SEM over seeds of the least-squares slope of a learning curve over the
+    last `tail` of its training, per `per` episodes.
+
+    Parameters
+    ----------
+    blocks : pandas.DataFrame
+        Learning curves in blocks (`LongRuns.blocks`: reading, model, seed, block_start,
+        team_reward).
+    reading, model : str
+        The curve's reading and model.
+    tail : float
+        The share of training fitted: the blocks that start at or after (1 - tail) times
+        the last block's start (default the last fifth).
+    per : float
+        Episodes per unit of slope (default 10000).
+
+    Returns
+    -------
+    tuple of float
+        (mean, sem) over seeds of the slope of team reward against block_start.
+
+    Raises
+    ------
+    ValueError
+        If `blocks` lacks a column, `tail` is not in (0, 1], `per` not > 0, or no block
+        matches `reading` and `model`.
+    """
+    check_frame(blocks, ["reading", "model", "seed", "block_start", "team_reward"], "blocks")
+    check_real("tail", tail, 0.0, 1.0, what="a share", open_low=True)
+    check_real("per", per, 0.0, np.inf, what="a number of episodes", open_low=True,
+               open_high=True)
+    part = blocks[(blocks.reading == reading) & (blocks.model == model)]
+    require(len(part) > 0, "reading and model", "a curve of blocks", (reading, model))
+    last = part[part.block_start >= (1 - tail) * part.block_start.max()]
+    slopes = last.groupby("seed").apply(
+        lambda s: per * np.polyfit(s.block_start, s.team_reward, 1)[0], include_groups=False)
+    return slopes.mean(), slopes.sem()
+
+
+__all__ = ["PAPER", "FIXED", "OPTIMAL_COLUMNS", "model_summary", "optimal_gap",
+           "fixed_agreement", "LongRuns", "long_runs", "trend"]
