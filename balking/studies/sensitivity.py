@@ -43,14 +43,17 @@ def _by_reading(name: str, value, kind: type) -> dict:
     return dict(value)
 
 
-def model_summary(runs: Mapping[str, Runs]) -> pd.DataFrame:
-    """Mean and SEM over seeds of each model's per-seed test team reward and idle time,
-    for the runs of each reading.
+def model_summary(runs: Mapping[str, Runs], metrics: Iterable[str] = ("team_reward", "idle_time")
+                  ) -> pd.DataFrame:
+    """Mean and SEM over seeds of each model's per-seed test metrics (by default team
+    reward and idle time), for the runs of each reading.
 
     Parameters
     ----------
     runs : dict of str to Runs
         A test phase (`test_phase`) by reading.
+    metrics : iterable of str
+        Columns of the test phase.
 
     Returns
     -------
@@ -61,12 +64,12 @@ def model_summary(runs: Mapping[str, Runs]) -> pd.DataFrame:
     Raises
     ------
     ValueError
-        If `runs` is not a non-empty dict of Runs by reading.
+        If `runs` is not a non-empty dict of Runs by reading, or a metric not a numeric
+        column of its test phases.
     """
-    runs = _by_reading("runs", runs, Runs)
-    return pd.concat([summary(per_seed(r.test), "model", ("team_reward", "idle_time"))
-                      .assign(reading=reading) for reading, r in runs.items()],
-                     ignore_index=True)
+    runs, metrics = _by_reading("runs", runs, Runs), tuple(metrics)
+    return pd.concat([summary(per_seed(r.test), "model", metrics).assign(reading=reading)
+                      for reading, r in runs.items()], ignore_index=True)
 
 
 def optimal_gap(scenarios: Mapping[str, Scenario], episodes: int = 4000,
