@@ -26,17 +26,20 @@ def scenario_id(s):
 def test_pettingzoo_api_and_seeding(s):
     api_test(env(s), num_cycles=300)
     seed_test(lambda: env(s), num_cycles=300)
+    api_test(env(s, observation="box", streams="test", noise=0.2), num_cycles=300)
 
 
 @pytest.mark.parametrize("s", SCENARIOS, ids=scenario_id)
 def test_gymnasium_checker(s):
     check_env(TeamEnv(s), skip_render_check=True)
+    check_env(TeamEnv(s, observation="box", features=("n_q", "decision"), noise=0.2),
+              skip_render_check=True)
 
 
 def run_aec(s, policy, seed, episodes):
     """`policy` (a join table by event and N_q) driven through the PettingZoo env."""
     table = policy.join_table(s)
-    e, infos = env(s), []
+    e, infos = env(s, streams="test"), []
     for episode in range(episodes):
         e.reset(seed=seed if episode == 0 else None)
         for agent in e.agent_iter():
@@ -49,7 +52,7 @@ def run_aec(s, policy, seed, episodes):
 def run_team(s, policy, seed, episodes):
     """The same through TeamEnv, which observes the joint state."""
     table = policy.join_table(s)
-    e, infos = TeamEnv(s), []
+    e, infos = TeamEnv(s, streams="test"), []
     nq = (lambda obs: int((obs[2::2] > 0).sum()) - (s.nq_counts == "queue")
           if (obs[2::2] > 0).any() else 0)
     for episode in range(episodes):
@@ -80,7 +83,7 @@ def tabular_q_through_env(s, seed, episodes, alpha=0.1, epsilon=0.1, gamma=0.9):
     turn (its next decision, or the episode's end)."""
     rng = np.random.default_rng(seed)
     q = np.zeros((s.n_boats, s.n_events + 1, max(s.tasks) + 1, s.capacity + 1, 2))
-    e = raw_env(s)  # the bare class: the wrappers' checks are api_test's
+    e = raw_env(s)  # the bare class on the training streams: the wrappers' checks are api_test's
     for episode in range(episodes):
         e.reset(seed=seed if episode == 0 else None)
         last = {}
@@ -105,7 +108,7 @@ def tabular_q_through_env(s, seed, episodes, alpha=0.1, epsilon=0.1, gamma=0.9):
 
 
 def greedy_through_env(s, q, seed, episodes):
-    e, rewards = raw_env(s), []
+    e, rewards = raw_env(s, streams="test"), []
     for episode in range(episodes):
         e.reset(seed=seed if episode == 0 else None)
         total = 0.0
@@ -140,14 +143,14 @@ def test_the_episode_end_brings_the_metrics():
     for agent in e.agent_iter():
         obs, reward, done, truncated, info = e.last()
         e.step(None if done else 0)
-    assert set(info) == set(METRICS)
+    assert set(METRICS) <= set(info)
     assert info["decisions"] == info["joins"] == 20
 
 
 def test_an_action_outside_join_and_balk_is_refused():
     bare = raw_env(Scenario())
     bare.reset(seed=0)
-    for bad in (2, -1, 0.5, True, None):
+    for bad in (2, -1, 0.5, None, np.float64(0), np.array([0]), np.bool_(False), "0"):
         with pytest.raises(ValueError, match=r"action must be 0 \(join\) or 1 \(balk\)"):
             bare.step(bad)
     wrapped = env(Scenario())

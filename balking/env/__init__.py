@@ -1,9 +1,32 @@
 """The simulator as environments for reinforcement-learning libraries (the `env` extra).
 
-`env` and `raw_env` are PettingZoo's agent-environment cycle over the boats; `TeamEnv`
-is Gymnasium's single-agent view of the team (`balking.env.environments`).
+- `env(scenario)` (the bare class: `raw_env`): PettingZoo's agent-environment cycle over
+  the boats, one boat acting at a time, the one an event struck (`balking.env.aec`);
+- `parallel_env(scenario)`: PettingZoo's parallel API, every boat observing and acting
+  at each decision, only the deciding boat's action counting (`balking.env.parallel`);
+- `TeamEnv(scenario)`: Gymnasium's single-agent view of the team, also made by
+  `gymnasium.make("balking/Team-v0")` and the other ids of `balking.env.registration`.
+
+All step the compiled model (`balking.simulation.external.Stepper`). Streams: `reset(seed=s)`
+starts seed s's training streams by default (`streams="train"`, the episodes `train` runs
+on seed s); `streams="test"` gives the episodes `evaluate` runs, the test set, which a
+learner should not be trained on. `noise` and `noise_scale` are `evaluate`'s.
 """
 
-from .environments import STATUS_NAMES, TeamEnv, env, raw_env
+try:
+    import gymnasium  # noqa: F401
+    import pettingzoo  # noqa: F401
+except ImportError as error:
+    raise ImportError(f"balking.env needs the `env` extra (gymnasium, pettingzoo), and "
+                      f"{error.name or 'one of them'} is missing: "
+                      f'pip install "balking[env]"') from error
 
-__all__ = ["STATUS_NAMES", "TeamEnv", "env", "raw_env"]
+from ..simulation.external import STATUS_NAMES
+from .aec import env, raw_env
+from .parallel import parallel_env
+from .registration import IDS, register
+from .team import TeamEnv
+
+register()
+
+__all__ = ["IDS", "STATUS_NAMES", "TeamEnv", "env", "parallel_env", "raw_env", "register"]

@@ -26,6 +26,7 @@ from ..agents.policies import Policy
 from ..model.scenario import SCHEDULABLE, Scenario, Schedule, is_int, is_real, as_schedule
 from ..model.checks import check_memory
 from ..model.streams import streams
+from .external import ExternalPolicy, evaluate_external
 
 CHUNK = 50_000
 """Decisions (episodes times `episode_events`) a thread simulates at most, but for one
@@ -231,8 +232,15 @@ def evaluate(scenario: Scenario | Schedule, policy: Policy | QLearner, episodes:
     `seeds` defaults to the seeds it was trained on (30 for a fixed policy). `noise` = a
     draws, per episode, the generating rates lam (1 + U(-h, h)) and mu (1 + U(-h, h)),
     h = a (`noise_scale` "half-width") or a sqrt(3) ("stdev": a is the factor's standard
-    deviation), while the reward keeps the nominal values the boats estimated.
+    deviation), while the reward keeps the nominal values the boats estimated. A policy
+    written outside the package, a plain callable (the deciding boat's observation ->
+    action) or an `ExternalPolicy`, is stepped on the same test streams
+    (`balking.simulation.external.evaluate_external`).
     """
+    if isinstance(policy, ExternalPolicy) or (
+            callable(policy) and not isinstance(policy, (Policy, QLearner))):
+        return evaluate_external(scenario, policy, episodes, 30 if seeds is None else seeds,
+                                 noise, noise_scale)
     if noise_scale not in NOISE_SCALES:
         raise ValueError(f"noise_scale must be one of {NOISE_SCALES}, got {noise_scale!r}")
     half_width = noise * (3 ** 0.5 if noise_scale == "stdev" else 1.0) if is_real(noise) else -1
@@ -255,7 +263,8 @@ def evaluate(scenario: Scenario | Schedule, policy: Policy | QLearner, episodes:
         seeds = seed_list(30 if seeds is None else seeds)
         join = policy_array(policy, schedule)
     else:
-        raise TypeError(f"policy must be a Policy or a QLearner, got {type(policy).__name__}")
+        raise TypeError(f"policy must be a Policy, a QLearner or a callable, got "
+                        f"{type(policy).__name__}")
     _check_size(episodes, seeds)
     _check_horizon(schedule, episodes - 1)
     env = environment(schedule)

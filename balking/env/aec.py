@@ -1,0 +1,156 @@
+"""The boats as agents of PettingZoo's agent-environment cycle: one boat acts at a time,
+the one an event struck, as in the model."""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import AECEnv
+from pettingzoo.utils import wrappers
+
+from ..model.scenario import Scenario
+from ..simulation.external import Stepper, as_action
+from .views import ACTION_MASK, as_observation, check_render_mode, observation_space
+
+
+class raw_env(AECEnv):
+    """The boats as agents of PettingZoo's agent-environment cycle.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The model (a Schedule is refused).
+    render_mode : {None, "ansi", "human"}
+        "ansi": `render()` returns the state as text; "human" prints it at each step.
+    streams : {"train", "test"}
+        `reset(seed=s)` starts seed s's training streams (the episodes `train` runs) or
+        its test streams (those `evaluate` runs: the test set).
+    noise, noise_scale
+        `evaluate`'s noise on the generating lam and mu, drawn per episode as it does.
+    observation : {"multidiscrete", "box"}
+        The observations as `MultiDiscrete`, or the same values as a float32 `Box`.
+
+    Agents
+        `boat_0` ... `boat_{n-1}`; `agent_selection` is the boat the current event
+        struck. At the episode's end every boat is terminated.
+    Actions
+        `Discrete(2)`: 0 join the operator's queue, 1 balk; any value the space
+        `contains` (Python or numpy integers, 0-d integer arrays).
+    Observations
+        Each boat's `[event, tasks left, N_q]`, in `MultiDiscrete([n_events + 1,
+        max_tasks + 1, capacity + 1])`: the type of the event striking it now (n_events
+        if none: a boat that is not deciding), its tasks left, and the queue size N_q it
+        sees (as `Scenario.nq_counts` says). What an IL-O learner observes; IL-U ignores
+        the last entry.
+    State
+        `state()`: the team's joint state (as `TeamEnv` with features n_q and
+        decision), in `state_space`, for centralised critics.
+    Rewards
+        The decision's reward (`Scenario.reward_join`, `reward_fail`, R_T) goes to the
+        acting boat, 0 to the others; a boat collects it at its next turn (`last()`).
+    Infos
+        The boat that just decided: `event`, `n_q` (what it saw) and `outcome` ("join",
+        "balk" or "fail"); the boat now deciding: `action_mask` (all ones: both actions
+        are always allowed). At the episode's end every boat's info holds the episode's
+        metrics (`balking.METRICS`).
+    Seeding
+        `reset(seed=s)` starts the streams of seed s; each further `reset()` is the next
+        episode of the same streams.
+    """
+
+    metadata = {"name": "balking_v0", "render_modes": ["ansi", "human"],
+                "is_parallelizable": False}
+
+    def __init__(self, scenario: Scenario = Scenario(), render_mode: str | None = None, *,
+                 streams: str = "train", noise: float = 0.0, noise_scale: str = "half-width",
+                 observation: str = "multidiscrete"):
+        super().__init__()
+        check_render_mode(render_mode, self.metadata["render_modes"])
+        self.render_mode = render_mode
+        self._episode = Stepper(scenario, streams, noise, noise_scale, ("n_q", "decision"))
+        self._observation = observation
+        self.possible_agents = [f"boat_{b}" for b in range(scenario.n_boats)]
+        self._index = {a: b for b, a in enumerate(self.possible_agents)}
+        space = observation_space(self._episode.boat_nvec(), observation)
+        self.observation_spaces = {a: space for a in self.possible_agents}
+        self.action_spaces = {a: spaces.Discrete(2) for a in self.possible_agents}
+        self.state_space = observation_space(self._episode.team_nvec(), observation)
+
+    def observation_space(self, agent):
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent):
+        return self.action_spaces[agent]
+
+    def observe(self, agent):
+        return as_observation(self._episode.boat_view(self._index[agent]), self._observation)
+
+    def state(self):
+        return as_observation(self._episode.team_view(), self._observation)
+
+    def reset(self, seed=None, options=None):
+        more = self._episode.start(seed)
+        self.agents = self.possible_agents[:]
+        self.rewards = {a: 0.0 for a in self.agents}
+        self._cumulative_rewards = {a: 0.0 for a in self.agents}
+        self.terminations = {a: not more for a in self.agents}
+        self.truncations = {a: False for a in self.agents}
+        self.infos = {a: {} for a in self.agents}
+        self.agent_selection = self.agents[self._episode.boat]
+        if more:
+            self.infos[self.agent_selection]["action_mask"] = ACTION_MASK.copy()
+        else:
+            metrics = self._episode.summary()
+            self.infos = {a: dict(metrics) for a in self.agents}
+
+    def step(self, action):
+        if not self.agents:
+            raise RuntimeError("step() after the episode ended: call reset() first")
+        agent = self.agent_selection
+        if self.terminations[agent] or self.truncations[agent]:
+            self._was_dead_step(action)
+            return
+        self._cumulative_rewards[agent] = 0.0
+        reward, more, decided = self._episode.decide(as_action(action))
+        self.rewards = {a: 0.0 for a in self.agents}
+        self.rewards[agent] = reward
+        if more:
+            self.infos = {a: {} for a in self.agents}
+            self.infos[agent] = decided
+            self.agent_selection = self.agents[self._episode.boat]
+            self.infos[self.agent_selection]["action_mask"] = ACTION_MASK.copy()
+        else:
+            metrics = self._episode.summary()
+            self.terminations = {a: True for a in self.agents}
+            self.infos = {a: dict(metrics) for a in self.agents}
+            self.infos[agent].update(decided)
+        self._accumulate_rewards()
+        if self.render_mode == "human":
+            print(self.render())
+
+    def render(self):
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() was called without a render_mode")
+            return None
+        return self._episode.text()
+
+    def close(self):
+        pass
+
+
+def env(scenario: Scenario = Scenario(), render_mode: str | None = None, **options):
+    """`raw_env` (with its keyword `options`) in PettingZoo's usual wrappers (out-of-bounds
+    actions, call order).
+
+    Example
+    -------
+    >>> from balking import Scenario
+    >>> boats = env(Scenario(), streams="test")
+    >>> boats.reset(seed=0)
+    >>> boats.agent_selection in boats.possible_agents
+    True
+    """
+    wrapped = raw_env(scenario, render_mode, **options)
+    wrapped = wrappers.AssertOutOfBoundsWrapper(wrapped)
+    return wrappers.OrderEnforcingWrapper(wrapped)

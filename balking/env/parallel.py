@@ -1,0 +1,150 @@
+"""The boats in PettingZoo's parallel API.
+
+The model has one decision at a time, the deciding boat's; the parallel view makes every
+boat observe and act at each decision, and only the deciding boat's action counts. Each
+boat's info says whether it is deciding (`deciding`) and gives its `action_mask`: both
+actions for the deciding boat, only 0 for the others (whose action is ignored). Every
+boat stays alive until the episode's end, so the vector-env conversions that need a fixed
+set of agents (SuperSuit's `pettingzoo_env_to_vec_env_v1`) apply.
+"""
+
+from __future__ import annotations
+
+import gymnasium
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from ..model.checks import check_choice
+from ..model.scenario import Scenario
+from ..simulation.external import Stepper, as_action
+from .views import (ACTION_MASK, IGNORED_MASK, as_observation, check_render_mode,
+                    observation_space)
+
+REWARDS = ("own", "team")
+"""Who gets a decision's reward: the deciding boat only, or every boat (a shared team
+reward, as cooperative multi-agent learners take it)."""
+
+
+class parallel_env(ParallelEnv):
+    """The boats acting together at each decision, the deciding boat's action counting.
+
+    Parameters
+    ----------
+    scenario, render_mode, streams, noise, noise_scale, observation
+        As `balking.env.raw_env`.
+    reward : {"own", "team"}
+        The decision's reward to the deciding boat only (0 to the others), or to every
+        boat.
+
+    Observations, state, seeding
+        As `balking.env.raw_env`: each boat's `[event, tasks left, N_q]`, the event
+        being n_events for every boat but the deciding one; `state()` the joint state.
+    Actions
+        A dict of `Discrete(2)` actions; the deciding boat's must be in it, the others
+        are checked and ignored.
+    Infos
+        Each boat's `deciding` (bool) and `action_mask`; the boat that just decided also
+        gets `event`, `n_q` and `outcome`; at the episode's end every boat's info holds
+        the episode's metrics (`balking.METRICS`) and its
+        generating `lam` and `mu`, and every boat is terminated.
+
+    Example
+    -------
+    >>> from balking import Scenario
+    >>> boats = parallel_env(Scenario(), streams="test")
+    >>> observations, infos = boats.reset(seed=0)
+    >>> sum(info["deciding"] for info in infos.values())
+    1
+    """
+
+    metadata = {"name": "balking_parallel_v0", "render_modes": ["ansi", "human"]}
+
+    def __init__(self, scenario: Scenario = Scenario(), render_mode: str | None = None, *,
+                 streams: str = "train", noise: float = 0.0, noise_scale: str = "half-width",
+                 observation: str = "multidiscrete", reward: str = "own"):
+        check_render_mode(render_mode, self.metadata["render_modes"])
+        self.render_mode = render_mode
+        self._reward = check_choice("reward", reward, REWARDS)
+        self._episode = Stepper(scenario, streams, noise, noise_scale, ("n_q", "decision"))
+        self._observation = observation
+        self.possible_agents = [f"boat_{b}" for b in range(scenario.n_boats)]
+        self.agents = []
+        space = observation_space(self._episode.boat_nvec(), observation)
+        self.observation_spaces = {a: space for a in self.possible_agents}
+        self.action_spaces = {a: spaces.Discrete(2) for a in self.possible_agents}
+        self.state_space = observation_space(self._episode.team_nvec(), observation)
+
+    def observation_space(self, agent):
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent):
+        return self.action_spaces[agent]
+
+    def state(self):
+        return as_observation(self._episode.team_view(), self._observation)
+
+    def _observations(self) -> dict:
+        episode, kind = self._episode, self._observation
+        return {a: as_observation(episode.boat_view(b), kind)
+                for b, a in enumerate(self.possible_agents)}
+
+    def _infos(self) -> dict:
+        deciding = self._episode.boat
+        return {a: {"deciding": b == deciding,
+                    "action_mask": (ACTION_MASK if b == deciding else IGNORED_MASK).copy()}
+                for b, a in enumerate(self.possible_agents)}
+
+    def reset(self, seed=None, options=None):
+        more = self._episode.start(seed)
+        self.agents = self.possible_agents[:]
+        observations = self._observations()
+        if more:
+            return observations, self._infos()
+        metrics = self._episode.summary()
+        self.agents = []
+        return observations, {a: dict(metrics) for a in self.possible_agents}
+
+    def step(self, actions):
+        if not self.agents:
+            raise RuntimeError("step() after the episode ended: call reset() first")
+        if not isinstance(actions, dict):
+            raise TypeError(f"actions must be a dict of each boat's action, got "
+                            f"{type(actions).__name__}")
+        unknown = sorted(set(actions) - set(self.agents))
+        if unknown:
+            raise ValueError(f"actions name boats that are not agents: {unknown}")
+        for action in actions.values():
+            as_action(action)
+        agent = self.agents[self._episode.boat]
+        if agent not in actions:
+            raise ValueError(f"actions must hold the deciding boat's ({agent}) action, got "
+                             f"actions for {sorted(actions)}")
+        reward, more, decided = self._episode.decide(as_action(actions[agent]))
+        if self._reward == "team":
+            rewards = {a: reward for a in self.agents}
+        else:
+            rewards = {a: 0.0 for a in self.agents}
+            rewards[agent] = reward
+        observations = self._observations()
+        if more:
+            infos = self._infos()
+        else:
+            metrics = self._episode.summary()
+            infos = {a: dict(metrics) for a in self.agents}
+        infos[agent].update(decided)
+        terminations = {a: not more for a in self.agents}
+        truncations = {a: False for a in self.agents}
+        if not more:
+            self.agents = []
+        if self.render_mode == "human":
+            print(self.render())
+        return observations, rewards, terminations, truncations, infos
+
+    def render(self):
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() was called without a render_mode")
+            return None
+        return self._episode.text()
+
+    def close(self):
+        pass

@@ -1,0 +1,47 @@
+"""What the environments' agents observe, as Gymnasium spaces: the integer views of
+`balking.simulation.external.Stepper` as `MultiDiscrete`, or the same values as a flat
+`Box` of float32 (which wrappers that need a Box, such as SuperSuit's, accept)."""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+
+from ..model.checks import check_choice
+
+OBSERVATIONS = ("multidiscrete", "box")
+"""The observation types: integers in a `MultiDiscrete`, or the same as a float32 `Box`."""
+
+ACTION_MASK = np.ones(2, np.int8)
+"""The deciding boat's action mask: joining and balking are always allowed."""
+
+IGNORED_MASK = np.array([1, 0], np.int8)
+"""A boat's action mask in the parallel API when it is not deciding: its action is
+ignored, and the mask leaves one action (0) so that a masked sampler still has one."""
+
+
+def observation_space(nvec, observation: str) -> spaces.Space:
+    """The space of a view whose entries take `nvec` values each (0 .. nvec - 1).
+
+    Raises
+    ------
+    ValueError
+        If `observation` is not one of `OBSERVATIONS`.
+    """
+    check_choice("observation", observation, OBSERVATIONS)
+    nvec = np.asarray(nvec, np.int64)
+    if observation == "multidiscrete":
+        return spaces.MultiDiscrete(nvec)
+    return spaces.Box(0.0, (nvec - 1).astype(np.float32), (len(nvec),), np.float32)
+
+
+def as_observation(view: np.ndarray, observation: str) -> np.ndarray:
+    """A view as an element of `observation_space(..., observation)`."""
+    return view if observation == "multidiscrete" else view.astype(np.float32)
+
+
+def check_render_mode(render_mode, modes) -> None:
+    if render_mode not in (None, *modes):
+        raise ValueError(f"render_mode must be None or one of {list(modes)}, got "
+                         f"{render_mode!r}")
+

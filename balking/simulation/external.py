@@ -1,0 +1,390 @@
+"""Policies from outside: the compiled model stepped decision by decision.
+
+`Stepper` runs one episode at a time of a scenario through `balking.model.kernel.reset` and
+`step` (the dynamics `train` and `evaluate` run in their compiled loop), on the training or
+the test streams of a seed (`balking.model.streams`), with `evaluate`'s noise on lam and
+mu. It builds what a deciding boat observes (`boat_view`) and the team's joint state
+(`team_view`); the environments of `balking.env` and `evaluate_external` are built on it.
+
+`evaluate(scenario, policy)` with a plain callable (or an `ExternalPolicy`) calls
+`evaluate_external`: episode e of seed s is the episode e that every fixed policy and
+learner meets in `evaluate(scenario, ..., seeds=[s])` (the test streams, the same noise
+draws), so that an outside policy is compared with ours on common random numbers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..model import kernel
+from ..model.checks import check_choice, check_int, is_int, is_real
+from ..model.kernel import environment
+from ..model.scenario import Scenario
+from ..model.streams import PHASES, streams
+
+STATUS_NAMES = ("A", "W", "F")
+"""How `Stepper.text` writes a boat's status (autonomy, waiting, failed)."""
+
+OUTCOMES = ("join", "balk", "fail")
+"""What a decision led to: the boat joined, balked and carried on, or balked and failed."""
+
+VIEWS = ("boat", "team")
+"""What an external policy observes: the deciding boat's view or the team's joint state."""
+
+TEAM_FEATURES = ("n_q", "decision")
+"""Optional entries of the team's view: the N_q the deciding boat sees, the decision's
+index in the episode."""
+
+NOISE_SCALES = ("half-width", "stdev")
+"""What a noise level a means (as in `evaluate`): the half-width of the uniform factor
+1 + U(-a, a) on lam and on mu, or its standard deviation (a half-width of a sqrt(3))."""
+
+
+def noise_half_width(noise, noise_scale: str = "half-width") -> float:
+    """The half-width h of the factors 1 + U(-h, h) that noise level `noise` draws.
+
+    Parameters
+    ----------
+    noise : float
+        The noise level, >= 0; the rates must stay positive, so h < 1.
+    noise_scale : {"half-width", "stdev"}
+        What `noise` is: h itself, or the factor's standard deviation (h = noise sqrt(3)).
+
+    Returns
+    -------
+    float
+        h, 0.0 without noise.
+
+    Raises
+    ------
+    ValueError
+        If `noise_scale` is not one of `NOISE_SCALES` or `noise` is out of range.
+    """
+    check_choice("noise_scale", noise_scale, NOISE_SCALES)
+    half_width = noise * (3 ** 0.5 if noise_scale == "stdev" else 1.0) if is_real(noise) else -1
+    if not (is_real(noise) and noise >= 0 and half_width < 1.0):
+        bound = "1" if noise_scale == "half-width" else "1/sqrt(3)"
+        raise ValueError(f"noise must be in [0, {bound}) with noise_scale={noise_scale!r} "
+                         f"(the rates must stay > 0), got {noise!r}")
+    return float(half_width)
+
+
+def as_action(action) -> int:
+    """`action` as 0 (join) or 1 (balk): what Gymnasium's `Discrete(2).contains` accepts.
+
+    Parameters
+    ----------
+    action : int, numpy integer or 0-d integer array
+        A Python integer (a bool is one, as for Gymnasium), a numpy integer scalar or a
+        0-d array of integer dtype (what Stable-Baselines3's `predict` returns).
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        If `action` is anything else, or not 0 or 1.
+    """
+    if (isinstance(action, (int, np.integer)) or isinstance(action, np.ndarray)
+            and action.shape == () and np.issubdtype(action.dtype, np.integer)):
+        value = int(action)
+        if value in (0, 1):
+            return value
+    raise ValueError(f"action must be 0 (join) or 1 (balk) (an integer, a numpy integer or "
+                     f"a 0-d integer array), got {action!r}")
+
+
+def check_seed(seed) -> None:
+    """Refuse a seed that is not None or an integer >= 0."""
+    if not (seed is None or is_int(seed) and seed >= 0):
+        raise ValueError(f"seed must be an integer >= 0 or None, got {seed!r}")
+
+
+class Stepper:
+    """One episode at a time of a scenario, decision by decision.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The model (a `Schedule`, which changes it between episodes, is refused).
+    streams : {"train", "test"}
+        Which streams of a seed the episodes come from: those of `train` or of `evaluate`.
+    noise, noise_scale
+        `evaluate`'s noise on the generating lam and mu (`noise_half_width`): each
+        episode draws its factors from the seed's noise stream, as `evaluate` does.
+    features : tuple of str
+        The optional entries of `team_view` (`TEAM_FEATURES`).
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a Scenario.
+    ValueError
+        If `streams`, `noise`, `noise_scale` or `features` is not allowed.
+    """
+
+    def __init__(self, scenario: Scenario, streams: str = "train", noise: float = 0.0,
+                 noise_scale: str = "half-width", features: Iterable[str] = ()):
+        if not isinstance(scenario, Scenario):
+            raise TypeError(f"scenario must be a Scenario (a Schedule changes the model "
+                            f"between episodes, which stepping does not), got "
+                            f"{type(scenario).__name__}")
+        self.phase = check_choice("streams", streams, PHASES)
+        self.half_width = noise_half_width(noise, noise_scale)
+        features = tuple(features) if not isinstance(features, str) else (features,)
+        for feature in features:
+            check_choice("features", feature, TEAM_FEATURES)
+        self.features = tuple(f for f in TEAM_FEATURES if f in features)
+        self.scenario = scenario
+        self.model = environment(scenario)
+        self.sim = kernel.new_sim(self.model)
+        self.rngs = None
+        self.factors = (1.0, 1.0)
+        self.over = True
+        n = scenario.n_boats
+        self._tasks = np.zeros(n, np.int64)
+        self._team = np.zeros(2 + 2 * n + len(self.features), np.int64)
+
+    def start(self, seed: int | None) -> bool:
+        """Begin the next episode (the first of `seed`'s streams if given, of fresh
+        entropy's if no seed was ever given); False if it has no decision."""
+        check_seed(seed)
+        if seed is not None or self.rngs is None:
+            if seed is None:
+                seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
+            self.rngs = streams(int(seed), self.phase)
+        if self.half_width > 0:
+            u = self.rngs.noise.random(2)
+            self.factors = tuple((1.0 + self.half_width * (2.0 * u - 1.0)).tolist())
+        more = kernel.reset(*self.model, *self.sim, self.rngs.environment, 0, *self.factors)
+        self.over = not more
+        return more
+
+    def act(self, action: int) -> tuple[float, bool]:
+        """The deciding boat's action (0 or 1, `as_action`): the decision's reward and
+        whether another decision follows."""
+        reward, more = kernel.step(*self.model, *self.sim, action)
+        if more == kernel.NEW_PAGE:
+            more = kernel.resume(*self.model, *self.sim, self.rngs.overflow)
+        self.over = not more
+        return float(reward), bool(more)
+
+    def decide(self, action: int) -> tuple[float, bool, dict]:
+        """`act`, with what the decision was: the event it answered, the N_q the boat
+        saw and its outcome (`OUTCOMES`)."""
+        event, n_q, failures = self.event, self.n_q(), self.failures
+        reward, more = self.act(action)
+        outcome = OUTCOMES[0] if action == 0 else OUTCOMES[1 + (self.failures > failures)]
+        return reward, more, {"event": event, "n_q": n_q, "outcome": outcome}
+
+    @property
+    def boat(self) -> int:
+        """The deciding boat."""
+        return int(self.sim.ints[kernel.I_BOAT])
+
+    @property
+    def event(self) -> int:
+        """The type of the event striking the deciding boat."""
+        return int(self.sim.ints[kernel.I_EVENT])
+
+    @property
+    def failures(self) -> int:
+        """The episode's failures so far."""
+        return int(self.sim.ints[kernel.I_FAILURES])
+
+    @property
+    def decision(self) -> int:
+        """The decisions made so far in the episode (the next one's index)."""
+        return int(self.sim.ints[kernel.I_DECISIONS])
+
+    def tasks(self) -> np.ndarray:
+        """Each boat's tasks left now (a buffer, overwritten by the next call)."""
+        model, sim = self.model, self.sim
+        kernel.every_tasks_left(model.cfg, sim.boats, sim.clocks, sim.floats, self._tasks)
+        return self._tasks
+
+    def n_q(self) -> int:
+        """The queue size a boat sees now (as `Scenario.nq_counts` says)."""
+        i = self.sim.ints
+        return int(i[kernel.I_QUEUED] + (i[kernel.I_BUSY] if self.scenario.nq_counts
+                                          == "system" else 0))
+
+    def boat_nvec(self) -> list[int]:
+        """The number of values of each entry of `boat_view`."""
+        s = self.scenario
+        return [s.n_events + 1, max(s.tasks) + 1, s.capacity + 1]
+
+    def boat_view(self, b: int) -> np.ndarray:
+        """What boat b observes: the type of the event striking it (n_events if it is not
+        deciding), its tasks left and N_q; what an IL-O learner observes."""
+        deciding = not self.over and b == self.boat
+        event = self.event if deciding else self.scenario.n_events
+        return np.array([event, self.tasks()[b], self.n_q()], dtype=np.int64)
+
+    def team_nvec(self) -> list[int]:
+        """The number of values of each entry of `team_view`."""
+        s = self.scenario
+        extra = {"n_q": s.capacity + 1, "decision": s.episode_events + 1}
+        return ([s.n_boats + 1, s.n_events + 1] + [3, max(s.tasks) + 1] * s.n_boats
+                + [extra[f] for f in self.features])
+
+    def team_view(self) -> np.ndarray:
+        """The joint state: the deciding boat and its event type (n_boats and n_events once
+        the episode is over), every boat's status (0 autonomy, 1 waiting, 2 failed) and
+        tasks left, then the `features` asked for (N_q, the decision's index)."""
+        s, out, n = self.scenario, self._team, self.scenario.n_boats
+        if self.over:
+            out[0], out[1] = s.n_boats, s.n_events
+        else:
+            out[0], out[1] = self.boat, self.event
+        out[2:2 + 2 * n:2] = self.sim.boats[:, kernel.STATUS]
+        out[3:3 + 2 * n:2] = self.tasks()
+        k = 2 + 2 * n
+        for feature in self.features:
+            out[k] = self.n_q() if feature == "n_q" else self.decision
+            k += 1
+        return out.copy()
+
+    def metrics(self) -> dict[str, float]:
+        """The episode's metrics so far (`balking.METRICS`), final once it is over."""
+        out = np.empty(len(kernel.METRICS))
+        sim = self.sim
+        kernel.metrics(self.model.cfg, sim.boats, sim.clocks, sim.ints, sim.floats, out)
+        return dict(zip(kernel.METRICS, out.tolist()))
+
+    def summary(self) -> dict[str, float]:
+        """`metrics`, and the episode's generating `lam` and `mu` (noise included)."""
+        par = self.model.par
+        return {**self.metrics(), "lam": par[0, kernel.LAM] * self.factors[0],
+                "mu": par[0, kernel.MU] * self.factors[1]}
+
+    def text(self) -> str:
+        """The state as text: time, decisions, each boat, the operator's queue."""
+        boats, i, f = self.sim.boats, self.sim.ints, self.sim.floats
+        cells = " ".join(f"{b}:{STATUS_NAMES[boats[b, kernel.STATUS]]}{tasks}"
+                         for b, tasks in enumerate(self.tasks()))
+        served = f"boat {i[kernel.I_S_BOAT]}" if i[kernel.I_BUSY] else "nobody"
+        return (f"t = {f[kernel.F_T]:.2f}, decision {i[kernel.I_DECISIONS]} of "
+                f"{self.scenario.episode_events}; boats (status, tasks left) {cells}; "
+                f"operator serving {served}, {i[kernel.I_QUEUED]} waiting; "
+                f"team reward {f[kernel.F_REWARD]:.3f}")
+
+
+@dataclass(frozen=True)
+class ExternalPolicy:
+    """A policy written outside the package: a function of an observation to an action.
+
+    Parameters
+    ----------
+    act : callable
+        observation -> action (0 join, 1 balk, anything `as_action` accepts).
+    view : {"boat", "team"}
+        What `act` observes: the deciding boat's `[event, tasks left, N_q]` (as the
+        PettingZoo environments' boats, and IL-O), or the team's joint state (as
+        `balking.env.TeamEnv`, with `features`).
+    features : tuple of str
+        The optional entries of the team's view (`TEAM_FEATURES`).
+    name : str
+        The policy's name in result tables.
+
+    Example
+    -------
+    >>> from balking import Scenario, evaluate
+    >>> fifo = ExternalPolicy(lambda observation: 0, name="join always")
+    >>> evaluate(Scenario(), fifo, 2, seeds=[0]).joins.tolist()
+    [20, 20]
+    """
+
+    act: Callable
+    view: str = "boat"
+    features: tuple = ()
+    name: str = "external"
+
+    def __post_init__(self):
+        if not callable(self.act):
+            raise TypeError(f"act must be a callable (observation -> action), got "
+                            f"{type(self.act).__name__}")
+        check_choice("view", self.view, VIEWS)
+        for feature in self.features:
+            check_choice("features", feature, TEAM_FEATURES)
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"name must be a non-empty string, got {self.name!r}")
+
+
+COUNTS = ("joins", "balks", "failures", "decisions", "max_in_system", "tasks_done")
+"""The metrics that are counts: integer columns in a result table."""
+
+
+def evaluate_external(scenario: Scenario, policy, episodes: int = 30,
+                      seeds: int | Iterable[int] = 30, noise: float = 0.0,
+                      noise_scale: str = "half-width") -> pd.DataFrame:
+    """Test phase of an outside policy, on exactly the episodes `evaluate` runs.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The model (not a Schedule).
+    policy : callable or ExternalPolicy
+        A plain callable is `ExternalPolicy(policy)`: it observes the deciding boat's
+        `[event, tasks left, N_q]` (an int64 array) and returns 0 (join) or 1 (balk).
+    episodes : int
+        Test episodes per seed.
+    seeds : int or iterable of int
+        A count n (seeds 0 .. n-1) or the seeds; the episodes are their test streams.
+    noise, noise_scale
+        As `evaluate` (`noise_half_width`), with the same draws.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (seed, episode), the columns of `evaluate`'s: policy, seed, episode,
+        lam, mu and `balking.METRICS`.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a Scenario or `policy` is not callable.
+    ValueError
+        If `episodes`, `seeds` or the noise is out of range, or the policy returns an
+        action that is not 0 or 1.
+    """
+    if not isinstance(policy, ExternalPolicy):
+        if not callable(policy):
+            raise TypeError(f"policy must be a callable or an ExternalPolicy, got "
+                            f"{type(policy).__name__}")
+        policy = ExternalPolicy(policy, name=getattr(policy, "__name__", "external"))
+    episodes = check_int("episodes", episodes, 1)
+    if is_int(seeds):
+        seeds = list(range(check_int("seeds", seeds, 1)))
+    else:
+        seeds = list(seeds) if isinstance(seeds, Iterable) and not isinstance(seeds, str) else []
+        if (not seeds or not all(is_int(s) and s >= 0 for s in seeds)
+                or len(set(seeds)) != len(seeds)):
+            raise ValueError(f"seeds must be a count >= 1 or distinct non-negative "
+                             f"integers, got {seeds!r}")
+    stepper = Stepper(scenario, "test", noise, noise_scale, policy.features)
+    view = (stepper.team_view if policy.view == "team"
+            else lambda: stepper.boat_view(stepper.boat))
+    rows = []
+    for seed in seeds:
+        for episode in range(episodes):
+            more = stepper.start(int(seed) if episode == 0 else None)
+            while more:
+                action = policy.act(view())
+                try:
+                    action = as_action(action)
+                except ValueError as error:
+                    raise ValueError(f"{policy.name}: {error}") from None
+                _, more = stepper.act(action)
+            rows.append({"seed": int(seed), "episode": episode, **stepper.summary()})
+    frame = pd.DataFrame(rows, columns=["seed", "episode", "lam", "mu", *kernel.METRICS])
+    frame.insert(0, "policy", policy.name)
+    for metric in COUNTS:
+        frame[metric] = frame[metric].astype(np.int64)
+    return frame

@@ -1,0 +1,132 @@
+"""An outside policy against the package's own, on the same test episodes.
+
+`comparison` runs each policy given (a callable, an `ExternalPolicy`, a fixed policy or a
+trained learner) and the references (FIFO, Naor, IL-O and TL trained as in the paper, the
+best threshold rule found by search, and the exact optimum where the queue-only problem
+is solved) on the test streams of the same seeds, and returns each policy's mean and
+standard error over seeds, and its paired difference from each reference (common random
+numbers: the same seed's episodes).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+
+import numpy as np
+import pandas as pd
+
+from ..agents.policies import AlwaysJoin, NaorPolicy
+from ..exact.optimal import SOLVED_PROCESSES, MAX_BOATS, solve
+from ..model.checks import check_int, require
+from ..model.scenario import check_scenario
+from ..simulation.runners import evaluate, seed_list, train
+from .ceilings import SEARCH_SEEDS, best_rules
+from .experiments import LEARNERS
+
+REFERENCES = ("FIFO", "Naor", "IL-O", "TL", "best threshold rule", "exact optimum")
+"""The references of `comparison`, in its rows' order."""
+
+METRICS = ("team_reward", "idle_time")
+"""The metrics compared by default."""
+
+
+def exactly_solved(scenario) -> bool:
+    """Whether the exact optimum of `scenario` is known: the queue-only problem (tasks
+    that never end, a FIFO operator) with an event process and a fleet
+    `balking.exact.optimal` solves."""
+    return (scenario.task_time == math.inf and scenario.discipline == "fifo"
+            and scenario.event_process in SOLVED_PROCESSES and scenario.n_boats <= MAX_BOATS)
+
+
+def comparison(scenario, policies: Mapping, episodes: int = 30, seeds=30,
+               train_episodes: int = 4000, metrics: Iterable[str] = METRICS) -> pd.DataFrame:
+    """Each policy's mean and its paired difference from each reference, over seeds.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The model.
+    policies : mapping of str to policy
+        The policies to compare, by name: callables (the deciding boat's observation ->
+        action), `balking.simulation.external.ExternalPolicy`, fixed policies or trained
+        learners (evaluated on their trained seeds, which must hold `seeds`).
+    episodes : int
+        Test episodes per seed.
+    seeds : int or iterable of int
+        The test seeds (a count n: 0 .. n-1); they must differ from the best threshold
+        rule's search seeds (`balking.studies.ceilings.SEARCH_SEEDS`).
+    train_episodes : int
+        Learning episodes per seed of IL-O and TL (the paper's 4000).
+    metrics : iterable of str
+        The metrics compared (columns of `evaluate`'s table).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (policy, metric, reference): `policy`, `metric`, `mean` and `sem` of
+        the per-seed means, `reference`, `difference` (the policy's mean minus the
+        reference's) and `difference_sem` (of the paired per-seed differences; for the
+        exact optimum, an expectation, the policy's own sem). The references run are rows
+        too (`policy` one of `REFERENCES`); the exact optimum is a reference only, where
+        `exactly_solved`.
+
+    Raises
+    ------
+    ValueError
+        If `policies` is empty or names a reference, or the arguments are out of range.
+
+    Example
+    -------
+    >>> table = comparison(Scenario(), {"join": lambda observation: 0})  # doctest: +SKIP
+    """
+    scenario = check_scenario(scenario)
+    require(isinstance(policies, Mapping) and len(policies) > 0
+            and all(isinstance(k, str) for k in policies), "policies",
+            "a non-empty mapping of names to policies", policies)
+    clash = sorted(set(policies) & set(REFERENCES))
+    require(not clash, "policies", f"names other than the references {REFERENCES}", clash)
+    episodes = check_int("episodes", episodes, 1)
+    train_episodes = check_int("train_episodes", train_episodes, 1)
+    seeds = seed_list(seeds)
+    require(len(seeds) >= 2, "seeds", "at least 2 seeds (a standard error over seeds)", seeds)
+    shared = sorted(set(seeds) & set(SEARCH_SEEDS))
+    require(not shared, "seeds", f"seeds other than the search's {list(SEARCH_SEEDS)}",
+            shared)
+    metrics = list(metrics)
+    per_seed = {}
+    runs = {**policies, "FIFO": AlwaysJoin(), "Naor": NaorPolicy()}
+    for name in ("IL-O", "TL"):
+        learner = LEARNERS[name]()
+        train(scenario, learner, train_episodes, seeds=seeds)
+        runs[name] = learner
+    runs["best threshold rule"] = best_rules(scenario, "team_reward")[0]
+    for name, policy in runs.items():
+        frame = evaluate(scenario, policy, episodes, seeds=seeds)
+        missing = sorted(set(metrics) - set(frame.columns))
+        require(not missing, "metrics", "columns of evaluate's table", missing)
+        per_seed[name] = frame.groupby("seed")[metrics].mean().loc[seeds]
+    exact = None
+    if exactly_solved(scenario):
+        optimum = solve(scenario, "team_reward")
+        exact = {"team_reward": optimum.value, "idle_time": optimum.idle_time,
+                 "wait_time": optimum.wait_time}
+    rows = []
+    for name, table in per_seed.items():
+        for metric in metrics:
+            x = table[metric].to_numpy(float)
+            mean, sem = x.mean(), x.std(ddof=1) / np.sqrt(len(x))
+            for reference in REFERENCES:
+                if reference == name:
+                    continue
+                if reference == "exact optimum":
+                    if exact is None or metric not in exact:
+                        continue
+                    rows.append((name, metric, mean, sem, reference, mean - exact[metric],
+                                 sem))
+                    continue
+                d = x - per_seed[reference][metric].to_numpy(float)
+                rows.append((name, metric, mean, sem, reference, d.mean(),
+                             d.std(ddof=1) / np.sqrt(len(d))))
+    return pd.DataFrame(rows, columns=["policy", "metric", "mean", "sem", "reference",
+                                       "difference", "difference_sem"])
