@@ -242,7 +242,7 @@ def test_the_box_observation_holds_the_same_values():
         ob, _ = b.reset(seed=3)
         assert ob.dtype == np.float32 and b.observation_space.contains(ob)
         np.testing.assert_array_equal(oa, ob)
-        np.testing.assert_array_equal(b.observation_space.high, a.observation_space.nvec - 1)
+        assert (b.observation_space.high == a.observation_space.nvec.max() - 1).all()
     p = parallel_env(s, observation="box")
     observations, _ = p.reset(seed=0)
     assert all(p.observation_space(a).contains(o) for a, o in observations.items())

@@ -1,6 +1,11 @@
 """What the environments' agents observe, as Gymnasium spaces: the integer views of
 `balking.simulation.external.Stepper` as `MultiDiscrete`, or the same values as a flat
-`Box` of float32 (which wrappers that need a Box, such as SuperSuit's, accept)."""
+`Box` of float32 (which wrappers that need a Box, such as SuperSuit's, accept).
+
+The Box has one bound for every entry, the largest entry's (the MultiDiscrete's `nvec`
+gives each entry's own): SuperSuit's `agent_indicator_v0` writes its indicator as the
+largest bound while declaring the smallest, so per-entry bounds would put its
+observations out of its own space."""
 
 from __future__ import annotations
 
@@ -21,7 +26,8 @@ ignored, and the mask leaves one action (0) so that a masked sampler still has o
 
 
 def observation_space(nvec, observation: str) -> spaces.Space:
-    """The space of a view whose entries take `nvec` values each (0 .. nvec - 1).
+    """The space of a view whose entries take `nvec` values each (0 .. nvec - 1): a
+    `MultiDiscrete`, or a float32 `Box` in [0, max(nvec) - 1].
 
     Raises
     ------
@@ -32,7 +38,7 @@ def observation_space(nvec, observation: str) -> spaces.Space:
     nvec = np.asarray(nvec, np.int64)
     if observation == "multidiscrete":
         return spaces.MultiDiscrete(nvec)
-    return spaces.Box(0.0, (nvec - 1).astype(np.float32), (len(nvec),), np.float32)
+    return spaces.Box(0.0, float(nvec.max() - 1), (len(nvec),), np.float32)
 
 
 def as_observation(view: np.ndarray, observation: str) -> np.ndarray:
