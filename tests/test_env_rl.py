@@ -72,3 +72,20 @@ def test_a_ppo_policy_is_scored_on_the_test_streams():
             observation, _, done, _, info = team.step(act(observation))
         rewards.append(info["team_reward"])
     np.testing.assert_array_equal(rewards, frame.team_reward[:3])
+
+
+def test_the_ppo_example_runs_and_writes_its_table(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    import importlib.util
+    from pathlib import Path
+    import pandas as pd
+    path = Path(__file__).resolve().parent.parent / "examples" / "train_ppo.py"
+    spec = importlib.util.spec_from_file_location("train_ppo", path)
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    out = tmp_path / "ppo.csv"
+    example.main(["--steps", "64", "--test-seeds", "2", "--episodes", "2",
+                  "--train-episodes", "20", "--out", str(out)])
+    table = pd.read_csv(out)
+    assert {"PPO", "FIFO", "Naor", "IL-O", "TL"} <= set(table.policy)
+    assert (table.timesteps == 64).all() and table.command.str.contains("--steps 64").all()

@@ -70,6 +70,7 @@ class raw_env(AECEnv):
         self.render_mode = render_mode
         self._episode = Stepper(scenario, streams, noise, noise_scale, ("n_q", "decision"))
         self._observation = observation
+        self._integers = observation == "multidiscrete"
         self.possible_agents = [f"boat_{b}" for b in range(scenario.n_boats)]
         self._index = {a: b for b, a in enumerate(self.possible_agents)}
         space = observation_space(self._episode.boat_nvec(), observation)
@@ -84,7 +85,8 @@ class raw_env(AECEnv):
         return self.action_spaces[agent]
 
     def observe(self, agent):
-        return as_observation(self._episode.boat_view(self._index[agent]), self._observation)
+        view = self._episode.boat_view(self._index[agent])
+        return view if self._integers else as_observation(view, self._observation)
 
     def state(self):
         return as_observation(self._episode.team_view(), self._observation)
@@ -97,9 +99,9 @@ class raw_env(AECEnv):
         self.terminations = {a: not more for a in self.agents}
         self.truncations = {a: False for a in self.agents}
         self.infos = {a: {} for a in self.agents}
-        self.agent_selection = self.agents[self._episode.boat]
+        self.agent_selection = self._decided = self.agents[self._episode.boat]
         if more:
-            self.infos[self.agent_selection]["action_mask"] = ACTION_MASK.copy()
+            self.infos[self.agent_selection]["action_mask"] = ACTION_MASK
         else:
             metrics = self._episode.summary()
             self.infos = {a: dict(metrics) for a in self.agents}
@@ -116,10 +118,12 @@ class raw_env(AECEnv):
         self.rewards = {a: 0.0 for a in self.agents}
         self.rewards[agent] = reward
         if more:
-            self.infos = {a: {} for a in self.agents}
-            self.infos[agent] = decided
-            self.agent_selection = self.agents[self._episode.boat]
-            self.infos[self.agent_selection]["action_mask"] = ACTION_MASK.copy()
+            infos = self.infos
+            infos[self._decided] = {}  # the previous decision's, now stale
+            infos[agent] = decided  # in place of its action mask
+            self._decided = agent
+            self.agent_selection = selected = self.agents[self._episode.boat]
+            infos[selected] = {**infos[selected], "action_mask": ACTION_MASK}
         else:
             metrics = self._episode.summary()
             self.terminations = {a: True for a in self.agents}

@@ -11,6 +11,7 @@ set of agents (SuperSuit's `pettingzoo_env_to_vec_env_v1`) apply.
 from __future__ import annotations
 
 import gymnasium
+import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
@@ -73,6 +74,12 @@ class parallel_env(ParallelEnv):
         self.observation_spaces = {a: space for a in self.possible_agents}
         self.action_spaces = {a: spaces.Discrete(2) for a in self.possible_agents}
         self.state_space = observation_space(self._episode.team_nvec(), observation)
+        self._known = frozenset(self.possible_agents)
+        n = scenario.n_boats
+        # the action masks when boat b decides: _masks[b], one row per boat
+        self._masks = np.repeat(IGNORED_MASK[None, None], n, axis=0).repeat(n, axis=1)
+        self._masks[np.arange(n), np.arange(n)] = ACTION_MASK
+        self._masks.setflags(write=False)
 
     def observation_space(self, agent):
         return self.observation_spaces[agent]
@@ -84,15 +91,14 @@ class parallel_env(ParallelEnv):
         return as_observation(self._episode.team_view(), self._observation)
 
     def _observations(self) -> dict:
-        episode, kind = self._episode, self._observation
-        return {a: as_observation(episode.boat_view(b), kind)
-                for b, a in enumerate(self.possible_agents)}
+        views = as_observation(self._episode.boat_views(), self._observation)
+        return dict(zip(self.possible_agents, views))
 
     def _infos(self) -> dict:
         deciding = self._episode.boat
-        return {a: {"deciding": b == deciding,
-                    "action_mask": (ACTION_MASK if b == deciding else IGNORED_MASK).copy()}
-                for b, a in enumerate(self.possible_agents)}
+        masks = self._masks[deciding]
+        return {a: {"deciding": b == deciding, "action_mask": mask}
+                for b, a, mask in zip(range(len(masks)), self.possible_agents, masks)}
 
     def reset(self, seed=None, options=None):
         more = self._episode.start(seed)
@@ -110,21 +116,19 @@ class parallel_env(ParallelEnv):
         if not isinstance(actions, dict):
             raise TypeError(f"actions must be a dict of each boat's action, got "
                             f"{type(actions).__name__}")
-        unknown = sorted(set(actions) - set(self.agents))
-        if unknown:
-            raise ValueError(f"actions name boats that are not agents: {unknown}")
+        if not self._known.issuperset(actions):
+            raise ValueError(f"actions name boats that are not agents: "
+                             f"{sorted(set(actions) - self._known)}")
         for action in actions.values():
-            as_action(action)
+            if action.__class__ is not int or not 0 <= action <= 1:
+                as_action(action)
         agent = self.agents[self._episode.boat]
         if agent not in actions:
             raise ValueError(f"actions must hold the deciding boat's ({agent}) action, got "
                              f"actions for {sorted(actions)}")
         reward, more, decided = self._episode.decide(as_action(actions[agent]))
-        if self._reward == "team":
-            rewards = {a: reward for a in self.agents}
-        else:
-            rewards = {a: 0.0 for a in self.agents}
-            rewards[agent] = reward
+        rewards = dict.fromkeys(self.agents, reward if self._reward == "team" else 0.0)
+        rewards[agent] = reward
         observations = self._observations()
         if more:
             infos = self._infos()
@@ -132,8 +136,8 @@ class parallel_env(ParallelEnv):
             metrics = self._episode.summary()
             infos = {a: dict(metrics) for a in self.agents}
         infos[agent].update(decided)
-        terminations = {a: not more for a in self.agents}
-        truncations = {a: False for a in self.agents}
+        terminations = dict.fromkeys(self.agents, not more)
+        truncations = dict.fromkeys(self.agents, False)
         if not more:
             self.agents = []
         if self.render_mode == "human":

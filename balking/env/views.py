@@ -18,9 +18,12 @@ OBSERVATIONS = ("multidiscrete", "box")
 """The observation types: integers in a `MultiDiscrete`, or the same as a float32 `Box`."""
 
 ACTION_MASK = np.ones(2, np.int8)
-"""The deciding boat's action mask: joining and balking are always allowed."""
+ACTION_MASK.setflags(write=False)
+"""The deciding boat's action mask: joining and balking are always allowed (read-only,
+so that every info may hold this one array)."""
 
 IGNORED_MASK = np.array([1, 0], np.int8)
+IGNORED_MASK.setflags(write=False)
 """A boat's action mask in the parallel API when it is not deciding: its action is
 ignored, and the mask leaves one action (0) so that a masked sampler still has one."""
 

@@ -91,6 +91,8 @@ def as_action(action) -> int:
     ValueError
         If `action` is anything else, or not 0 or 1.
     """
+    if action.__class__ is int and 0 <= action <= 1:
+        return action
     if (isinstance(action, (int, np.integer)) or isinstance(action, np.ndarray)
             and action.shape == () and np.issubdtype(action.dtype, np.integer)):
         value = int(action)
@@ -149,7 +151,12 @@ class Stepper:
         self.over = True
         n = scenario.n_boats
         self._tasks = np.zeros(n, np.int64)
+        self._tasks_now = False
         self._team = np.zeros(2 + 2 * n + len(self.features), np.int64)
+        self._arrays = (*self.model, *self.sim)
+        self._ints = self.sim.ints
+        self._n_events = scenario.n_events
+        self._nq_system = scenario.nq_counts == "system"
 
     def start(self, seed: int | None) -> bool:
         """Begin the next episode (the first of `seed`'s streams if given, of fresh
@@ -162,58 +169,64 @@ class Stepper:
         if self.half_width > 0:
             u = self.rngs.noise.random(2)
             self.factors = tuple((1.0 + self.half_width * (2.0 * u - 1.0)).tolist())
-        more = kernel.reset(*self.model, *self.sim, self.rngs.environment, 0, *self.factors)
+        more = kernel.reset(*self._arrays, self.rngs.environment, 0, *self.factors)
         self.over = not more
+        self._tasks_now = False
         return more
 
     def act(self, action: int) -> tuple[float, bool]:
         """The deciding boat's action (0 or 1, `as_action`): the decision's reward and
         whether another decision follows."""
-        reward, more = kernel.step(*self.model, *self.sim, action)
+        reward, more = kernel.step(*self._arrays, action)
         if more == kernel.NEW_PAGE:
-            more = kernel.resume(*self.model, *self.sim, self.rngs.overflow)
+            more = kernel.resume(*self._arrays, self.rngs.overflow)
         self.over = not more
-        return float(reward), bool(more)
+        self._tasks_now = False
+        return reward, more == 1
 
     def decide(self, action: int) -> tuple[float, bool, dict]:
         """`act`, with what the decision was: the event it answered, the N_q the boat
         saw and its outcome (`OUTCOMES`)."""
-        event, n_q, failures = self.event, self.n_q(), self.failures
+        ints = self._ints
+        event, n_q = ints.item(kernel.I_EVENT), ints.item(kernel.I_NQ)
+        failures = ints.item(kernel.I_FAILURES)
         reward, more = self.act(action)
-        outcome = OUTCOMES[0] if action == 0 else OUTCOMES[1 + (self.failures > failures)]
+        outcome = (OUTCOMES[0] if action == 0 else
+                   OUTCOMES[2] if ints.item(kernel.I_FAILURES) != failures else OUTCOMES[1])
         return reward, more, {"event": event, "n_q": n_q, "outcome": outcome}
 
     @property
     def boat(self) -> int:
         """The deciding boat."""
-        return int(self.sim.ints[kernel.I_BOAT])
+        return self._ints.item(kernel.I_BOAT)
 
     @property
     def event(self) -> int:
         """The type of the event striking the deciding boat."""
-        return int(self.sim.ints[kernel.I_EVENT])
+        return self._ints.item(kernel.I_EVENT)
 
     @property
     def failures(self) -> int:
         """The episode's failures so far."""
-        return int(self.sim.ints[kernel.I_FAILURES])
+        return self._ints.item(kernel.I_FAILURES)
 
     @property
     def decision(self) -> int:
         """The decisions made so far in the episode (the next one's index)."""
-        return int(self.sim.ints[kernel.I_DECISIONS])
+        return self._ints.item(kernel.I_DECISIONS)
 
     def tasks(self) -> np.ndarray:
-        """Each boat's tasks left now (a buffer, overwritten by the next call)."""
-        model, sim = self.model, self.sim
-        kernel.every_tasks_left(model.cfg, sim.boats, sim.clocks, sim.floats, self._tasks)
+        """Each boat's tasks left now (a buffer, rewritten once the episode moves on)."""
+        if not self._tasks_now:
+            model, sim = self.model, self.sim
+            kernel.every_tasks_left(model.cfg, sim.boats, sim.clocks, sim.floats, self._tasks)
+            self._tasks_now = True
         return self._tasks
 
     def n_q(self) -> int:
         """The queue size a boat sees now (as `Scenario.nq_counts` says)."""
-        i = self.sim.ints
-        return int(i[kernel.I_QUEUED] + (i[kernel.I_BUSY] if self.scenario.nq_counts
-                                          == "system" else 0))
+        i = self._ints
+        return i.item(kernel.I_QUEUED) + (i.item(kernel.I_BUSY) if self._nq_system else 0)
 
     def boat_nvec(self) -> list[int]:
         """The number of values of each entry of `boat_view`."""
@@ -223,9 +236,20 @@ class Stepper:
     def boat_view(self, b: int) -> np.ndarray:
         """What boat b observes: the type of the event striking it (n_events if it is not
         deciding), its tasks left and N_q; what an IL-O learner observes."""
-        deciding = not self.over and b == self.boat
-        event = self.event if deciding else self.scenario.n_events
-        return np.array([event, self.tasks()[b], self.n_q()], dtype=np.int64)
+        i = self._ints
+        event = (i.item(kernel.I_EVENT) if not self.over and b == i.item(kernel.I_BOAT)
+                 else self._n_events)
+        return np.array((event, self.tasks().item(b), self.n_q()), dtype=np.int64)
+
+    def boat_views(self) -> np.ndarray:
+        """Every boat's `boat_view`, one row each (a new array)."""
+        views = np.empty((self.scenario.n_boats, 3), np.int64)
+        views[:, 0] = self.scenario.n_events
+        if not self.over:
+            views[self.boat, 0] = self.event
+        views[:, 1] = self.tasks()
+        views[:, 2] = self.n_q()
+        return views
 
     def team_nvec(self) -> list[int]:
         """The number of values of each entry of `team_view`."""
