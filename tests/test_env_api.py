@@ -310,3 +310,23 @@ def step(e):
     if not e.agents:
         e.reset()
     return e.rewards.get(agent, 0.0)
+
+
+def test_gymnasium_vector_envs_and_wrappers_run_the_registered_ids():
+    vec = gymnasium.make_vec("balking/TeamFlat-v0", num_envs=3, vectorization_mode="sync")
+    observations, infos = vec.reset(seed=[0, 1, 2])
+    assert observations.shape == (3, vec.single_observation_space.shape[0])
+    ends = 0
+    for _ in range(60):
+        observations, rewards, terminated, truncated, infos = vec.step(np.zeros(3, np.int64))
+        ends += terminated.sum()
+        assert not truncated.any()
+    assert ends >= 3
+    wrapped = gymnasium.wrappers.RecordEpisodeStatistics(
+        gymnasium.wrappers.FlattenObservation(gymnasium.make("balking/Team-v0")))
+    wrapped.reset(seed=0)
+    done = False
+    while not done:
+        _, _, done, _, info = wrapped.step(0)
+    assert info["episode"]["l"] == info["decisions"]
+    assert info["episode"]["r"] == pytest.approx(info["team_reward"])
