@@ -177,20 +177,21 @@ class Stepper:
     def act(self, action: int) -> tuple[float, bool]:
         """The deciding boat's action (0 or 1, `as_action`): the decision's reward and
         whether another decision follows."""
-        reward, more = kernel.step(*self._arrays, action)
-        if more == kernel.NEW_PAGE:
-            more = kernel.resume(*self._arrays, self.rngs.overflow)
-        self.over = not more
-        self._tasks_now = False
-        return reward, more == 1
+        reward, more, _ = self.decide(action)
+        return reward, more
 
     def decide(self, action: int) -> tuple[float, bool, dict]:
-        """`act`, with what the decision was: the event it answered, the N_q the boat
-        saw and its outcome (`OUTCOMES`)."""
+        """`act`, with what the decision was: the event it answered, the N_q the boat saw
+        and its outcome (`OUTCOMES`)."""
         ints = self._ints
         event, n_q = ints.item(kernel.I_EVENT), ints.item(kernel.I_NQ)
         failures = ints.item(kernel.I_FAILURES)
-        reward, more = self.act(action)
+        reward, more = kernel.step(*self._arrays, action)
+        if more == kernel.NEW_PAGE:
+            more = kernel.resume(*self._arrays, self.rngs.overflow)
+        more = more == 1
+        self.over = not more
+        self._tasks_now = False
         outcome = (OUTCOMES[0] if action == 0 else
                    OUTCOMES[2] if ints.item(kernel.I_FAILURES) != failures else OUTCOMES[1])
         return reward, more, {"event": event, "n_q": n_q, "outcome": outcome}
@@ -239,7 +240,9 @@ class Stepper:
         i = self._ints
         event = (i.item(kernel.I_EVENT) if not self.over and b == i.item(kernel.I_BOAT)
                  else self._n_events)
-        return np.array((event, self.tasks().item(b), self.n_q()), dtype=np.int64)
+        n_q = i.item(kernel.I_QUEUED) + (i.item(kernel.I_BUSY) if self._nq_system else 0)
+        tasks = self._tasks if self._tasks_now else self.tasks()
+        return np.array((event, tasks.item(b), n_q), dtype=np.int64)
 
     def boat_views(self) -> np.ndarray:
         """Every boat's `boat_view`, one row each (a new array)."""
