@@ -53,7 +53,7 @@ class raw_env(AECEnv):
         The boat that just decided: `event`, `n_q` (what it saw) and `outcome` ("join",
         "balk" or "fail"); the boat now deciding: `action_mask` (all ones: both actions
         are always allowed). At the episode's end every boat's info holds the episode's
-        metrics (`balking.METRICS`).
+        metrics (`balking.METRICS`) and its generating `lam` and `mu`.
     Seeding
         `reset(seed=s)` starts the streams of seed s; each further `reset()` is the next
         episode of the same streams.

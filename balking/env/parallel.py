@@ -46,8 +46,8 @@ class parallel_env(ParallelEnv):
     Infos
         Each boat's `deciding` (bool) and `action_mask`; the boat that just decided also
         gets `event`, `n_q` and `outcome`; at the episode's end every boat's info holds
-        the episode's metrics (`balking.METRICS`) and its
-        generating `lam` and `mu`, and every boat is terminated.
+        the episode's metrics (`balking.METRICS`) and its generating `lam` and `mu`,
+        and every boat is terminated.
 
     Example
     -------

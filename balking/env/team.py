@@ -47,7 +47,7 @@ class TeamEnv(gymnasium.Env):
         At reset and at each step `action_mask` (all ones: both actions are always
         allowed); at each step the decision's `boat`, `event`, `n_q` (what it saw) and
         `outcome` ("join", "balk" or "fail"); at the episode's end also its metrics
-        (`balking.METRICS`).
+        (`balking.METRICS`) and its generating `lam` and `mu`.
     Seeding
         `reset(seed=s)` starts the streams of seed s; each further `reset()` is the next
         episode of the same streams.
