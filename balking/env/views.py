@@ -50,6 +50,7 @@ def as_observation(view: np.ndarray, observation: str) -> np.ndarray:
 
 
 def check_render_mode(render_mode, modes) -> None:
+    """Refuse a `render_mode` that is neither None nor one of `modes` (ValueError)."""
     if render_mode not in (None, *modes):
         raise ValueError(f"render_mode must be None or one of {list(modes)}, got "
                          f"{render_mode!r}")
