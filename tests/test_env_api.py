@@ -200,17 +200,17 @@ def test_the_team_view_features_and_infos():
     boats = raw_env(s, streams="test")
     observation, info = team.reset(seed=2)
     boats.reset(seed=2)
-    assert team.observation_space.nvec[-2:].tolist() == [s.capacity + 1,
-                                                          s.episode_events + 1]
+    assert team.observation_space.nvec[-2:].tolist() == [s.episode_events + 1,
+                                                          s.capacity + 1]
     np.testing.assert_array_equal(info["action_mask"], [1, 1])
     step, done = 0, False
     while not done:
         agent = boats.agent_selection
         seen = boats.observe(agent)
-        n_q, decision = observation[-2:]
+        decision, n_q = observation[-2:]
         assert (n_q, decision) == (seen[2], step)
         assert observation[0] == int(agent.split("_")[1]) and observation[1] == seen[0]
-        np.testing.assert_array_equal(boats.state(), observation)
+        np.testing.assert_array_equal(boats.state(), np.r_[observation[:-2], n_q, decision])
         action = step % 2
         observation, reward, done, truncated, info = team.step(action)
         boats.step(action)
@@ -270,7 +270,8 @@ def test_noise_draws_the_factors_evaluate_draws():
                                         ({"noise": 1.0}, r"noise must be in \[0, 1\)"),
                                         ({"noise_scale": "sd"}, "noise_scale must be one of"),
                                         ({"observation": "dict"}, "observation must be one of"),
-                                        ({"features": ("tasks",)}, "features must be one of")])
+                                        ({"features": ("tasks",)}, "features must be one of"),
+                                        ({"features": ("n_q", "n_q")}, "features must be distinct")])
 def test_bad_options_are_refused_by_name(bad, match):
     for make in (TeamEnv, raw_env, parallel_env):
         if "features" in bad and make is not TeamEnv:

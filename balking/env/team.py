@@ -27,8 +27,9 @@ class TeamEnv(gymnasium.Env):
     observation : {"multidiscrete", "box"}
         The observation as `MultiDiscrete`, or the same values as a float32 `Box`.
     features : tuple of str
-        Entries appended to the observation: "n_q" (the N_q the deciding boat sees,
-        which Naor's rule needs) and "decision" (the decisions made so far).
+        Entries appended to the observation, in the order given: "n_q" (the N_q the
+        deciding boat sees, which Naor's rule needs), "decision" (the decisions made so
+        far).
 
     Observation
         `[boat, event, status_0, tasks_0, ..., status_{n-1}, tasks_{n-1}, *features]` in

@@ -121,7 +121,7 @@ class Stepper:
         `evaluate`'s noise on the generating lam and mu (`noise_half_width`): each
         episode draws its factors from the seed's noise stream, as `evaluate` does.
     features : tuple of str
-        The optional entries of `team_view` (`TEAM_FEATURES`).
+        The optional entries of `team_view` (`TEAM_FEATURES`), in the order given.
 
     Raises
     ------
@@ -142,7 +142,9 @@ class Stepper:
         features = tuple(features) if not isinstance(features, str) else (features,)
         for feature in features:
             check_choice("features", feature, TEAM_FEATURES)
-        self.features = tuple(f for f in TEAM_FEATURES if f in features)
+        if len(set(features)) != len(features):
+            raise ValueError(f"features must be distinct, got {features!r}")
+        self.features = features
         self.scenario = scenario
         self.model = environment(scenario)
         self.sim = kernel.new_sim(self.model)
