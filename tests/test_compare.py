@@ -49,6 +49,9 @@ def test_the_exact_optimum_is_a_reference_where_it_is_solved(table):
     # FIFO simulated agrees with its exact expectation (6 seeds x 20 episodes, 4 sem)
     fifo = policy_value(QUEUE_ONLY, AlwaysJoin().join_table(QUEUE_ONLY))[0]
     assert abs(exact.mean - fifo) <= 4 * exact.sem
+    idle = row(table, "join always", "idle_time", "exact optimum")
+    assert idle.difference == pytest.approx(idle.mean - solve(QUEUE_ONLY, "idle_time").idle_time)
+    assert idle.difference >= -4 * idle.sem  # nothing beats the optimum, but by chance
     assert set(table.reference) == set(REFERENCES)
     assert set(table.policy) == {"join always", "balk always", *REFERENCES[:-1]}
     assert exactly_solved(QUEUE_ONLY) and not exactly_solved(Scenario())
@@ -63,3 +66,5 @@ def test_bad_arguments_are_refused_by_name():
         comparison(QUEUE_ONLY, {"x": lambda o: 0}, seeds=[0, 1000])
     with pytest.raises(ValueError, match="seeds must be at least 2 seeds"):
         comparison(QUEUE_ONLY, {"x": lambda o: 0}, seeds=[3])
+    with pytest.raises(ValueError, match="metrics must be one of"):
+        comparison(QUEUE_ONLY, {"x": lambda o: 0}, metrics=["reward"])

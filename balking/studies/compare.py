@@ -2,8 +2,8 @@
 
 `comparison` runs each policy given (a callable, an `ExternalPolicy`, a fixed policy or a
 trained learner) and the references (FIFO, Naor, IL-O and TL trained as in the paper, the
-best threshold rule found by search, and the exact optimum where the queue-only problem
-is solved) on the test streams of the same seeds, and returns each policy's mean and
+best threshold rule by team reward found by search, and the exact optimum of each metric
+where the queue-only problem is solved) on the test streams of the same seeds, and returns each policy's mean and
 standard error over seeds, and its paired difference from each reference (common random
 numbers: the same seed's episodes).
 """
@@ -18,7 +18,8 @@ import pandas as pd
 
 from ..agents.policies import AlwaysJoin, NaorPolicy
 from ..exact.optimal import SOLVED_PROCESSES, MAX_BOATS, solve
-from ..model.checks import check_int, require
+from ..model.checks import check_choice, check_int, require
+from ..model.kernel import METRICS as ALL_METRICS
 from ..model.scenario import check_scenario
 from ..simulation.runners import evaluate, seed_list, train
 from .ceilings import SEARCH_SEEDS, best_rules
@@ -59,7 +60,9 @@ def comparison(scenario, policies: Mapping, episodes: int = 30, seeds=30,
     train_episodes : int
         Learning episodes per seed of IL-O and TL (the paper's 4000).
     metrics : iterable of str
-        The metrics compared (columns of `evaluate`'s table).
+        The metrics compared (of `balking.METRICS`); the exact optimum of a metric is the
+        expectation under the policy optimal for it (`balking.exact.optimal.solve`),
+        known for the team reward, the idle and the waiting time.
 
     Returns
     -------
@@ -93,7 +96,8 @@ def comparison(scenario, policies: Mapping, episodes: int = 30, seeds=30,
     shared = sorted(set(seeds) & set(SEARCH_SEEDS))
     require(not shared, "seeds", f"seeds other than the search's {list(SEARCH_SEEDS)}",
             shared)
-    metrics = list(metrics)
+    metrics = [check_choice("metrics", m, ALL_METRICS) for m in metrics]
+    require(len(metrics) > 0, "metrics", "a non-empty sequence of metrics", metrics)
     per_seed = {}
     runs = {**policies, "FIFO": AlwaysJoin(), "Naor": NaorPolicy()}
     for name in ("IL-O", "TL"):
@@ -103,14 +107,12 @@ def comparison(scenario, policies: Mapping, episodes: int = 30, seeds=30,
     runs["best threshold rule"] = best_rules(scenario, "team_reward")[0]
     for name, policy in runs.items():
         frame = evaluate(scenario, policy, episodes, seeds=seeds)
-        missing = sorted(set(metrics) - set(frame.columns))
-        require(not missing, "metrics", "columns of evaluate's table", missing)
         per_seed[name] = frame.groupby("seed")[metrics].mean().loc[seeds]
     exact = None
-    if exactly_solved(scenario):
-        optimum = solve(scenario, "team_reward")
-        exact = {"team_reward": optimum.value, "idle_time": optimum.idle_time,
-                 "wait_time": optimum.wait_time}
+    if exactly_solved(scenario):  # each objective's optimum, by the policy optimal for it
+        exact = {"team_reward": solve(scenario, "team_reward").value,
+                 "idle_time": solve(scenario, "idle_time").idle_time,
+                 "wait_time": solve(scenario, "wait_time").wait_time}
     rows = []
     for name, table in per_seed.items():
         for metric in metrics:
