@@ -223,14 +223,32 @@ def test_the_team_view_features_and_infos():
 
 
 def test_the_aec_infos_carry_the_decision_and_the_mask():
-    e = raw_env(Scenario(), streams="test")
+    """A boat meets its decision's outcome at its next turn, with the decision's reward."""
+    s = Scenario()
+    e = raw_env(s, streams="test")
     e.reset(seed=1)
     first = e.agent_selection
     np.testing.assert_array_equal(e.infos[first]["action_mask"], [1, 1])
-    e.step(1)
-    assert e.infos[first]["outcome"] in ("balk", "fail") and "n_q" in e.infos[first]
-    np.testing.assert_array_equal(e.infos[e.agent_selection]["action_mask"], [1, 1])
     assert e.state_space.contains(e.state())
+    last, turns = {}, 0
+    for agent in e.agent_iter():
+        observation, reward, done, truncated, info = e.last()
+        if done:
+            e.step(None)
+            continue
+        np.testing.assert_array_equal(info["action_mask"], [1, 1])
+        if agent in last:
+            action, n_q = last[agent]
+            assert info["n_q"] == n_q
+            expected = {0: s.reward_join(n_q), 1: s.R_T if info["outcome"] == "balk"
+                        else s.reward_fail(n_q)}[action]
+            assert info["outcome"] in (("join",) if action == 0 else ("balk", "fail"))
+            assert reward == pytest.approx(expected)
+            turns += 1
+        action = turns % 2
+        last[agent] = (action, observation[2])
+        e.step(action)
+    assert turns > 5
 
 
 def test_the_box_observation_holds_the_same_values():

@@ -50,9 +50,11 @@ class raw_env(AECEnv):
         The decision's reward (`Scenario.reward_join`, `reward_fail`, R_T) goes to the
         acting boat, 0 to the others; a boat collects it at its next turn (`last()`).
     Infos
-        The boat that just decided: `event`, `n_q` (what it saw) and `outcome` ("join",
-        "balk" or "fail"); the boat now deciding: `action_mask` (all ones: both actions
-        are always allowed). At the episode's end every boat's info holds the episode's
+        Each boat's holds what its latest decision was: `event`, `n_q` (what it saw) and
+        `outcome` ("join", "balk" or "fail"), which it meets at its next turn (`last()`)
+        with the decision's reward; the boat now deciding's also holds `action_mask` (all
+        ones: both actions are always allowed). At the episode's end every boat's info
+        holds the episode's
         metrics (`balking.METRICS`) and its generating `lam` and `mu`.
     Seeding
         `reset(seed=s)` starts the streams of seed s; each further `reset()` is the next
@@ -99,7 +101,7 @@ class raw_env(AECEnv):
         self.terminations = {a: not more for a in self.agents}
         self.truncations = {a: False for a in self.agents}
         self.infos = {a: {} for a in self.agents}
-        self.agent_selection = self._decided = self.agents[self._episode.boat]
+        self.agent_selection = self.agents[self._episode.boat]
         if more:
             self.infos[self.agent_selection]["action_mask"] = ACTION_MASK
         else:
@@ -119,9 +121,7 @@ class raw_env(AECEnv):
         self.rewards[agent] = reward
         if more:
             infos = self.infos
-            infos[self._decided] = {}  # the previous decision's, now stale
-            infos[agent] = decided  # in place of its action mask
-            self._decided = agent
+            infos[agent] = decided  # in place of its action mask, until it decides again
             self.agent_selection = selected = self.agents[self._episode.boat]
             infos[selected] = {**infos[selected], "action_mask": ACTION_MASK}
         else:
