@@ -91,13 +91,15 @@ def test_each_module_imports_only_what_its_requirements_declare(module):
     assert not missing, f"{module.name} imports {missing}, not declared for it"
 
 
-def test_the_extras_are_declared_and_all_takes_them_all():
+def test_the_extras_are_declared_and_all_takes_them_all_but_the_deep_rl_one():
     extras = {name: names(reqs) for name, reqs in PYPROJECT["optional-dependencies"].items()}
     assert {"matplotlib", "seaborn"} <= extras["figures"]
     assert {"jupyter", "papermill", "ipywidgets", "ipykernel", "matplotlib"} <= extras["notebooks"]
     assert {"gymnasium", "pettingzoo"} <= extras["env"]
     assert {"pytest", "nbval", "hypothesis", "nbformat", "papermill"} <= extras["test"]
-    assert set().union(*extras.values()) == extras["all"]
+    heavy = extras["rl"] - extras["env"]  # torch comes only when asked for by name
+    assert set().union(*extras.values()) - heavy == extras["all"]
+    assert "stable-baselines3" in heavy and not heavy & extras["all"]
 
 
 @pytest.fixture(scope="module")

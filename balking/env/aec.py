@@ -4,7 +4,6 @@ the one an event struck, as in the model."""
 from __future__ import annotations
 
 import gymnasium
-import numpy as np
 from gymnasium import spaces
 from pettingzoo import AECEnv
 from pettingzoo.utils import wrappers

@@ -33,7 +33,7 @@ except ImportError as missing:
                       f"'figures' extra ({missing}): pip install \"balking[figures]\"",
                       name=missing.name) from missing
 
-from ..store.paths import ROOT, output_root
+from ..store.paths import output_root
 
 PALETTE = {"TL": "#0072B2", "IL-U": "#E69F00", "IL-O": "#009E73", "FIFO": "#D55E00",
            "SJF": "#CC79A7", "Naor": "#56B4E9", "always-balk": "#999999",

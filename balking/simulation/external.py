@@ -21,10 +21,11 @@ import numpy as np
 import pandas as pd
 
 from ..model import kernel
-from ..model.checks import check_choice, check_int, is_int, is_real
+from ..model.checks import check_choice, is_int
 from ..model.kernel import environment
 from ..model.scenario import Scenario
 from ..model.streams import PHASES, streams
+from .arguments import COUNTS, episode_count, noise_half_width, seed_list
 
 STATUS_NAMES = ("A", "W", "F")
 """How `Stepper.text` writes a boat's status (autonomy, waiting, failed)."""
@@ -38,40 +39,6 @@ VIEWS = ("boat", "team")
 TEAM_FEATURES = ("n_q", "decision")
 """Optional entries of the team's view: the N_q the deciding boat sees, the decision's
 index in the episode."""
-
-NOISE_SCALES = ("half-width", "stdev")
-"""What a noise level a means (as in `evaluate`): the half-width of the uniform factor
-1 + U(-a, a) on lam and on mu, or its standard deviation (a half-width of a sqrt(3))."""
-
-
-def noise_half_width(noise, noise_scale: str = "half-width") -> float:
-    """The half-width h of the factors 1 + U(-h, h) that noise level `noise` draws.
-
-    Parameters
-    ----------
-    noise : float
-        The noise level, >= 0; the rates must stay positive, so h < 1.
-    noise_scale : {"half-width", "stdev"}
-        What `noise` is: h itself, or the factor's standard deviation (h = noise sqrt(3)).
-
-    Returns
-    -------
-    float
-        h, 0.0 without noise.
-
-    Raises
-    ------
-    ValueError
-        If `noise_scale` is not one of `NOISE_SCALES` or `noise` is out of range.
-    """
-    check_choice("noise_scale", noise_scale, NOISE_SCALES)
-    half_width = noise * (3 ** 0.5 if noise_scale == "stdev" else 1.0) if is_real(noise) else -1
-    if not (is_real(noise) and noise >= 0 and half_width < 1.0):
-        bound = "1" if noise_scale == "half-width" else "1/sqrt(3)"
-        raise ValueError(f"noise must be in [0, {bound}) with noise_scale={noise_scale!r} "
-                         f"(the rates must stay > 0), got {noise!r}")
-    return float(half_width)
-
 
 def as_action(action) -> int:
     """`action` as 0 (join) or 1 (balk): what Gymnasium's `Discrete(2).contains` accepts.
@@ -346,10 +313,6 @@ class ExternalPolicy:
             raise ValueError(f"name must be a non-empty string, got {self.name!r}")
 
 
-COUNTS = ("joins", "balks", "failures", "decisions", "max_in_system", "tasks_done")
-"""The metrics that are counts: integer columns in a result table."""
-
-
 def evaluate_external(scenario: Scenario, policy, episodes: int = 30,
                       seeds: int | Iterable[int] = 30, noise: float = 0.0,
                       noise_scale: str = "half-width") -> pd.DataFrame:
@@ -388,15 +351,8 @@ def evaluate_external(scenario: Scenario, policy, episodes: int = 30,
             raise TypeError(f"policy must be a callable or an ExternalPolicy, got "
                             f"{type(policy).__name__}")
         policy = ExternalPolicy(policy, name=getattr(policy, "__name__", "external"))
-    episodes = check_int("episodes", episodes, 1)
-    if is_int(seeds):
-        seeds = list(range(check_int("seeds", seeds, 1)))
-    else:
-        seeds = list(seeds) if isinstance(seeds, Iterable) and not isinstance(seeds, str) else []
-        if (not seeds or not all(is_int(s) and s >= 0 for s in seeds)
-                or len(set(seeds)) != len(seeds)):
-            raise ValueError(f"seeds must be a count >= 1 or distinct non-negative "
-                             f"integers, got {seeds!r}")
+    episodes = episode_count(episodes)
+    seeds = seed_list(seeds, episodes)
     stepper = Stepper(scenario, "test", noise, noise_scale, policy.features)
     view = (stepper.team_view if policy.view == "team"
             else lambda: stepper.boat_view(stepper.boat))

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import os
-from collections.abc import Iterable, Sized
+from collections.abc import Iterable
 from dataclasses import fields
 from concurrent.futures import ThreadPoolExecutor
 
@@ -23,9 +23,10 @@ from ..model.kernel import environment
 from ..store import cache
 from ..agents.learners import KeptArrays, QLearner, state_radices
 from ..agents.policies import Policy
-from ..model.scenario import SCHEDULABLE, Scenario, Schedule, is_int, is_real, as_schedule
-from ..model.checks import check_memory, int_text
+from ..model.scenario import SCHEDULABLE, Scenario, Schedule, as_schedule
+from ..model.checks import check_memory
 from ..model.streams import streams
+from .arguments import COUNTS, episode_count, noise_half_width, seed_list
 from .external import ExternalPolicy, evaluate_external
 
 CHUNK = 50_000
@@ -36,84 +37,10 @@ call: each call costs some 30 microseconds of the arguments' checks, and the loo
 some 0.1 ms slower after each return to Python (80 calls of 250 episodes of the paper's
 scenario take 15 % longer than one)."""
 
-COUNTS = ("joins", "balks", "failures", "decisions", "max_in_system", "tasks_done")
-
 MEMO_TABLE_BYTES = 2**23
 """A training run is kept by `balking.store.cache.remembered` only if its table, as kept
 (`KeptArrays`: a sparse table's rows in use), is no larger: the independent learners'
 are, and the team learner's up to some 16 000 episodes (about 1.5 MiB after 4000)."""
-
-NOISE_SCALES = ("half-width", "stdev")
-"""What a noise level a means: the half-width of the uniform factor 1 + U(-a, a), or its
-standard deviation (a half-width of a sqrt(3))."""
-
-_FRAME_BYTES = 8 * (5 + len(kernel.METRICS))
-"""Bytes of one row of a runner's table."""
-
-
-SEED_BYTES = 36
-"""Bytes a seed takes in a list of seeds (a pointer and an int object): `seed_list` checks
-the list's size against `MEMORY_LIMIT` before making it."""
-
-
-def seed_list(seeds, episodes: int | None = None) -> list[int]:
-    """The seeds of a run: 0 .. seeds - 1 for a count, else the given seeds.
-
-    Parameters
-    ----------
-    seeds : int or iterable of int
-        A count >= 1, or distinct non-negative integers.
-    episodes : int, optional
-        The run's episodes per seed: the size of its result table is then checked too
-        (`_check_size`), before the list of seeds is made.
-
-    Returns
-    -------
-    list of int
-
-    Raises
-    ------
-    ValueError
-        If `seeds` is neither, or if the list (or the run's table) would need more memory
-        than is allowed, with the memory it would need; nothing is allocated before.
-    """
-    count = seeds if is_int(seeds) else len(seeds) if isinstance(seeds, Sized) else None
-    if count is not None and count >= 1:
-        if episodes is not None:
-            _check_size(episodes, int(count))
-        given = f"seeds = {int_text(seeds)}" if is_int(seeds) else "seeds"
-        check_memory(int(count) * SEED_BYTES, f"{given} (a list of {int_text(count)} seeds)")
-    if is_int(seeds):
-        if seeds < 1:
-            raise ValueError(f"seeds must be a count >= 1 or a list of seeds, got {seeds}")
-        return list(range(int(seeds)))
-    out = list(seeds) if isinstance(seeds, Iterable) and not isinstance(seeds, str) else []
-    if (not out or not all(is_int(s) and s >= 0 for s in out)
-            or len(set(out)) != len(out)):
-        raise ValueError(f"seeds must be a count >= 1 or distinct non-negative integers, "
-                         f"got {seeds!r}")
-    if episodes is not None and count is None:
-        _check_size(episodes, len(out))
-    return [int(s) for s in out]
-
-
-def _episodes(episodes) -> int:
-    if not is_int(episodes) or episodes < 1:
-        raise ValueError(f"episodes must be an integer >= 1, got {episodes!r}")
-    return int(episodes)
-
-
-def _check_size(episodes: int, n_seeds: int) -> None:
-    """Refuse a run of `n_seeds` seeds whose table would not fit in half the machine's
-    memory."""
-    need = episodes * n_seeds * _FRAME_BYTES
-    limit = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") // 2
-    if need > limit:
-        raise ValueError(f"episodes x seeds = {episodes} x {n_seeds} rows need about "
-                         f"{need / 2**30:.1f} GiB for the result table, more than half this "
-                         f"machine's memory ({limit / 2**30:.1f} GiB): run fewer episodes "
-                         f"or seeds per call")
-
 
 def _show_progress(progress: bool | None) -> bool:
     """Whether to draw a progress bar: `progress` when given, else only with
@@ -230,7 +157,7 @@ def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,
     if not isinstance(learner, QLearner):
         raise TypeError(f"learner must be a QLearner, got {type(learner).__name__}")
     schedule = as_schedule(scenario)
-    episodes = _episodes(episodes)
+    episodes = episode_count(episodes)
     seeds = seed_list(seeds, episodes)
     _check_tables(learner, schedule.base, training=True)
     tables = {seed: learner.table(seed, schedule.base) for seed in seeds}
@@ -290,15 +217,9 @@ def evaluate(scenario: Scenario | Schedule, policy: Policy | QLearner, episodes:
             callable(policy) and not isinstance(policy, (Policy, QLearner))):
         return evaluate_external(scenario, policy, episodes, 30 if seeds is None else seeds,
                                  noise, noise_scale)
-    if noise_scale not in NOISE_SCALES:
-        raise ValueError(f"noise_scale must be one of {NOISE_SCALES}, got {noise_scale!r}")
-    half_width = noise * (3 ** 0.5 if noise_scale == "stdev" else 1.0) if is_real(noise) else -1
-    if not (is_real(noise) and noise >= 0 and half_width < 1.0):
-        bound = "1" if noise_scale == "half-width" else "1/sqrt(3)"
-        raise ValueError(f"noise must be in [0, {bound}) with noise_scale={noise_scale!r} "
-                         f"(the rates must stay > 0), got {noise!r}")
+    half_width = noise_half_width(noise, noise_scale)
     schedule = as_schedule(scenario)
-    episodes = _episodes(episodes)
+    episodes = episode_count(episodes)
     if isinstance(policy, QLearner):
         if not policy.tables:
             raise ValueError(f"{policy.name} has not been trained: call train() first")

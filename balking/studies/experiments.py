@@ -19,7 +19,8 @@ import pandas as pd
 from ..store import cache
 from ..agents.learners import IndependentLearners, QLearner, TeamLearner
 from ..agents.policies import AlwaysBalk, AlwaysJoin, NaorPolicy
-from ..simulation.runners import NOISE_SCALES, seed_list, evaluate, train
+from ..simulation.arguments import NOISE_SCALES, seed_list
+from ..simulation.runners import evaluate, train
 from ..model.scenario import RATE_RANGE, Scenario, check_scenario, as_schedule
 from .stats import check_frame, column_list
 from ..model.checks import check_choice, check_int, check_real, require

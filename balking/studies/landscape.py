@@ -34,7 +34,8 @@ from .experiments import Runs, items_of, tagged, noise_test, per_seed
 from ..agents.learners import IndependentLearners
 from ..exact.optimal import SOLVED_PROCESSES
 from ..agents.policies import AlwaysJoin
-from ..simulation.runners import NOISE_SCALES, seed_list, evaluate, train
+from ..simulation.arguments import NOISE_SCALES, seed_list
+from ..simulation.runners import evaluate, train
 from ..model.scenario import EVENT_PROCESSES, NQ_CONVENTIONS, RATE_RANGE, READING_TERMS, Scenario
 from ..model.checks import check_choice, check_int, check_real
 
