@@ -2,37 +2,29 @@
 
 `bound(scenario, objective)` gives, for one objective of `balking.exact.optimal.OBJECTIVES`
 (the team reward, maximised; the idle or the waiting time, minimised), a value that no
-policy of the boats can pass in expectation over an episode. Two methods
-(`METHODS`, derived in docs/model.md, section "Upper bounds"):
+policy of the boats passes in expectation over an episode, by one of two methods
+(`METHODS`):
 
 "exact optimum" (`full_optimum`)
-    The full model under a FIFO operator, with events striking working boats only
-    ("autonomy" or "per-boat"), is a finite-horizon Markov decision process once boats
-    are told apart only by their state. Its state after a decision is the content of the
-    system in FIFO order, each request with its kind (a join's or a repair) and its
-    boat's tasks left, and the tasks left of every boat in autonomy (a multiset); at a
+    Backward induction over the full model with boats told apart by their state only,
+    under a FIFO operator and events that strike working boats only
+    (`SOLVED_PROCESSES`), up to `MAX_STATES` states (`state_count`). The state after a
+    decision is the content of the system in FIFO order (each request's kind and its
+    boat's tasks left) and the multiset of the tasks left of the boats in autonomy; at a
     decision, also the deciding boat's tasks left, the event type and the decisions left.
-    Task ends, services and events are exponential races, so this state is Markov, and
-    backward induction over it gives the best value of every policy that acts on the
-    model's history (the other boats' tasks, the queue's composition and order, the
-    decisions left, the clock: everything a boat or a team could observe), randomised or
-    not, shared by the boats or not. Between two decisions only task ends and service
-    ends happen until the next event; each lowers the total tasks left or the number of
-    requests, so the states form a directed acyclic graph, solved in one pass per stage. A
-    request's idle and waiting time are charged when it enters the system: under FIFO
-    its expected wait is the sum of the mean service times ahead of it (memorylessness),
-    and the drain after the last decision serves it whole.
+    Between two decisions task ends and service ends each lower the total tasks left or
+    the requests, so each stage is one pass over the states in that order. A request's
+    idle and waiting time are charged when it enters the system.
 "decision-wise" (`decision_bound`)
-    For any operator and event process: each decision's expected reward is at most the
-    better action's with the most favourable N_q it can see, and each request idles its
-    boat at least for its own service; the number of decisions is at least the number of
-    events the event clock counts while the boats' total work is done
-    (Wald's identity over the decisions, whose event types are drawn independently of the
-    past). Much weaker, it is what `bound` gives where the exact optimum is not solved.
+    For any operator and event process: each decision's best expected reward at the most
+    favourable N_q it can see, each request's own service as its least idle time, and the
+    least probability that each decision is reached (`decisions_reached`).
 
-`full_policy_value` evaluates, by the same recursion, a fixed policy table P(Join) by
-(event, tasks left, N_q) (`Policy.join_table`) shared by every boat: the expected values
-the simulator estimates.
+`full_policy_value` evaluates by the same recursion a fixed table P(Join) by (event, tasks
+left, N_q) shared by every boat (`Policy.join_table`): the expected values the simulator
+estimates. Why the state is Markov, why the idle and waiting time may be charged at entry,
+and the decision-wise relaxation's derivation: docs/model.md, section "Upper bounds of the
+size claims".
 """
 
 from __future__ import annotations
@@ -67,13 +59,26 @@ _METRICS = tuple(OBJECTIVES)
 
 @dataclass(frozen=True, eq=False)
 class Bound:
-    """A bound of one objective over every policy of a scenario.
+    """A bound of one objective over every policy of a scenario. Made by `bound`,
+    `full_optimum` and `decision_bound`.
 
-    `value` is the most team reward, or the least idle or waiting time, that any policy
-    can reach in expectation over an episode (starting with all boats in autonomy and an
-    empty queue). With `method` "exact optimum" it is reached, by the optimal policy,
-    whose expected team reward, idle and waiting time are `team_reward`, `idle_time` and
-    `wait_time`; with "decision-wise" these are NaN.
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario bounded.
+    objective : str
+        The objective bounded, a key of `balking.exact.optimal.OBJECTIVES`.
+    method : str
+        How the bound was obtained, one of `METHODS`.
+    value : float
+        The most team reward, or the least idle or waiting time, that any policy can
+        reach in expectation over an episode (starting with all boats in autonomy and an
+        empty queue). With `method` "exact optimum" it is reached, by the optimal policy.
+    team_reward, idle_time, wait_time : float, default NaN
+        The optimal policy's expected team reward, idle and waiting time of an episode
+        (method "exact optimum"); NaN for "decision-wise".
+    states : int, default 0
+        Post-decision states of the exact solution.
     """
 
     scenario: Scenario
@@ -95,9 +100,29 @@ def _compositions(total: int, parts: int):
 
 
 def state_count(n_boats: int, max_tasks: int) -> int:
-    """Post-decision states of the full model's exact solution: for k = 0 .. n_boats
-    requests in the system, (2 max_tasks)**k ordered contents (kind and tasks left of
-    each) times the multisets of tasks left 0 .. max_tasks of the n_boats - k others."""
+    """Post-decision states of the full model's exact solution.
+
+    For k = 0 .. n_boats requests in the system, (2 max_tasks)**k ordered contents (kind
+    and tasks left of each) times the multisets of tasks left 0 .. max_tasks of the
+    n_boats - k others.
+
+    Parameters
+    ----------
+    n_boats : int
+        Boats, >= 1.
+    max_tasks : int
+        The most tasks a boat has, >= 1.
+
+    Returns
+    -------
+    int
+        The number of states, to compare with `MAX_STATES` before building them.
+
+    Examples
+    --------
+    >>> state_count(5, 6)
+    457446
+    """
     return sum((2 * max_tasks) ** k * math.comb(n_boats - k + max_tasks, max_tasks)
                for k in range(n_boats + 1))
 
@@ -336,16 +361,38 @@ def full_policy_value(scenario: Scenario, join_prob) -> dict[str, float]:
 
 
 def decisions_reached(scenario: Scenario) -> np.ndarray:
-    """P(a decision i is reached) is at least the i-th entry, i = 1 .. episode_events,
-    whatever the policy.
+    """Lower bounds, whatever the policy, of the probability that each decision of an
+    episode is reached.
 
-    The event clock runs while some boat works ("autonomy"), while some boat has tasks
-    left ("any-boat"), or at lam / n_boats per working boat ("per-boat"). Until the last
-    task ends it has run at least S = max_b W_b (the first two) or sum_b W_b / n_boats
-    (the third), W_b the total work of boat b's tasks, a Gamma(tasks_b, task_time). The
-    i-th event comes when the clock reaches a Gamma(i, 1/lam) time A_i independent of
-    the works; so P(decision i) >= P(A_i < S). Tasks that never end: every decision is
-    reached.
+    P(decision i) >= P(A_i < S), with A_i ~ Gamma(i, 1/lam) the event clock's time of
+    the i-th event and S the least time the clock runs before the last task ends: max_b
+    W_b ("autonomy", "any-boat") or sum_b W_b / n_boats ("per-boat"), W_b ~
+    Gamma(tasks_b, task_time) the total work of boat b (docs/model.md, section "The
+    decision-wise bound"). Each entry is one numerical integral (`scipy.integrate.quad`),
+    lowered by 1e-9 and clipped to [0, 1].
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Any scenario.
+
+    Returns
+    -------
+    numpy.ndarray
+        Of length episode_events: entry i - 1 bounds P(decision i) from below; all ones
+        when tasks never end (``task_time = math.inf``).
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+
+    Examples
+    --------
+    >>> import math
+    >>> from balking import Scenario
+    >>> decisions_reached(Scenario(episode_events=3, task_time=math.inf))
+    array([1., 1., 1.])
     """
     s = check_scenario(scenario)
     D = s.episode_events
@@ -371,15 +418,11 @@ def decisions_reached(scenario: Scenario) -> np.ndarray:
 def decision_bound(scenario: Scenario, objective: str = "team_reward") -> Bound:
     """The decision-wise bound of `objective`, valid for any operator and event process.
 
-    Decision i (i = 1 .. episode_events) sees N_q <= i - 1 requests in the system (at
-    most n_boats - 1 unless events strike waiting boats; one fewer when N_q counts the
-    queue only). Its expected reward is at most r_i = sum_j mix_j max(R_S - t_serv,
-    p_fail_j (R_F mu_bar / lam_bar + N_q max) + (1 - p_fail_j) R_T); a request idles its
-    boat at least for its own service, so its expected idle time is at least
-    c = sum_j mix_j min(1 / mu, p_fail_j repair_factor / mu); a wait is at least 0. With
-    P(decision i) between `decisions_reached` and 1 (the event types independent of
-    whether it is reached), an episode's team reward is at most sum_i max(r_i, P_i r_i)
-    and its idle time at least c sum_i P_i.
+    With r_i the best expected reward of decision i at the most favourable N_q it can
+    see, c = sum_j mix_j min(1 / mu, p_fail_j repair_factor / mu) a decision's least
+    expected idle time and P_i from `decisions_reached`: the team reward is at most
+    sum_i max(r_i, P_i r_i), the idle time at least c sum_i P_i, the waiting time at
+    least 0 (derived in docs/model.md, section "The decision-wise bound").
 
     Parameters
     ----------
@@ -392,6 +435,19 @@ def decision_bound(scenario: Scenario, objective: str = "team_reward") -> Bound:
     -------
     Bound
         Method "decision-wise".
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    ValueError
+        For an unknown objective.
+
+    Examples
+    --------
+    >>> from balking import Scenario
+    >>> decision_bound(Scenario(), "wait_time").value
+    0.0
     """
     s = check_scenario(scenario)
     check_choice("objective", objective, _METRICS)
@@ -412,8 +468,30 @@ def decision_bound(scenario: Scenario, objective: str = "team_reward") -> Bound:
 
 
 def exactly_solved(scenario: Scenario) -> bool:
-    """Whether `bound` solves `scenario` exactly (FIFO, `SOLVED_PROCESSES`, at most
-    `MAX_STATES` states)."""
+    """Whether `bound` solves `scenario` exactly.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Any scenario.
+
+    Returns
+    -------
+    bool
+        True for a FIFO operator, an event process of `SOLVED_PROCESSES` and at most
+        `MAX_STATES` states (`state_count`).
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+
+    Examples
+    --------
+    >>> from balking import Scenario
+    >>> exactly_solved(Scenario()), exactly_solved(Scenario(discipline="sjf"))
+    (True, False)
+    """
     s = check_scenario(scenario)
     return (s.discipline == "fifo" and s.event_process in SOLVED_PROCESSES
             and state_count(s.n_boats, max(s.tasks)) <= MAX_STATES)
@@ -435,6 +513,15 @@ def bound(scenario: Scenario, objective: str = "team_reward") -> Bound:
     Returns
     -------
     Bound
+        Method "exact optimum" where `exactly_solved`, else "decision-wise". Kept for
+        the last 256 (scenario, objective) pairs.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    ValueError
+        For an unknown objective.
     """
     check_choice("objective", objective, _METRICS)
     if exactly_solved(scenario):
