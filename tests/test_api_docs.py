@@ -12,9 +12,11 @@ the docstring must have:
 - a "Returns" (or "Yields") section when it returns a value, and none when it does not
   (`-> None`, or no `return` of a value in its source).
 
-A public property needs a docstring. `NOT_YET_CONVERTED` lists, honestly, the modules
-whose docstrings are not yet in this form: each must still fail the check (once it passes,
-it leaves the list, and the check holds it from then on).
+A public property needs a docstring. A class made by a call of `collections.namedtuple` is
+documented by the docstring that follows its assignment, which must name every field. A
+compiled step of `COMPILED_STEPS` needs a docstring only. `NOT_YET_CONVERTED` lists,
+honestly, the modules whose docstrings are not yet in this form: each must still fail the
+check (once it passes, it leaves the list, and the check holds it from then on).
 """
 
 from __future__ import annotations
@@ -38,7 +40,6 @@ API = ROOT / "docs" / "api.md"
 
 NOT_YET_CONVERTED = (
     "balking.env.environments",
-    "balking.model.kernel",
     "balking.report.notebook",
     "balking.simulation.runners",
     "balking.store.cache",
@@ -49,6 +50,16 @@ NOT_YET_CONVERTED = (
     "balking.studies.learning",
 )
 """Modules whose public names do not all have numpydoc docstrings yet."""
+
+COMPILED_STEPS = {
+    "balking.model.kernel": (
+        "start", "advance", "act", "reset", "step", "resume", "metrics", "tasks_left",
+        "every_tasks_left", "event_rate", "page_done", "turn_page", "borrow", "observe",
+        "find", "insert", "choose", "joining", "successor_value", "update"),
+}
+"""The compiled functions, by module, that need a docstring but no sections: the kernel's
+steps, for step-by-step drivers and the loop, which take the packed arrays that the
+kernel's `Env` and `Sim` describe (docs/api.md lists them apart from its Python API)."""
 
 MODULES = sorted(m.name for m in pkgutil.walk_packages(balking.__path__, "balking.")
                  if not m.ispkg)
@@ -91,6 +102,33 @@ def public_names(module) -> list[str]:
                 and getattr(obj, "__module__", None) == module.__name__):
             names.append(name)
     return names
+
+
+def is_named_tuple(cls) -> bool:
+    """Whether `cls` is a class made by a call of `collections.namedtuple` (whose own
+    docstring is the generated one, "Name(field, ...)")."""
+    return (issubclass(cls, tuple) and hasattr(cls, "_fields")
+            and cls.__doc__ == f"{cls.__name__}({', '.join(cls._fields)})")
+
+
+def assignment_doc(module, name: str) -> str | None:
+    """The docstring that follows the assignment of `name` in the source of `module`."""
+    body = ast.parse(inspect.getsource(module)).body
+    for node, after in zip(body, body[1:]):
+        if (isinstance(node, ast.Assign)
+                and any(isinstance(t, ast.Name) and t.id == name for t in node.targets)
+                and isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant)
+                and isinstance(after.value.value, str)):
+            return inspect.cleandoc(after.value.value)
+    return None
+
+
+def named_tuple_problems(label: str, doc: str | None, fields) -> list[str]:
+    """What the docstring `doc` of a named tuple lacks: a mention of each of `fields`."""
+    if not doc:
+        return [f"{label}: no docstring"]
+    missing = [f for f in fields if not re.search(rf"\b{re.escape(f)}\b", doc)]
+    return [f"{label}: its docstring does not name the fields {missing}"] if missing else []
 
 
 def plain(obj):
@@ -189,11 +227,24 @@ def problems_of(module_name: str) -> list[str]:
     for name in public_names(module):
         obj = getattr(module, name)
         label = f"{module_name}.{name}"
-        if inspect.isclass(obj):
+        if inspect.isclass(obj) and is_named_tuple(obj):
+            problems += named_tuple_problems(label, assignment_doc(module, name), obj._fields)
+        elif inspect.isclass(obj):
             problems += class_problems(label, obj)
+        elif name in COMPILED_STEPS.get(module_name, ()):
+            if not inspect.getdoc(plain(obj)):
+                problems.append(f"{label}: no docstring")
         elif inspect.isfunction(plain(obj)):
             problems += function_problems(label, plain(obj))
     return problems
+
+
+@pytest.mark.parametrize("module_name", sorted(COMPILED_STEPS))
+def test_the_compiled_steps_are_compiled_functions_of_their_module(module_name):
+    module = importlib.import_module(module_name)
+    wrong = [name for name in COMPILED_STEPS[module_name]
+             if not inspect.isfunction(getattr(getattr(module, name, None), "py_func", None))]
+    assert not wrong, f"not compiled functions of {module_name}: {wrong}"
 
 
 @pytest.mark.parametrize("module_name", CONVERTED)
@@ -284,6 +335,9 @@ def test_the_check_finds_what_is_missing():
         int
         """
 
+    assert named_tuple_problems("Pair", "A pair: x, the first.", ("x", "y")) == [
+        "Pair: its docstring does not name the fields ['y']"]
+    assert named_tuple_problems("Pair", "x and y.", ("x", "y")) == []
     assert function_problems("bare", bare) == ["bare: no docstring"]
     assert function_problems("documented", documented) == []
     assert function_problems("stale", stale) == [

@@ -179,6 +179,18 @@ def environment(schedule: Scenario | Schedule) -> Env:
     Env
         `cfg` (the settings `N_BOATS` .. `N_EVENTS` and each boat's tasks from `TASKS0`)
         and `par` (one row per phase, in the columns named by `columns`).
+
+    Raises
+    ------
+    TypeError
+        If `schedule` is neither a `Scenario` nor a `Schedule`.
+
+    Examples
+    --------
+    >>> from balking import Scenario
+    >>> env = environment(Scenario())
+    >>> int(env.cfg[N_BOATS]), env.par.shape[0]
+    (5, 1)
     """
     schedule = as_schedule(schedule)
     base = schedule.base
@@ -196,14 +208,45 @@ def environment(schedule: Scenario | Schedule) -> Env:
 
 
 def columns(cfg) -> dict[str, int]:
-    """The first column of each block of `Env.par`."""
+    """The first column of each block of `Env.par`.
+
+    Parameters
+    ----------
+    cfg : numpy.ndarray
+        `Env.cfg`, the packed settings.
+
+    Returns
+    -------
+    dict
+        "mix" (the cumulative event mix), "p_fail" (n_events columns each), "r_join",
+        "r_fail" (a join's and a failure's reward by N_q = 0 .. capacity) and "end" (one
+        past the last column) to their first column.
+
+    Examples
+    --------
+    >>> from balking import Scenario
+    >>> columns(environment(Scenario()).cfg)
+    {'mix': 5, 'p_fail': 8, 'r_join': 11, 'r_fail': 17, 'end': 23}
+    """
     e, k = int(cfg[N_EVENTS]), int(cfg[CAPACITY]) + 1
     return {"mix": MIX, "p_fail": MIX + e, "r_join": MIX + 2 * e, "r_fail": MIX + 2 * e + k,
             "end": MIX + 2 * e + 2 * k}
 
 
 def new_sim(env: Env) -> Sim:
-    """Arrays for the episodes of `env` (filled by `start`)."""
+    """Arrays for the episodes of `env` (filled by `start`).
+
+    Parameters
+    ----------
+    env : Env
+        The packed model (`environment`).
+
+    Returns
+    -------
+    Sim
+        Zeroed arrays of the shapes `Sim` describes; one `Sim` serves episode after
+        episode.
+    """
     cfg = env.cfg
     n, c = cfg[N_BOATS], cfg[CAPACITY]
     return Sim(np.zeros((n, 8), np.int64), np.zeros((n, CUM0 + 1 + cfg[MAX_TASKS])),
@@ -214,9 +257,22 @@ def new_sim(env: Env) -> Sim:
 
 def borrowed(array):
     """A view of `array` that holds no reference to its memory (a NULL meminfo), so that
-    passing it on costs no reference counting. Valid only while `array` is alive: use it
-    on arrays the calling function holds, and never return or store it. Run as Python
-    (numba's JIT off, NUMBA_DISABLE_JIT=1), it is `array` itself."""
+    passing it on costs no reference counting.
+
+    Valid only while `array` is alive: use it on arrays the calling function holds, and
+    never return or store it.
+
+    Parameters
+    ----------
+    array : numpy.ndarray
+        An array the calling compiled function holds.
+
+    Returns
+    -------
+    numpy.ndarray
+        In compiled code, the unreferenced view; run as Python (numba's JIT off,
+        NUMBA_DISABLE_JIT=1, or called from Python), `array` itself.
+    """
     return array
 
 
@@ -688,17 +744,72 @@ FIRST_ROWS = 1024
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def cells_per_word(cell_bits):
-    """Boats' cells in a word of a team key (63 bits, so that a word is never negative)."""
+    """Boats' cells in a word of a team key (63 bits, so that a word is never negative).
+
+    Parameters
+    ----------
+    cell_bits : int
+        The bits of one boat's cell (`Spec.cell_bits`), 1 .. 63.
+
+    Returns
+    -------
+    int
+        ``63 // cell_bits``.
+    """
     return 63 // cell_bits
 
 
 def dense_table(n_states: int, width: int, q_init: float) -> Table:
+    """A dense Q-table: one row per state index, no keys, no hash slots.
+
+    Parameters
+    ----------
+    n_states : int
+        Rows: the states of the learner's mixed-radix index.
+    width : int
+        The width of a state's key (1: the index alone).
+    q_init : float
+        The initial Q-value of every state and action.
+
+    Returns
+    -------
+    Table
+        Q filled with `q_init`, N zero, `keys` of shape (0, width), `slots` of shape
+        (0, width + 1) and `size` [n_states].
+
+    Examples
+    --------
+    >>> t = dense_table(3, 1, 0.5)
+    >>> t.Q.shape, t.keys.shape, int(t.size[0])
+    ((3, 2), (0, 1), 3)
+    """
     return Table(np.full((n_states, 2), float(q_init)), np.zeros((n_states, 2), np.int64),
                  np.zeros((0, width), np.int64), np.zeros((0, width + 1), np.int64),
                  np.array([n_states], np.int64))
 
 
 def sparse_table(width: int, q_init: float) -> Table:
+    """An empty sparse Q-table, with room for `FIRST_ROWS` states (`grown` makes more).
+
+    Parameters
+    ----------
+    width : int
+        The width of a state's key: the index, then the words of the team's cells.
+    q_init : float
+        The initial Q-value of every state and action.
+
+    Returns
+    -------
+    Table
+        `FIRST_ROWS` rows of Q filled with `q_init`, N and keys zero, 2 `FIRST_ROWS`
+        empty hash slots (-1) and `size` [0].
+
+    Examples
+    --------
+    >>> t = sparse_table(2, 0.0)
+    >>> t.Q.shape, t.slots.shape, int(t.size[0])
+    ((1024, 2), (2048, 3), 0)
+    """
     return Table(np.full((FIRST_ROWS, 2), float(q_init)),
                  np.zeros((FIRST_ROWS, 2), np.int64), np.zeros((FIRST_ROWS, width), np.int64),
                  np.full((2 * FIRST_ROWS, width + 1), -1, np.int64), np.zeros(1, np.int64))
@@ -762,8 +873,24 @@ def _probe(slots, key):
 @njit(cache=True, nogil=True, error_model="numpy")
 def grown(table, q_init, rows):
     """A sparse table like `table` with room for `rows` rows (doubling its size as often
-    as needed), its keys rehashed. It takes the table itself, not views of its arrays, so
-    that the old table lives until it is copied."""
+    as needed), its keys rehashed.
+
+    Parameters
+    ----------
+    table : Table
+        A sparse table: the table itself, not views of its arrays, so that the old table
+        lives until it is copied.
+    q_init : float
+        The initial Q-value of the new rows.
+    rows : int
+        The rows the new table must have room for.
+
+    Returns
+    -------
+    Table
+        New arrays: the rows in use and their counts copied, the new rows at `q_init`,
+        twice as many hash slots as rows.
+    """
     Q, N, keys, slots, size = table
     old, new = Q.shape[0], Q.shape[0]
     while new < rows:
@@ -873,12 +1000,48 @@ def _borrowed_table(table):
 @njit(cache=True, nogil=True, error_model="numpy")
 def run(env, sim, phase, factors, rng_env, rng_overflow, rng_agent, table, spec, rule, learn,
         first, key, out):
-    """Episodes e = 0 .. len(phase) - 1 of phase[e], the rates scaled by factors[e] (lam,
-    mu), metrics into out[e], under a Q-learner acting on `table` (epsilon-greedy and
-    learning if `learn`, else greedy) or a fixed policy (`rule` FIXED, P(Join) in the
-    table's Join column). `first` numbers the first episode (for the exploration
-    schedule), `key` holds a state's key. Returns the table (a new one if a sparse table
-    grew)."""
+    """Episodes e = 0 .. len(phase) - 1 under a Q-learner acting on `table`
+    (epsilon-greedy and learning if `learn`, else greedy) or a fixed policy.
+
+    Per episode `start`, then per decision `advance`, `observe`, the table's row,
+    `choose` (or `joining` for a fixed policy), the update of the pending decision and
+    `act`; at the episode's end the terminal updates and `metrics`.
+
+    Parameters
+    ----------
+    env : Env
+        The packed model (`environment`).
+    sim : Sim
+        The episode's arrays (`new_sim`), reused from episode to episode.
+    phase : numpy.ndarray of int64
+        The phase (row of `Env.par`) in force at each episode.
+    factors : numpy.ndarray
+        Shape (len(phase), 2): the factors of lam and mu at each episode (noise); the
+        rewards stay the phase's.
+    rng_env, rng_overflow, rng_agent : numpy.random.Generator
+        The environment's generator, the draws beyond an episode's first page, and the
+        agent's (exploration, ties, a fixed policy's draws) (`balking.model.streams`).
+    table : Table
+        The Q-table (`dense_table`, `sparse_table`), updated in place; for a fixed
+        policy, P(Join) by state in its Join column.
+    spec : Spec
+        How the deciding boat's state key is read.
+    rule : Rule
+        The learning rule; `FIXED` for a fixed policy.
+    learn : bool
+        Whether to explore and learn (the learning phase) or act greedily.
+    first : int
+        The number of the first episode, for the exploration schedule.
+    key : numpy.ndarray of int64
+        Room for one state's key, of the table's key width.
+    out : numpy.ndarray
+        Shape (len(phase), len(METRICS)): each episode's metrics, written in place.
+
+    Returns
+    -------
+    Table
+        The table: `table` itself, or a new one if a sparse table grew.
+    """
     env, sim = borrow(env, sim)
     cfg = env.cfg
     spec = Spec(borrowed(spec.strides), spec.team, spec.tasks_radix, spec.cell_bits)
