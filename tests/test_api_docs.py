@@ -42,7 +42,6 @@ NOT_YET_CONVERTED = (
     "balking.env.environments",
     "balking.report.notebook",
     "balking.simulation.runners",
-    "balking.store.cache",
     "balking.studies.ceilings",
     "balking.studies.claims",
     "balking.studies.experiments",

@@ -66,8 +66,14 @@ helpers); every other module of the package, at any depth, is in the source dige
 
 
 def source_files() -> list[Path]:
-    """The package's modules that compute: every `.py` file under `balking/`, at any
-    depth, but those of the subpackages in `NOT_COMPUTING`, in the order of their paths."""
+    """The package's modules that compute.
+
+    Returns
+    -------
+    list of pathlib.Path
+        Every `.py` file under `balking/`, at any depth, but those of the subpackages in
+        `NOT_COMPUTING`, in the order of their paths relative to the package.
+    """
     found = []
     for folder, subfolders, files in os.walk(PACKAGE):
         here = Path(folder)
@@ -79,9 +85,23 @@ def source_files() -> list[Path]:
 
 
 def source_digest() -> str:
-    """sha256 of the code of the package's modules that compute (`source_files`), file by
-    file in the order of their paths: of their relative paths and syntax trees without
-    docstrings, so that an edit of a comment or a docstring keeps the kept results."""
+    """The digest of the code of the package's modules that compute (`source_files`).
+
+    Each file's relative path and syntax tree, without the docstrings of its module,
+    classes and functions, in the order of their paths: an edit of a comment or of such
+    a docstring keeps the kept results. A constant's or a field's docstring counts. The
+    digest is computed again only when a file's modification time or size changes.
+
+    Returns
+    -------
+    str
+        A sha256, 64 hexadecimal digits.
+
+    Examples
+    --------
+    >>> len(source_digest())
+    64
+    """
     files = tuple((p.relative_to(PACKAGE).as_posix(), p, *_stamp(p)) for p in source_files())
     with _PARSING:
         return _digest_of(files)
@@ -122,13 +142,48 @@ def _code(source: str) -> str:
 
 @functools.cache
 def versions() -> dict[str, str]:
-    """Python's and the computing libraries' versions."""
+    """Python's and the computing libraries' versions.
+
+    Returns
+    -------
+    dict of str to str
+        "python" and each of `LIBRARIES` to its version; read once per process.
+    """
     from importlib.metadata import version
     return {"python": platform.python_version(), **{lib: version(lib) for lib in LIBRARIES}}
 
 
 def digest(name: str, inputs: dict) -> str:
-    """The digest of a study's tables: its name, inputs, the source and the versions."""
+    """The digest of a study's tables: its name, inputs, the source and the versions.
+
+    Parameters
+    ----------
+    name : str
+        The study's name: letters, digits and '-', not empty.
+    inputs : dict
+        Everything the tables depend on but the code and the libraries' versions, as JSON
+        (a value JSON cannot write counts by its `repr`).
+
+    Returns
+    -------
+    str
+        The first 16 hexadecimal digits of the sha256 of `name`, `inputs`,
+        `source_digest()` and `versions()`.
+
+    Raises
+    ------
+    ValueError
+        If `name` is not a non-empty string of letters, digits and '-'.
+    TypeError
+        If `inputs` is not a dict.
+
+    Examples
+    --------
+    >>> len(digest("claims", {"seeds": 20}))
+    16
+    >>> digest("claims", {"seeds": 20}) == digest("claims", {"seeds": 21})
+    False
+    """
     if not (isinstance(name, str) and name and name.replace("-", "").isalnum()):
         raise ValueError(f"name must be a non-empty string of letters, digits and '-', "
                          f"got {name!r}")
@@ -296,8 +351,14 @@ def _studying():
 
 
 def memo_folder() -> Path | None:
-    """Where `remembered` keeps runs: a folder of `$BALKING_CACHE` for this source (none
-    if it is not set)."""
+    """Where `remembered` keeps runs for this source.
+
+    Returns
+    -------
+    pathlib.Path or None
+        The folder of `$BALKING_CACHE` named by the first 16 digits of `source_digest()`,
+        or None if `$BALKING_CACHE` is not set (no run is kept).
+    """
     folder = os.environ.get("BALKING_CACHE")
     return Path(folder) / source_digest()[:16] if folder else None
 
@@ -311,13 +372,36 @@ def _prune(folder: Path) -> None:
 
 def remembered(call: Callable[[], tuple], compute: Callable[[], object],
                keep: Callable[[object], bool], spec: dict | None = None):
-    """`compute()`, or the value kept for `call()` (a tuple of texts and numbers naming a
-    run wholly: what it does and every input; a function, so that nothing is spent on it
-    when no cache is set) on this source and these versions. A new value is kept if
-    `keep(value)` and no study is computing its tables (`stored`); `spec`, if given, is
-    how to run it again (`balking.studies.rerun.run_again(spec)`), kept beside it so that
-    a cached value can be checked. A kept value that cannot be read back (`read_kept`
-    raises `CorruptCache`) is removed, with a `CorruptRunWarning`, and computed again."""
+    """`compute()`, or the value kept for `call()` on this source and these versions.
+
+    Runs are kept in `memo_folder()` (nothing is kept, nor read, when `$BALKING_CACHE` is
+    not set); the first run kept for a new source removes the folders of the others.
+
+    Parameters
+    ----------
+    call : callable
+        Returns a tuple of texts and numbers naming the run wholly: what it does and
+        every input. A function, so that nothing is spent on it when no cache is set.
+    compute : callable
+        Computes the run's value.
+    keep : callable
+        ``keep(value)``: whether a new value is kept. Nothing is kept while a study is
+        computing its tables (`stored`).
+    spec : dict, optional
+        How to run it again (`balking.studies.rerun.run_again(spec)`), kept beside the
+        value so that a cached value can be checked.
+
+    Returns
+    -------
+    object
+        The value: read back, or computed.
+
+    Warns
+    -----
+    CorruptRunWarning
+        If the kept value cannot be read back (`read_kept` raises `CorruptCache`): it is
+        removed and computed again.
+    """
     folder = memo_folder()
     if folder is None:
         return compute()
