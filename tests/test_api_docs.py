@@ -41,7 +41,6 @@ API = ROOT / "docs" / "api.md"
 NOT_YET_CONVERTED = (
     "balking.env.environments",
     "balking.report.notebook",
-    "balking.simulation.runners",
     "balking.studies.ceilings",
     "balking.studies.claims",
     "balking.studies.experiments",
@@ -261,8 +260,8 @@ def test_the_list_of_modules_not_yet_converted_is_honest(module_name):
 
 def test_the_top_level_api_is_documented():
     """Every function and class of `balking.__all__`, but those of a module not yet
-    converted (`train` and `evaluate` of `balking.simulation.runners`), which
-    `test_the_list_of_modules_not_yet_converted_is_honest` keeps in view."""
+    converted, which `test_the_list_of_modules_not_yet_converted_is_honest` keeps in
+    view."""
     problems = []
     for name in balking.__all__:
         obj = getattr(balking, name)

@@ -75,6 +75,15 @@ def seed_list(seeds, episodes: int | None = None) -> list[int]:
     ValueError
         If `seeds` is neither, or if the list (or the run's table) would need more memory
         than is allowed, with the memory it would need; nothing is allocated before.
+
+    Examples
+    --------
+    >>> seed_list(3), seed_list([7, 2])
+    ([0, 1, 2], [7, 2])
+    >>> seed_list([1, 1])
+    Traceback (most recent call last):
+    ...
+    ValueError: seeds must be a count >= 1 or distinct non-negative integers, got [1, 1]
     """
     count = seeds if is_int(seeds) else len(seeds) if isinstance(seeds, Sized) else None
     if count is not None and count >= 1:
@@ -204,10 +213,33 @@ def _run_learner(env, learner: QLearner, table, phase, factors, rngs, learn: boo
 
 
 def run_fixed(env, join, phase, factors, rngs, tick=None):
-    """A fixed policy's episodes, join = P(Join) by [event, tasks, N_q] (`policy_array`), as
-    a dense table of those states with P(Join) in its Join column (`kernel.FIXED`); the
-    table of a policy that ignores the tasks left has no tasks, so that the loop does not
-    count them; `tick(n)` after each chunk of n episodes, or None (see `_chunks`)."""
+    """A fixed policy's episodes through the compiled loop (`kernel.run`).
+
+    The policy is a dense table of the states (event, tasks left, N_q) with P(Join) in
+    its Join column, run under the rule `kernel.FIXED`; the table of a policy that ignores
+    the tasks left has no tasks, so that the loop does not count them.
+
+    Parameters
+    ----------
+    env : kernel.Env
+        The packed model (`kernel.environment`).
+    join : numpy.ndarray
+        P(Join) by [event, tasks left, N_q] (`policy_array`).
+    phase : numpy.ndarray of int
+        The phase of the schedule in force at each episode.
+    factors : numpy.ndarray
+        Shape (episodes, 2): the factors of lam and mu at each episode (noise).
+    rngs : balking.model.streams.Streams
+        The seed's test streams; the first three are used (environment, overflow, agent).
+    tick : callable, optional
+        ``tick(n)`` after each chunk of n episodes (a progress bar's update), or None: all
+        episodes in one call.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (episodes, len(kernel.METRICS)): each episode's metrics.
+    """
     _, T, K = join.shape
     by_tasks = not (join == join[:, :1]).all()
     join = join if by_tasks else join[:, :1]
@@ -221,10 +253,41 @@ def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,
           seeds: int | Iterable[int] = 30, progress: bool | None = None) -> pd.DataFrame:
     """Learning phase: `episodes` episodes of epsilon-greedy learning per seed.
 
-    `learner` keeps one table per seed (`learner.tables`) and training a seed again
-    continues from its table and its streams. Returns one row per (seed, episode) with
-    the episode's metrics (see `balking.METRICS`) and its generating `lam` and `mu`.
-    `progress=True` shows a bar (so does BALKING_PROGRESS=1; see `_show_progress`).
+    A run is read back from the run cache when it was kept
+    (`balking.store.cache.remembered`; a table up to `MEMO_TABLE_BYTES`).
+
+    Parameters
+    ----------
+    scenario : Scenario or Schedule
+        The scenario, or scenarios in force from given episodes on (counted from the
+        learner's first episode on each seed).
+    learner : QLearner
+        The learner. It keeps one table per seed (`learner.tables`), updated in place:
+        training a seed again continues from its table and its streams.
+    episodes : int
+        Episodes per seed, >= 1.
+    seeds : int or iterable of int, default 30
+        A count (seeds 0 .. seeds - 1) or distinct non-negative seeds (`seed_list`).
+    progress : bool, optional
+        Show a progress bar; by default only with BALKING_PROGRESS=1 (never with
+        TQDM_DISABLE set).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (seed, episode), in the seeds' order: the columns policy (the
+        learner's name), seed, episode (counted over every call on that seed), lam and mu
+        (the episode's generating rates), then `balking.METRICS`.
+
+    Raises
+    ------
+    TypeError
+        If `learner` is not a `QLearner`, or `progress` not None or a bool.
+    ValueError
+        If `episodes` or `seeds` is not valid, the run would need too much memory, a
+        schedule's change lies beyond the run's last episode, or the learner's tables
+        were trained on a scenario of another shape, or with other fields than those a
+        schedule may change (`balking.model.scenario.SCHEDULABLE`).
     """
     if not isinstance(learner, QLearner):
         raise TypeError(f"learner must be a QLearner, got {type(learner).__name__}")
@@ -276,11 +339,50 @@ def evaluate(scenario: Scenario | Schedule, policy: Policy | QLearner, episodes:
              noise_scale: str = "half-width", progress: bool | None = None) -> pd.DataFrame:
     """Test phase: `episodes` episodes per seed of a fixed policy or a trained learner.
 
-    A learner acts greedily on the table of each seed, without exploring or learning;
-    `seeds` defaults to the seeds it was trained on (30 for a fixed policy). `noise` = a
-    draws, per episode, the generating rates lam (1 + U(-h, h)) and mu (1 + U(-h, h)),
-    h = a (`noise_scale` "half-width") or a sqrt(3) ("stdev": a is the factor's standard
-    deviation), while the reward keeps the nominal values the boats estimated.
+    A learner acts greedily on the table of each seed, without exploring or learning. On
+    one seed every policy meets the same test streams (docs/model.md, sections "Test
+    phase", "Noise" and "Random streams and common random numbers"). A run is read back
+    from the run cache when it was kept (`balking.store.cache.remembered`).
+
+    Parameters
+    ----------
+    scenario : Scenario or Schedule
+        The scenario, or scenarios in force from given episodes on.
+    policy : Policy or QLearner
+        A fixed policy, or a trained learner.
+    episodes : int, default 30
+        Episodes per seed, >= 1.
+    seeds : int or iterable of int, optional
+        A count or distinct non-negative seeds (`seed_list`); by default the seeds a
+        learner was trained on, 30 for a fixed policy.
+    noise : float, default 0.0
+        The noise level a: each episode's generating rates are lam (1 + U(-h, h)) and
+        mu (1 + U(-h, h)), drawn from the noise stream, while the reward keeps the
+        nominal values; in [0, 1) for "half-width", [0, 1/sqrt(3)) for "stdev".
+    noise_scale : str, default "half-width"
+        What a means (`NOISE_SCALES`): h = a ("half-width") or h = a sqrt(3) ("stdev":
+        a is the factor's standard deviation).
+    progress : bool, optional
+        Show a progress bar; by default only with BALKING_PROGRESS=1 (never with
+        TQDM_DISABLE set).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (seed, episode), in the seeds' order: the columns policy (its name),
+        seed, episode, lam and mu (the episode's generating rates), then
+        `balking.METRICS`.
+
+    Raises
+    ------
+    TypeError
+        If `policy` is neither a `Policy` nor a `QLearner`, or `progress` not None or a
+        bool.
+    ValueError
+        If `noise`, `noise_scale`, `episodes` or `seeds` is not valid, the learner has not
+        been trained (on every seed asked for, or on a scenario of this shape), the
+        policy's `join_table` is not valid (`policy_array`), the run would need too much
+        memory, or a schedule's change lies beyond the run's last episode.
     """
     if noise_scale not in NOISE_SCALES:
         raise ValueError(f"noise_scale must be one of {NOISE_SCALES}, got {noise_scale!r}")
@@ -358,9 +460,31 @@ def _table_digest(table) -> str:
 def policy_array(policy: Policy, scenario: Scenario | Schedule) -> np.ndarray:
     """A fixed policy's P(Join) as the compiled loop reads it: [event, tasks, N_q].
 
-    `policy.join_table(scenario)` has shape (n_events, capacity + 1), by event and N_q, or
-    (n_events, max tasks + 1, capacity + 1), by event, tasks left and N_q; its values must
-    be probabilities.
+    Parameters
+    ----------
+    policy : Policy
+        The policy. Its `join_table` of the schedule's first scenario has shape
+        (n_events, capacity + 1), by event and N_q, or (n_events, max tasks + 1,
+        capacity + 1), by event, tasks left and N_q.
+    scenario : Scenario or Schedule
+        The scenario, or a schedule (its first scenario fixes the shape).
+
+    Returns
+    -------
+    numpy.ndarray
+        C-contiguous floats of shape (n_events, max tasks + 1, capacity + 1): a table by
+        event and N_q repeated over the tasks left.
+
+    Raises
+    ------
+    ValueError
+        If the table has another shape, or values outside [0, 1] (NaN included).
+
+    Examples
+    --------
+    >>> from balking import AlwaysJoin, Scenario
+    >>> policy_array(AlwaysJoin(), Scenario()).shape
+    (3, 7, 6)
     """
     base = as_schedule(scenario).base
     table = np.asarray(policy.join_table(base), dtype=float)
