@@ -40,7 +40,6 @@ API = ROOT / "docs" / "api.md"
 
 NOT_YET_CONVERTED = (
     "balking.env.environments",
-    "balking.report.notebook",
     "balking.studies.ceilings",
     "balking.studies.claims",
     "balking.studies.experiments",

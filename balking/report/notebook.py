@@ -172,10 +172,40 @@ def _raise(problems: list[str]) -> None:
 def check_parameters(namespace: dict, **rules: Rule) -> dict:
     """The parameters' values after checking their names, types and `rules`.
 
-    One `ValueError` names every name set after the parameters cell that is not a
-    parameter, every parameter whose value has another type than its default or breaks
-    its rule (a rule is applied only to a value of the right type), and `BALKING_OUTPUT`
-    if the output folder cannot be written (`output_problem`).
+    Parameters
+    ----------
+    namespace : dict
+        The notebook's `globals()`, after papermill's injected cell; `record_defaults`
+        must have been called on it.
+    **rules : callable
+        A rule per parameter, ``rule(name, value)`` (`integer`, `real`, `one_of`, `field`,
+        `each`), applied only to a value of its default's type.
+
+    Returns
+    -------
+    dict
+        Each parameter's value, by name, in the parameters cell's order.
+
+    Raises
+    ------
+    ValueError
+        One error naming every name set after the parameters cell that is not a
+        parameter, every parameter whose value has another type than its default (an int
+        may replace a float) or breaks its rule, and `BALKING_OUTPUT` if the output folder
+        cannot be written (`output_problem`).
+    RuntimeError
+        If `record_defaults` was not called, or a rule names no parameter: errors of the
+        notebook, not of its parameters.
+
+    Examples
+    --------
+    >>> ns = {"seeds": 20, "mu": 0.5}
+    >>> record_defaults(namespace=ns)
+    >>> ns["seeds"] = 0  # as papermill injects it
+    >>> check_parameters(ns, seeds=integer(1), mu=real(0, open_low=True))
+    Traceback (most recent call last):
+    ...
+    ValueError: seeds must be an integer >= 1, got 0
     """
     if _DEFAULTS not in namespace:
         raise RuntimeError("the parameters cell must end with "
@@ -201,32 +231,117 @@ def check_parameters(namespace: dict, **rules: Rule) -> dict:
 
 
 def check(params: dict, **rules: Rule) -> None:
-    """Apply `rules` to the values of `params`; one `ValueError` names every failure."""
+    """Apply `rules` to the values of `params`, for rules that depend on other, already
+    checked, parameters.
+
+    Parameters
+    ----------
+    params : dict
+        The parameters' values (`check_parameters`).
+    **rules : callable
+        A rule per parameter of `params`, ``rule(name, value)``.
+
+    Raises
+    ------
+    ValueError
+        One error naming every failure.
+
+    Examples
+    --------
+    >>> params = {"episodes": 40, "last": 50}
+    >>> check(params, last=integer(1, params["episodes"]))
+    Traceback (most recent call last):
+    ...
+    ValueError: last must be an integer in [1, 40], got 50
+    """
     _raise(_failures(params, rules))
 
 
 def integer(low: int, high: int | None = None) -> Rule:
-    """An integer (not a bool) in [low, high] (no upper bound if `high` is None)."""
+    """The rule of an integer (not a bool) in [low, high].
+
+    Parameters
+    ----------
+    low : int
+        The least value allowed.
+    high : int, optional
+        The largest value allowed; no upper bound if None.
+
+    Returns
+    -------
+    callable
+        ``rule(name, value)``, raising `ValueError` (`balking.model.checks.check_int`).
+    """
     return lambda name, value: check_int(name, value, low, high)
 
 
 def real(low: float, high: float = math.inf, *, open_low: bool = False,
          open_high: bool = False) -> Rule:
-    """A real number (an int is accepted, NaN is not) in [low, high], each bound excluded
-    if `open_low` or `open_high`."""
+    """The rule of a real number (an int is accepted, NaN is not) in [low, high].
+
+    Parameters
+    ----------
+    low : float
+        The lower bound.
+    high : float, default inf
+        The upper bound.
+    open_low, open_high : bool, default False
+        Whether `low`, `high` is excluded.
+
+    Returns
+    -------
+    callable
+        ``rule(name, value)``, raising `ValueError` (`balking.model.checks.check_real`).
+    """
     return lambda name, value: check_real(name, value, low, high, open_low=open_low,
                                            open_high=open_high)
 
 
 def one_of(choices: Iterable[str]) -> Rule:
-    """One of the strings `choices` (e.g. the options of a notebook's menu)."""
+    """The rule of one of some strings (e.g. the options of a notebook's menu).
+
+    Parameters
+    ----------
+    choices : iterable of str
+        The strings allowed.
+
+    Returns
+    -------
+    callable
+        ``rule(name, value)``, raising `ValueError` (`balking.model.checks.check_choice`).
+
+    Examples
+    --------
+    >>> one_of(["literal", "rates"])("reading", "exact")
+    Traceback (most recent call last):
+    ...
+    ValueError: reading must be one of ('literal', 'rates'), got 'exact'
+    """
     choices = tuple(choices)
     return lambda name, value: check_choice(name, value, choices)
 
 
 def field(scenario_field: str) -> Rule:
-    """A valid value of the `Scenario` field `scenario_field`, by the Scenario's own
-    check; its message is given under the parameter's name."""
+    """The rule of a valid value of a `Scenario` field, by the Scenario's own check.
+
+    Parameters
+    ----------
+    scenario_field : str
+        The field, e.g. "mu" or "reading".
+
+    Returns
+    -------
+    callable
+        ``rule(name, value)``, raising `ValueError` with the Scenario's message under the
+        parameter's name (and the field it sets, if the names differ).
+
+    Examples
+    --------
+    >>> field("mu")("mu_test", -1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: mu_test must be a finite rate in ..., got -1.0 (it sets Scenario.mu)
+    """
     def rule(name, value):
         try:
             Scenario(**{scenario_field: value})
@@ -243,8 +358,30 @@ def field(scenario_field: str) -> Rule:
 
 
 def each(rule: Rule, *, min_len: int = 1, including: Iterable = ()) -> Rule:
-    """A list of at least `min_len` distinct items, each passing `rule` (checked as
-    `name[i]`), holding every value of `including`."""
+    """The rule of a list of distinct items, each passing `rule`.
+
+    Parameters
+    ----------
+    rule : callable
+        The rule of each item, applied as ``rule(f"{name}[{i}]", item)``.
+    min_len : int, default 1
+        The fewest items allowed.
+    including : iterable, default ()
+        Values the list must hold.
+
+    Returns
+    -------
+    callable
+        ``rule(name, values)``, raising `ValueError` for too few items, an item that
+        breaks `rule`, a repeated item or a missing value of `including`.
+
+    Examples
+    --------
+    >>> each(integer(0), min_len=2)("seeds", [1])
+    Traceback (most recent call last):
+    ...
+    ValueError: seeds must list at least 2 value(s), got [1]
+    """
     including = tuple(including)
 
     def check_list(name, values):
@@ -263,14 +400,48 @@ def each(rule: Rule, *, min_len: int = 1, including: Iterable = ()) -> Rule:
 # --- prose ---
 
 def number(x: float, digits: int = 1) -> str:
-    """`x` with `digits` decimals ("-0.0" written "0.0")."""
+    """`x` with `digits` decimals ("-0.0" written "0.0").
+
+    Parameters
+    ----------
+    x : float
+        The number.
+    digits : int, default 1
+        Decimals.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> number(3.14159, 2), number(-0.04)
+    ('3.14', '0.0')
+    """
     text = f"{x:.{digits}f}"
     return text.removeprefix("-") if float(text) == 0 else text
 
 
 def pm(mean: float, sem: float, digits: int | None = None) -> str:
-    """A mean and its standard error: "-131.2 ± 1.4"; by default with the decimals that
-    give the SEM two significant digits (one to three decimals)."""
+    """A mean and its standard error.
+
+    Parameters
+    ----------
+    mean, sem : float
+        The mean and its standard error.
+    digits : int, optional
+        Decimals; by default those that give the SEM two significant digits (one to
+        three decimals; one for a SEM of 0 or not finite).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> pm(-131.234, 1.43), pm(0.5123, 0.0123)
+    ('-131.2 ± 1.4', '0.512 ± 0.012')
+    """
     if digits is None:
         finite = 0 < sem < math.inf
         digits = min(3, max(1, 1 - math.floor(math.log10(sem)))) if finite else 1
@@ -278,19 +449,73 @@ def pm(mean: float, sem: float, digits: int | None = None) -> str:
 
 
 def percent(x: float, digits: int = 1) -> str:
-    """A percentage: "8.6 %"."""
+    """A percentage.
+
+    Parameters
+    ----------
+    x : float
+        The percentage (8.6 for 8.6 %).
+    digits : int, default 1
+        Decimals.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> percent(8.63)
+    '8.6 %'
+    """
     return f"{number(x, digits)} %"
 
 
 def interval(low: float, high: float, digits: int = 1) -> str:
-    """An interval: "[15.8, 18.6]"."""
+    """An interval.
+
+    Parameters
+    ----------
+    low, high : float
+        Its ends.
+    digits : int, default 1
+        Decimals.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> interval(15.81, 18.64)
+    '[15.8, 18.6]'
+    """
     return f"[{number(low, digits)}, {number(high, digits)}]"
 
 
 def versus(a: float, b: float, words: tuple[str, str] = ("above", "below"),
            same: str = "level with", digits: int = 1) -> str:
-    """How `a` stands to `b`: `words[0]` if it is larger, `words[1]` if smaller, `same` if
-    the two are equal at `digits` decimals."""
+    """How `a` stands to `b`, in words.
+
+    Parameters
+    ----------
+    a, b : float
+        The two numbers.
+    words : tuple of str, default ("above", "below")
+        The words for `a` larger, and for `a` smaller.
+    same : str, default "level with"
+        The words for two numbers equal at `digits` decimals.
+    digits : int, default 1
+        Decimals of the comparison.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> versus(1.0, 2.0), versus(1.01, 1.04)
+    ('below', 'level with')
+    """
     if number(a, digits) == number(b, digits):
         return same
     return words[0] if a > b else words[1]
@@ -298,8 +523,29 @@ def versus(a: float, b: float, words: tuple[str, str] = ("above", "below"),
 
 def differs(x: float, words: tuple[str, str] = ("above", "below"), unit: str = "",
             digits: int = 1) -> str:
-    """A signed difference as its size and direction: "17.3 % below" for
-    `differs(-17.3, unit=" %")`; "level with" if it rounds to 0."""
+    """A signed difference as its size and direction.
+
+    Parameters
+    ----------
+    x : float
+        The difference.
+    words : tuple of str, default ("above", "below")
+        The words for a positive, and a negative, difference.
+    unit : str, default ""
+        Written after the size.
+    digits : int, default 1
+        Decimals.
+
+    Returns
+    -------
+    str
+        The size, the unit and the direction; "level with" if `x` rounds to 0.
+
+    Examples
+    --------
+    >>> differs(-17.3, unit=" %"), differs(0.04)
+    ('17.3 % below', 'level with')
+    """
     size = number(abs(x), digits)
     if float(size) == 0:
         return "level with"
@@ -307,8 +553,27 @@ def differs(x: float, words: tuple[str, str] = ("above", "below"), unit: str = "
 
 
 def run_parameters(namespace: dict) -> str:
-    """The words "the default parameters", or the parameters of this run that differ from
-    their defaults, each with its default (`record_defaults` stored them in `namespace`)."""
+    """The parameters of this run that differ from their defaults, in words.
+
+    Parameters
+    ----------
+    namespace : dict
+        The notebook's `globals()`, in which `record_defaults` stored the defaults.
+
+    Returns
+    -------
+    str
+        "the default parameters", or "the parameters " and each one changed with its
+        default.
+
+    Examples
+    --------
+    >>> ns = {"seeds": 20}
+    >>> record_defaults(namespace=ns)
+    >>> ns["seeds"] = 5
+    >>> run_parameters(ns)
+    'the parameters seeds = 5 (default 20)'
+    """
     defaults = namespace[_DEFAULTS]
     changed = [f"{name} = {namespace[name]!r} (default {default!r})"
                for name, default in defaults.items() if not _same(namespace[name], default)]
@@ -329,8 +594,30 @@ _LINE_BREAK = re.compile(r"[ \t]*\n(?![ \t]*(?:\n|- ))[ \t]*")
 
 
 def prose(text: str):
-    """`text` as Markdown, dedented, each paragraph and list item on one line: the output
-    of a code cell that words its results."""
+    """`text` as Markdown: the output of a code cell that words its results.
+
+    Parameters
+    ----------
+    text : str
+        Markdown, typically an f-string; dedented, and each paragraph and list item
+        joined on one line.
+
+    Returns
+    -------
+    IPython.display.Markdown
+
+    Examples
+    --------
+    >>> print(prose('''
+    ...     A line
+    ...     and more.
+    ...
+    ...     - an item
+    ... ''').data)
+    A line and more.
+    <BLANKLINE>
+    - an item
+    """
     from IPython.display import Markdown
 
     return Markdown(_LINE_BREAK.sub(" ", textwrap.dedent(text).strip()))
