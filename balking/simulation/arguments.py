@@ -51,6 +51,15 @@ def seed_list(seeds, episodes: int | None = None) -> list[int]:
     ValueError
         If `seeds` is neither, or if the list (or the run's table) would need more memory
         than is allowed, with the memory it would need; nothing is allocated before.
+
+    Examples
+    --------
+    >>> seed_list(3), seed_list([7, 2])
+    ([0, 1, 2], [7, 2])
+    >>> seed_list([1, 1])
+    Traceback (most recent call last):
+    ...
+    ValueError: seeds must be a count >= 1 or distinct non-negative integers, got [1, 1]
     """
     count = seeds if is_int(seeds) else len(seeds) if isinstance(seeds, Sized) else None
     if count is not None and count >= 1:
