@@ -139,8 +139,9 @@ def _table(frame: pd.DataFrame) -> bytes:
     return gzip.compress(frame.to_csv(index=False, float_format="%.17g").encode(), mtime=0)
 
 
-def _write(path: Path, data: bytes) -> None:
-    """`data` at `path`, written beside it and renamed into place."""
+def write_file(path: Path, data: bytes) -> None:
+    """`data` at `path`, written beside it and renamed into place (a reader never sees a
+    part of it)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
@@ -163,7 +164,7 @@ def stored(name: str, inputs: dict,
                       for t in json.loads(index.read_text())}
             break
     else:
-        with _studying():
+        with studying():
             tables = compute()
         if not (isinstance(tables, dict) and tables
                 and all(isinstance(t, str) and t.isidentifier() for t in tables)
@@ -172,8 +173,8 @@ def stored(name: str, inputs: dict,
                             "identifier-like names")
     out = _folders()[0]
     for t, frame in tables.items():
-        _write(out / f"{name}-{key}-{t}.csv.gz", _table(frame))
-    _write(out / f"{name}-{key}.json", json.dumps(sorted(tables), indent=1).encode())
+        write_file(out / f"{name}-{key}-{t}.csv.gz", _table(frame))
+    write_file(out / f"{name}-{key}.json", json.dumps(sorted(tables), indent=1).encode())
     return {t: pd.read_csv(out / f"{name}-{key}-{t}.csv.gz") for t in tables}
 
 
@@ -184,7 +185,10 @@ _COUNTING = threading.Lock()
 
 
 @contextlib.contextmanager
-def _studying():
+def studying():
+    """Within this block the process counts as computing a study's tables: the runs it
+    makes are not kept by `remembered` (a study's job run elsewhere, by
+    `balking.studies.jobs`, enters it where it runs)."""
     with _COUNTING:
         _STUDIES[0] += 1
     try:
@@ -194,11 +198,26 @@ def _studying():
             _STUDIES[0] -= 1
 
 
+def in_study() -> bool:
+    """Whether this process is computing a study's tables (`stored`, `studying`)."""
+    return _STUDIES[0] > 0
+
+
 def memo_folder() -> Path | None:
     """Where `remembered` keeps runs: a folder of `$BALKING_CACHE` for this source (none
     if it is not set)."""
     folder = os.environ.get("BALKING_CACHE")
     return Path(folder) / source_digest()[:16] if folder else None
+
+
+def make_memo_folder() -> Path | None:
+    """`memo_folder()`, made if it is not yet (and the runs kept for other sources then
+    removed); None if `$BALKING_CACHE` is not set."""
+    folder = memo_folder()
+    if folder is not None and not folder.is_dir():
+        folder.mkdir(parents=True, exist_ok=True)
+        _prune(folder)
+    return folder
 
 
 def _prune(folder: Path) -> None:
@@ -225,11 +244,9 @@ def remembered(call: Callable[[], tuple], compute: Callable[[], object],
         return read_kept(path)["value"]
     value = compute()
     if keep(value) and not _STUDIES[0]:
-        if not folder.is_dir():
-            folder.mkdir(parents=True, exist_ok=True)
-            _prune(folder)
+        make_memo_folder()
         # zlib's fastest level: about a third of the size, for little of the run's time.
-        _write(path, zlib.compress(pickle.dumps({"spec": spec, "value": value}), 1))
+        write_file(path, zlib.compress(pickle.dumps({"spec": spec, "value": value}), 1))
     return value
 
 
@@ -239,4 +256,5 @@ def read_kept(path: Path) -> dict:
 
 
 __all__ = ["source_files", "stored", "remembered", "read_kept", "memo_folder", "digest",
-           "source_digest", "versions"]
+           "source_digest", "versions", "studying", "in_study", "write_file",
+           "make_memo_folder"]

@@ -36,6 +36,7 @@ import pandas as pd
 from scipy import stats
 
 from .experiments import LEARNERS
+from .jobs import run
 from ..agents.learners import IndependentLearners, QLearner
 from ..exact.optimal import policies_value, queue_only, solve
 from ..agents.policies import Policy, ThresholdPolicy
@@ -269,10 +270,12 @@ def _labels(name: str, values, allowed: Iterable[str] | None = None) -> list[str
 
 def run_jobs(scenario: Scenario, jobs: Iterable[Job], settings: dict[str, dict],
              seeds: int | Iterable[int] = 20, test_episodes: int = 30,
-             per_decade: int = 10) -> dict[str, pd.DataFrame]:
+             per_decade: int = 10, executor=None) -> dict[str, pd.DataFrame]:
     """`train_to` for every job, on the problem it names (`problems(scenario)`), under the
     rule `settings[job.setting]`: the tables "curves" and "tests" of `train_to`, with
-    columns problem, learner and setting. Every argument is checked first."""
+    columns problem, learner and setting. Every argument is checked first; the jobs run
+    through `executor` (`balking.studies.jobs.run`: by default here, one after another),
+    the tables the same whatever runs them (but for the wall times, `seconds`)."""
     by_problem, settings = problems(scenario), _settings(settings)
     jobs = list(jobs) if isinstance(jobs, Iterable) else None
     require(bool(jobs) and all(isinstance(j, Job) for j in jobs), "jobs",
@@ -283,15 +286,22 @@ def run_jobs(scenario: Scenario, jobs: Iterable[Job], settings: dict[str, dict],
         check_choice("job.setting", j.setting, tuple(settings))
         bin_edges(_checkpoints(j.checkpoints)[-1], per_decade)
     seeds, test_episodes = seed_list(seeds), check_int("test_episodes", test_episodes, 1)
-    curves, tests = [], []
-    for j in jobs:
-        curve, test = train_to(by_problem[j.problem], j.learner, settings[j.setting],
-                               j.checkpoints, seeds, test_episodes, per_decade)
-        tags = {"problem": j.problem, "learner": j.learner, "setting": j.setting}
-        curves.append(curve.assign(**tags))
-        tests.append(test.assign(**tags))
-    return {"curves": pd.concat(curves, ignore_index=True),
-            "tests": pd.concat(tests, ignore_index=True)}
+    done = run("learning-study", _tagged_run, [
+        dict(scenario=by_problem[j.problem], name=j.learner, setting=settings[j.setting],
+             checkpoints=list(j.checkpoints), seeds=seeds, test_episodes=test_episodes,
+             per_decade=per_decade,
+             tags={"problem": j.problem, "learner": j.learner, "setting": j.setting})
+        for j in jobs], executor)
+    return {"curves": pd.concat([curve for curve, _ in done], ignore_index=True),
+            "tests": pd.concat([test for _, test in done], ignore_index=True)}
+
+
+def _tagged_run(scenario, name, setting, checkpoints, seeds, test_episodes, per_decade,
+                tags) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """One job of `run_jobs`: `train_to`'s tables with the job's `tags` as columns."""
+    curve, test = train_to(scenario, name, setting, checkpoints, seeds, test_episodes,
+                           per_decade)
+    return curve.assign(**tags), test.assign(**tags)
 
 
 KEYS = ["problem", "learner", "setting", "episodes"]
