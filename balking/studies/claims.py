@@ -42,7 +42,9 @@ import numpy as np
 import pandas as pd
 
 from ..store import cache
-from .experiments import Runs, one_at_a_time, per_seed
+from .experiments import Runs, one_at_a_time_settings, per_seed, test_phase
+from .jobs import run
+from ..simulation.runners import seed_list
 from ..model.scenario import READINGS, Scenario
 from .stats import moving_average
 from ..model.checks import (as_floats, check_choice, check_int, check_memory, check_real,
@@ -547,28 +549,43 @@ def factor_label(value) -> str:
 
 def headline_sensitivity(readings: Iterable[str], factors: dict[str, Iterable],
                          episodes: int = 4000, seeds: int = 30,
-                         test_episodes: int = 30) -> pd.DataFrame:
+                         test_episodes: int = 30, executor=None) -> pd.DataFrame:
     """The headline ratios (`headline`) of `one_at_a_time` from the default scenario of
     each reading, the reading itself a factor: columns factor, value (`factor_label`),
-    reading, ratio, mean, ci_low, ci_high. A study (its table kept by `cache.stored`)."""
+    reading, ratio, mean, ci_low, ci_high. A study (its table kept by `cache.stored`);
+    each distinct setting is a job (`balking.studies.jobs.run`, through `executor`: by
+    default here, one after another), the table the same whatever runs them."""
     listed = isinstance(readings, Iterable) and not isinstance(readings, str)
     require(listed, "readings", f"a non-empty list of {READINGS}", readings)
     readings = [check_choice(f"readings[{i}]", r, READINGS) for i, r in enumerate(readings)]
     require(len(readings) > 0, "readings", f"a non-empty list of {READINGS}", readings)
-    # one_at_a_time checks every input now and runs each setting only when it is read.
-    settings = {r: one_at_a_time(Scenario(reading=r), {"reading": [r], **factors}
-                                 if isinstance(factors, Mapping) else factors,
-                                 episodes, seeds, test_episodes) for r in readings}
+    seed_values, test_count = seed_list(seeds), check_int("test_episodes", test_episodes, 1)
+    settings = {r: one_at_a_time_settings(Scenario(reading=r), {"reading": [r], **factors}
+                                          if isinstance(factors, Mapping) else factors,
+                                          episodes) for r in readings}
 
     def compute():
-        rows = [headline(runs).assign(reading=reading, factor=factor, value=factor_label(value))
-                for reading, runs_of in settings.items() for factor, value, runs in runs_of]
+        distinct = list(dict.fromkeys((scenario, n) for listed in settings.values()
+                                      for _, _, scenario, n in listed))
+        found = run("sensitivity", _headline_of, [
+            dict(scenario=scenario, episodes=n, seeds=seed_values, test_episodes=test_count)
+            for scenario, n in distinct], executor)
+        of = dict(zip(distinct, found))
+        rows = [of[(scenario, n)].assign(reading=reading, factor=factor,
+                                         value=factor_label(value))
+                for reading, listed in settings.items() for factor, value, scenario, n in listed]
         columns = ["factor", "value", "reading", "ratio", "mean", "ci_low", "ci_high"]
         return {"headlines": pd.concat(rows, ignore_index=True)[columns]}
 
     inputs = dict(readings=readings, factors={f: list(v) for f, v in factors.items()},
                   episodes=episodes, seeds=seeds, test_episodes=test_episodes)
     return cache.stored("sensitivity", inputs, compute)["headlines"]
+
+
+def _headline_of(scenario: Scenario, episodes: int, seeds: list[int],
+                 test_episodes: int) -> pd.DataFrame:
+    """A job of `headline_sensitivity`: the headline ratios of one setting's test phase."""
+    return headline(test_phase(scenario, episodes, seeds, test_episodes))
 
 
 __all__ = ["VERDICTS", "CEILING_EXCLUDED", "SIZE_METRICS", "STATEMENTS", "Claim", "bootstrap",

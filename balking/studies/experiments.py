@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from ..store import cache
+from .jobs import run
 from ..agents.learners import IndependentLearners, QLearner, TeamLearner
 from ..agents.policies import AlwaysBalk, AlwaysJoin, NaorPolicy
 from ..simulation.runners import NOISE_SCALES, seed_list, evaluate, train
@@ -247,6 +248,17 @@ def one_at_a_time(base: Scenario, factors: dict[str, Iterable], episodes: int = 
     check_scenario(base, "base")
     episodes, test_episodes = _count("episodes", episodes), _count("test_episodes", test_episodes)
     seeds = seed_list(seeds)
+    return _settings(one_at_a_time_settings(base, factors, episodes), (base, episodes), seeds,
+                     test_episodes)
+
+
+def one_at_a_time_settings(base: Scenario, factors: dict[str, Iterable],
+                           episodes: int = 4000) -> list[tuple[str, object, Scenario, int]]:
+    """The settings of `one_at_a_time`, checked, without their runs: (factor, value,
+    scenario, training episodes) for every value of every factor; a value equal to the
+    default gives `base` and `episodes` themselves."""
+    check_scenario(base, "base")
+    episodes = _count("episodes", episodes)
     if not isinstance(factors, Mapping):
         raise TypeError(f"factors must be a dict of values by Scenario field or 'episodes', "
                         f"got {type(factors).__name__}")
@@ -263,47 +275,53 @@ def one_at_a_time(base: Scenario, factors: dict[str, Iterable], episodes: int = 
             return value
         return check
 
-    factors = {factor: items_of(factor, values, setting(factor))
-               for factor, values in factors.items()}
-    return _settings(base, factors, episodes, seeds, test_episodes)
-
-
-def _settings(base, factors, episodes, seeds, test_episodes):
-    """The runs of `one_at_a_time`, made one setting at a time."""
-    default = None
+    out = []
     for factor, values in factors.items():
-        for value in values:
+        for value in items_of(factor, values, setting(factor)):
             current = episodes if factor == "episodes" else getattr(base, factor)
             if value == current:
-                if default is None:
-                    default = test_phase(base, episodes, seeds, test_episodes)
-                yield factor, value, default
+                out.append((factor, value, base, episodes))
             elif factor == "episodes":
-                yield factor, value, test_phase(base, value, seeds, test_episodes)
+                out.append((factor, value, base, value))
             else:
-                yield factor, value, test_phase(replace(base, **{factor: value}), episodes,
-                                                seeds, test_episodes)
+                out.append((factor, value, replace(base, **{factor: value}), episodes))
+    return out
+
+
+def _settings(settings, default, seeds, test_episodes):
+    """The runs of `one_at_a_time`, made one setting at a time, those of the `default`
+    (scenario, episodes) once."""
+    kept = None
+    for factor, value, scenario, episodes in settings:
+        if (scenario, episodes) != default:
+            yield factor, value, test_phase(scenario, episodes, seeds, test_episodes)
+            continue
+        if kept is None:
+            kept = test_phase(scenario, episodes, seeds, test_episodes)
+        yield factor, value, kept
 
 
 def long_training(scenario: Scenario, learner: str = "TL",
                   checkpoints: Iterable[int] = (4000, 20000, 100000),
                   seeds: int | Iterable[int] = 30, test_episodes: int = 30,
-                  block: int = 100) -> tuple[pd.DataFrame, pd.DataFrame]:
+                  block: int = 100, executor=None) -> tuple[pd.DataFrame, pd.DataFrame]:
     """A learner trained up to the largest of `checkpoints` episodes, tested at each.
 
     Training continues each seed's table and stream, so the policy tested after n
     episodes is that of a run of n episodes. Seeds are trained a few at a time (as many as
-    cores) and dropped after their last test, to bound memory. Returns the learning curve
-    in blocks of `block` episodes (columns model, seed, block_start, team_reward,
-    idle_time) and the test phase after each checkpoint (column `trained_episodes`). A
-    study: its two tables are kept by `cache.stored` ("long-training").
+    cores), each batch a job (`balking.studies.jobs.run`, through `executor`: by default
+    here, one after another), and dropped after their last test, to bound memory. Returns
+    the learning curve in blocks of `block` episodes (columns model, seed, block_start,
+    team_reward, idle_time) and the test phase after each checkpoint (column
+    `trained_episodes`). A study: its two tables are kept by `cache.stored`
+    ("long-training"), the same whatever runs the jobs.
     """
     as_schedule(scenario)  # a Scenario or a Schedule, else TypeError
     check_choice("learner", learner, tuple(LEARNERS))
     checkpoints = sorted(set(items_of("checkpoints", checkpoints, _count)))
     seeds, block = seed_list(seeds), _count("block", block)
     test_episodes = _count("test_episodes", test_episodes)
-    args = (scenario, learner, checkpoints, seeds, test_episodes, block)
+    args = (scenario, learner, checkpoints, seeds, test_episodes, block, executor)
     inputs = dict(scenario=repr(scenario), learner=learner, checkpoints=checkpoints,
                   seeds=seeds, test_episodes=test_episodes, block=block)
     tables = cache.stored("long-training", inputs,
@@ -311,26 +329,37 @@ def long_training(scenario: Scenario, learner: str = "TL",
     return tables["curve"], tables["tests"]
 
 
-def _long_training(scenario, learner, checkpoints, seeds, test_episodes, block):
+def _long_training(scenario, learner, checkpoints, seeds, test_episodes, block, executor):
     batch = os.cpu_count() or 1
-    curves, tests = [], []
-    for i in range(0, len(seeds), batch):
-        trained, done = LEARNERS[learner](), 0
-        for n in checkpoints:
-            frame = train(scenario, trained, n - done, seeds[i:i + batch])
-            done = n
-            frame["block_start"] = frame["episode"] // block * block
-            curves.append(frame.groupby(["seed", "block_start"])[
-                ["team_reward", "idle_time"]].sum().reset_index())
-            tests.append(tagged(evaluate(scenario, trained, test_episodes), learner,
-                                 trained_episodes=n))
+    done = run("long-training", _long_batch, [
+        dict(scenario=scenario, learner=learner, checkpoints=checkpoints,
+             seeds=seeds[i:i + batch], test_episodes=test_episodes, block=block)
+        for i in range(0, len(seeds), batch)], executor)
     # A block cut by a checkpoint is summed in two parts, then averaged whole.
-    curve = pd.concat(curves).groupby(["seed", "block_start"]).sum().reset_index()
+    curve = pd.concat([c for curves, _ in done for c in curves]).groupby(
+        ["seed", "block_start"]).sum().reset_index()
     size = np.minimum(block, checkpoints[-1] - curve["block_start"])
     curve[["team_reward", "idle_time"]] = curve[["team_reward", "idle_time"]].div(size, axis=0)
     curve.insert(0, "model", learner)
-    return curve, pd.concat(tests, ignore_index=True)
+    return curve, pd.concat([t for _, tests in done for t in tests], ignore_index=True)
+
+
+def _long_batch(scenario, learner, checkpoints, seeds, test_episodes, block):
+    """A job of `long_training`: a batch of seeds trained to every checkpoint, tested at
+    each: (the blocks' sums per checkpoint, the tests per checkpoint)."""
+    trained, done = LEARNERS[learner](), 0
+    curves, tests = [], []
+    for n in checkpoints:
+        frame = train(scenario, trained, n - done, seeds)
+        done = n
+        frame["block_start"] = frame["episode"] // block * block
+        curves.append(frame.groupby(["seed", "block_start"])[
+            ["team_reward", "idle_time"]].sum().reset_index())
+        tests.append(tagged(evaluate(scenario, trained, test_episodes), learner,
+                             trained_episodes=n))
+    return curves, tests
 
 
 __all__ = ["LEARNERS", "Runs", "test_phase", "rate_change", "e1_mix", "mix_change",
-           "noise_test", "paper_runs", "per_seed", "one_at_a_time", "long_training"]
+           "noise_test", "paper_runs", "per_seed", "one_at_a_time", "one_at_a_time_settings",
+           "long_training"]

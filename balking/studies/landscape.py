@@ -28,6 +28,7 @@ import pandas as pd
 from .ceilings import SEARCH_EPISODES, SEARCH_SEEDS, SIZE_CLAIMS, best_rules, exact, with_best_rules
 from .claims import SIZE_METRICS, c1, c2, c3, c10
 from .experiments import Runs, items_of, tagged, noise_test, per_seed
+from .jobs import run
 from ..agents.learners import IndependentLearners
 from ..exact.optimal import SOLVED_PROCESSES
 from ..agents.policies import AlwaysJoin
@@ -46,18 +47,29 @@ LEARNER_CHOICES = {"ties": ("random", "join", "balk"), "successor": ("own", "aft
 
 
 def learner_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[int] = 30,
-                 test_episodes: int = 30, **settings) -> Runs:
+                 test_episodes: int = 30, executor=None, **settings) -> Runs:
     """IL-U and IL-O (with the learner `settings`, e.g. ties="join") trained on `scenario`
-    and tested beside FIFO without balking: the runs of the size claims."""
+    and tested beside FIFO without balking: the runs of the size claims. FIFO's test and
+    each learner are a job (`balking.studies.jobs.run`, through `executor`)."""
     seeds = seed_list(seeds)
-    learners = {}
-    test = [tagged(evaluate(scenario, AlwaysJoin(), test_episodes, seeds), "FIFO")]
-    for name, observe in (("IL-U", False), ("IL-O", True)):
-        learner = IndependentLearners(observe_queue=observe, **settings)
-        train(scenario, learner, episodes, seeds)
-        test.append(tagged(evaluate(scenario, learner, test_episodes), name))
-        learners[name] = learner
-    return Runs(scenario, pd.DataFrame(), pd.concat(test, ignore_index=True), learners)
+    done = run("learner-runs", _learner_run, [
+        dict(scenario=scenario, name=name, observe=observe, episodes=episodes, seeds=seeds,
+             test_episodes=test_episodes, settings=settings)
+        for name, observe in (("FIFO", None), ("IL-U", False), ("IL-O", True))], executor)
+    learners = {name: learner for name, (_, learner) in zip(("FIFO", "IL-U", "IL-O"), done)
+                if learner is not None}
+    return Runs(scenario, pd.DataFrame(), pd.concat([test for test, _ in done],
+                                                    ignore_index=True), learners)
+
+
+def _learner_run(scenario, name, observe, episodes, seeds, test_episodes, settings):
+    """A job of `learner_runs`: FIFO's test (`observe` None: no learner), or an
+    independent learner trained and tested."""
+    if observe is None:
+        return tagged(evaluate(scenario, AlwaysJoin(), test_episodes, seeds), name), None
+    learner = IndependentLearners(observe_queue=observe, **settings)
+    train(scenario, learner, episodes, seeds)
+    return tagged(evaluate(scenario, learner, test_episodes), name), learner
 
 
 def _gaps(table: pd.DataFrame | None, runs: Runs, metric: str) -> dict[str, float]:
@@ -91,11 +103,15 @@ def landscape(readings: Iterable[str] = tuple(READING_TERMS),
               metrics: Iterable[str] = SIZE_METRICS, episodes: int = 4000,
               seeds: int | Iterable[int] = 30, test_episodes: int = 30,
               search_seeds: int | Iterable[int] = SEARCH_SEEDS,
-              search_episodes: int = SEARCH_EPISODES) -> dict[str, pd.DataFrame]:
+              search_episodes: int = SEARCH_EPISODES, executor=None
+              ) -> dict[str, pd.DataFrame]:
     """C1-C3 at every combination of the choices: {"claims": one row per (combination,
     claim) with the `Claim`'s fields and `ceiling_gap` (the best threshold rule's
     shortfall from the optimum on the queue-only version, in the claim's points; NaN
-    where it is not solved), "exact": `exact` of each scenario, with its choices}."""
+    where it is not solved), "exact": `exact` of each scenario, with its choices}. Jobs
+    (`balking.studies.jobs.run`, through `executor`: by default here, in order): the
+    best rules of each (event process, repair factor, N_q convention) and metric, then
+    each combination with a reading."""
     readings = _choices("readings", readings, tuple(READING_TERMS))
     processes = _choices("event_processes", event_processes, EVENT_PROCESSES)
     repairs = items_of("repair_factors", repair_factors, lambda n, v: check_real(
@@ -109,34 +125,50 @@ def landscape(readings: Iterable[str] = tuple(READING_TERMS),
     shared = sorted(set(seeds) & set(search_seeds))
     if shared:
         raise ValueError(f"search_seeds must differ from seeds; both hold {shared}")
-    claims, exacts = [], []
-    for process, repair, count in itertools.product(processes, repairs, counts):
-        base = Scenario(event_process=process, repair_factor=repair, nq_counts=count)
-        timed = [rule for m in metrics for rule in best_rules(base, m, search_seeds,
-                                                              search_episodes)]
-        for reading in readings:
-            s = replace(base, reading=reading)
-            where = {"reading": reading, "event_process": process, "repair_factor": repair,
-                     "nq_counts": count}
-            table = exact(s) if process in SOLVED_PROCESSES else None
-            if table is not None:
-                exacts.append(table.assign(**where))
-            runs = with_best_rules(learner_runs(s, episodes, seeds, test_episodes),
-                                   ("team_reward",), search_seeds, search_episodes, timed)
-            for metric in metrics:
-                claims += _claim_rows(runs, metric, _gaps(table, runs, metric), where)
+    choices = list(itertools.product(processes, repairs, counts))
+    bases = [Scenario(event_process=process, repair_factor=repair, nq_counts=count)
+             for process, repair, count in choices]
+    searched = run("landscape-rules", best_rules, [
+        dict(scenario=base, objective=m, seeds=search_seeds, episodes=search_episodes)
+        for base in bases for m in metrics], executor)
+    timed = [[rule for rules in searched[i * len(metrics):(i + 1) * len(metrics)]
+              for rule in rules] for i in range(len(bases))]
+    cells = run("landscape", _landscape_cell, [
+        dict(scenario=replace(base, reading=reading), rules=rules, metrics=metrics,
+             where={"reading": reading, "event_process": process, "repair_factor": repair,
+                    "nq_counts": count},
+             episodes=episodes, seeds=seeds, test_episodes=test_episodes,
+             search_seeds=search_seeds, search_episodes=search_episodes)
+        for base, rules, (process, repair, count) in zip(bases, timed, choices)
+        for reading in readings], executor)
+    claims = [row for rows, _ in cells for row in rows]
+    exacts = [table for _, table in cells if table is not None]
     return {"claims": pd.DataFrame(claims),
             "exact": pd.concat(exacts, ignore_index=True) if exacts else pd.DataFrame()}
+
+
+def _landscape_cell(scenario, rules, metrics, where, episodes, seeds, test_episodes,
+                    search_seeds, search_episodes):
+    """A job of `landscape`: the size claims at one combination of the choices (`where`),
+    beside the best `rules` of its event process, repair factor and N_q convention: (the
+    claims' rows, the exact table with the choices or None)."""
+    table = exact(scenario) if scenario.event_process in SOLVED_PROCESSES else None
+    runs = with_best_rules(learner_runs(scenario, episodes, seeds, test_episodes),
+                           ("team_reward",), search_seeds, search_episodes, rules)
+    claims = [row for metric in metrics
+              for row in _claim_rows(runs, metric, _gaps(table, runs, metric), where)]
+    return claims, table.assign(**where) if table is not None else None
 
 
 def learner_choices(readings: Iterable[str] = ("literal", "rates"), episodes: int = 4000,
                     seeds: int | Iterable[int] = 30, test_episodes: int = 30,
                     noise: float = 0.5, search_seeds: int | Iterable[int] = SEARCH_SEEDS,
-                    search_episodes: int = SEARCH_EPISODES) -> pd.DataFrame:
+                    search_episodes: int = SEARCH_EPISODES, executor=None) -> pd.DataFrame:
     """At the default scenario of each reading: C1-C3 (idle time, with the ceilings of the
     best rules for reward and idle time) with IL-U and IL-O trained under each value of
     `LEARNER_CHOICES`, and C10 with the default IL-O under `noise` read as each of
-    `NOISE_SCALES`. One row per (reading, choice, value, claim)."""
+    `NOISE_SCALES`. One row per (reading, choice, value, claim). The learners' runs go
+    through `executor` (`learner_runs`)."""
     readings = _choices("readings", readings, tuple(READING_TERMS))
     check_real("noise", noise, 0.0, 3 ** -0.5, what="a noise level", open_low=True,
                 open_high=True)
@@ -147,7 +179,8 @@ def learner_choices(readings: Iterable[str] = ("literal", "rates"), episodes: in
                  for rule in best_rules(s, objective, search_seeds, search_episodes)]
 
         def runs_with(**setting):
-            return with_best_rules(learner_runs(s, episodes, seeds, test_episodes, **setting),
+            return with_best_rules(learner_runs(s, episodes, seeds, test_episodes, executor,
+                                                **setting),
                                    (), search_seeds, search_episodes, rules)
 
         default = runs_with()
