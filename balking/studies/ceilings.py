@@ -32,6 +32,7 @@ import pandas as pd
 
 from .claims import SIZE_METRICS, percent_decrease, percent_gain, bootstrap, c1, c2, c3
 from .experiments import Runs, tagged, per_seed
+from .jobs import run
 from ..exact.optimal import policy_value, queue_only, solve
 from ..agents.policies import AlwaysJoin, Policy, TaskThresholdPolicy, ThresholdPolicy
 from ..simulation.runners import seed_list, evaluate
@@ -97,10 +98,11 @@ def _test_shape(runs: Runs) -> tuple[list[int], int]:
 def with_best_rules(runs: Runs, objectives: Iterable[str] = ("team_reward", "idle_time"),
                     seeds: int | Iterable[int] = SEARCH_SEEDS,
                     episodes: int = SEARCH_EPISODES,
-                    rules: Iterable[Policy] = ()) -> Runs:
+                    rules: Iterable[Policy] = (), executor=None) -> Runs:
     """`runs` with the best rules for each of `objectives` (searched on `seeds`, which must
     differ from the test phase's) and any other `rules`, run in its test phase under
-    `runs.scenario`: one model each, named by `rule_name`."""
+    `runs.scenario`: one model each, named by `rule_name`. Each objective's search and
+    each rule's test is a job (`balking.studies.jobs.run`, through `executor`)."""
     objectives = [check_choice("objectives", o, METRICS) for o in objectives]
     test_seeds, test_episodes = _test_shape(runs)
     seeds = seed_list(seeds)
@@ -108,12 +110,21 @@ def with_best_rules(runs: Runs, objectives: Iterable[str] = ("team_reward", "idl
     if shared:
         raise ValueError(f"seeds must differ from the test phase's seeds; both hold {shared}")
     found = list(rules)
-    for objective in objectives:
-        found += best_rules(runs.scenario, objective, seeds, episodes)
+    if objectives:
+        found += [rule for searched in run("best-rules", best_rules, [
+            dict(scenario=runs.scenario, objective=o, seeds=seeds, episodes=episodes)
+            for o in objectives], executor) for rule in searched]
     named = {rule_name(p): p for p in found}
-    frames = [tagged(evaluate(runs.scenario, p, test_episodes, test_seeds), name)
-              for name, p in named.items() if name not in set(runs.test.model)]
+    new = [(name, p) for name, p in named.items() if name not in set(runs.test.model)]
+    frames = run("rule-tests", _rule_test, [
+        dict(scenario=runs.scenario, policy=p, name=name, episodes=test_episodes,
+             seeds=test_seeds) for name, p in new], executor) if new else []
     return replace(runs, test=pd.concat([runs.test, *frames], ignore_index=True))
+
+
+def _rule_test(scenario, policy, name, episodes, seeds) -> pd.DataFrame:
+    """A job of `with_best_rules`: a rule's test phase, as model `name`."""
+    return tagged(evaluate(scenario, policy, episodes, seeds), name)
 
 
 def exact(scenario: Scenario) -> pd.DataFrame:

@@ -309,12 +309,12 @@ def long_training(scenario: Scenario, learner: str = "TL",
 
     Training continues each seed's table and stream, so the policy tested after n
     episodes is that of a run of n episodes. Seeds are trained a few at a time (as many as
-    cores), each batch a job (`balking.studies.jobs.run`, through `executor`: by default
-    here, one after another), and dropped after their last test, to bound memory. Returns
-    the learning curve in blocks of `block` episodes (columns model, seed, block_start,
-    team_reward, idle_time) and the test phase after each checkpoint (column
-    `trained_episodes`). A study: its two tables are kept by `cache.stored`
-    ("long-training"), the same whatever runs the jobs.
+    the calling machine's cores), each batch a job (`balking.studies.jobs.run`, through
+    `executor`: by default here, one after another), and dropped after their last test,
+    to bound memory. Returns the learning curve in blocks of `block` episodes (columns
+    model, seed, block_start, team_reward, idle_time) and the test phase after each
+    checkpoint (column `trained_episodes`). A study: its two tables are kept by
+    `cache.stored` ("long-training"), the same whatever runs the jobs.
     """
     as_schedule(scenario)  # a Scenario or a Schedule, else TypeError
     check_choice("learner", learner, tuple(LEARNERS))

@@ -165,6 +165,24 @@ def _perform(function: Callable, job: dict, source: str, studying: bool):
         return function(**job)
 
 
+def executor_for(executor: concurrent.futures.Executor | None
+                 ) -> concurrent.futures.Executor | None:
+    """The executor `run` sends jobs to when given `executor`: itself, or if None that of
+    `$BALKING_SCHEDULER` (`executor_from_environment`); None (this process) within a job.
+
+    Raises
+    ------
+    TypeError
+        If `executor` is neither None nor a `concurrent.futures.Executor`.
+    """
+    if executor is not None and not isinstance(executor, concurrent.futures.Executor):
+        raise TypeError(f"executor must be None or a concurrent.futures.Executor (e.g. a "
+                        f"dask Client's get_executor()), got {type(executor).__name__}")
+    if getattr(_INSIDE, "active", False):
+        return None
+    return executor if executor is not None else executor_from_environment()
+
+
 def _show(progress: bool | None, executor) -> bool:
     """The bar: `progress` when given; else with an executor, or with BALKING_PROGRESS=1
     (the runners' switch); tqdm's TQDM_DISABLE still turns it off."""
@@ -228,11 +246,7 @@ def run(study: str, function: Callable, jobs: Sequence[Mapping],
         _plain(f"jobs[{i}]", dict(job))
     if getattr(_INSIDE, "active", False):
         return [function(**job) for job in jobs]
-    if executor is None:
-        executor = executor_from_environment()
-    if executor is not None and not isinstance(executor, concurrent.futures.Executor):
-        raise TypeError(f"executor must be None or a concurrent.futures.Executor (e.g. a "
-                        f"dask Client's get_executor()), got {type(executor).__name__}")
+    executor = executor_for(executor)
     folder = jobs_folder()
     paths = ([folder / f"{study}-{job_key(study, function, job)}.pkl.z" for job in jobs]
              if folder is not None else [None] * len(jobs))
@@ -277,5 +291,5 @@ def run(study: str, function: Callable, jobs: Sequence[Mapping],
     return results
 
 
-__all__ = ["SCHEDULER", "PROTOCOLS", "executor_from_environment", "job_key", "jobs_folder",
-           "run"]
+__all__ = ["SCHEDULER", "PROTOCOLS", "executor_from_environment", "executor_for", "job_key",
+           "jobs_folder", "run"]

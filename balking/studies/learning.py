@@ -562,8 +562,8 @@ def _rows(join: np.ndarray) -> str:
 
 def best_known(scenario: Scenario, seeds: int | Iterable[int] = 20, episodes: int = 50,
                validation_seeds: Iterable[int] = range(1000, 1030),
-               validation_episodes: int = 100, fixed: dict[str, Policy] | None = None
-               ) -> pd.DataFrame:
+               validation_episodes: int = 100, fixed: dict[str, Policy] | None = None,
+               executor=None) -> pd.DataFrame:
     """The best fixed policy found for `scenario`: the best `ThresholdPolicy`
     (`exhaustive`), improved by `coordinate_ascent` over thresholds by event and tasks
     left, both on `seeds` x `episodes`; then each (and the `fixed` policies) evaluated on
@@ -578,17 +578,22 @@ def best_known(scenario: Scenario, seeds: int | Iterable[int] = 20, episodes: in
     found = {"best threshold rule": (threshold.policy, len(threshold.evaluated)),
              "best task-threshold rule": (ascent.policy, len(ascent.evaluated))}
     found |= {label: (p, np.nan) for label, p in fixed.items()}
-    rows = []
-    for label, (policy, searched) in found.items():
-        reward, low, high = validate(scenario, policy, "team_reward", validation_seeds,
-                                     validation_episodes)
-        idle = score(scenario, policy, "idle_time", validation_seeds, validation_episodes)
-        half = stats.t.ppf(0.975, len(validation_seeds) - 1)
-        rows.append({"policy": label, "rule": str(getattr(policy, "thresholds", policy.name)),
-                     "reward": reward, "reward_low": low, "reward_high": high,
-                     "reward_sem": (high - low) / 2 / half, "idle_time": idle.mean(),
-                     "idle_sem": idle.std(ddof=1) / np.sqrt(len(idle)), "rules": searched})
+    rows = run("best-known", _validated, [
+        dict(scenario=scenario, label=label, policy=policy, searched=searched,
+             seeds=validation_seeds, episodes=validation_episodes)
+        for label, (policy, searched) in found.items()], executor)
     return pd.DataFrame(rows)
+
+
+def _validated(scenario, label, policy, searched, seeds, episodes) -> dict:
+    """A job of `best_known`: one policy's row, evaluated on the validation seeds."""
+    reward, low, high = validate(scenario, policy, "team_reward", seeds, episodes)
+    idle = score(scenario, policy, "idle_time", seeds, episodes)
+    half = stats.t.ppf(0.975, len(seeds) - 1)
+    return {"policy": label, "rule": str(getattr(policy, "thresholds", policy.name)),
+            "reward": reward, "reward_low": low, "reward_high": high,
+            "reward_sem": (high - low) / 2 / half, "idle_time": idle.mean(),
+            "idle_sem": idle.std(ddof=1) / np.sqrt(len(idle)), "rules": searched}
 
 
 # --- comparisons ---

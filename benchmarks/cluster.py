@@ -1,0 +1,96 @@
+"""Speed of a study through dask.distributed workers on this machine, against the local run.
+
+Run with `.venv/bin/python benchmarks/cluster.py` (options: --workers 1 2, --episodes,
+--seeds, --repeat). The study is the learning study's grid (`balking.studies.learning.
+run_jobs`: every problem x learner x setting a job) at a reduced budget: the paper's
+three learners under two settings on both problems, 12 jobs. It runs
+
+- locally (no executor: the jobs one after another in this process, each spreading its
+  seeds over the cores in threads, as the studies always have);
+- through a `distributed.LocalCluster` of n worker processes of one thread each, for
+  each n of --workers: the cluster is started and warmed up (each worker loads the
+  compiled kernel) before the clock starts, and its start-up is reported apart.
+
+Each configuration's best wall time over --repeat runs is kept; every run's tables are
+checked equal to the local run's (but for `seconds`, the wall time of training). The
+jobs' own times (the `seconds` of their largest checkpoint, from the local run) give the
+bound of any number N of workers: no run is shorter than the longest job, nor than the
+sum of the jobs over N; the script prints both.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import pandas as pd
+
+os.environ.pop("BALKING_CACHE", None)  # every run computes its jobs
+os.environ.pop("BALKING_SCHEDULER", None)
+
+from balking import Scenario  # noqa: E402
+from balking.studies import learning  # noqa: E402
+
+
+def study(episodes: int, seeds: int, executor=None) -> dict[str, pd.DataFrame]:
+    jobs = learning.grid_jobs(["TL", "IL-U", "IL-O"], ["paper", "sarsa"], [episodes])
+    return learning.run_jobs(Scenario(), jobs, learning.SETTINGS, seeds, 30,
+                             executor=executor)
+
+
+def results(tables: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
+    return {k: t.drop(columns=["seconds"], errors="ignore") for k, t in tables.items()}
+
+
+def timed(run, repeat: int) -> tuple[float, dict]:
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        out = run()
+        best = min(best, time.perf_counter() - start)
+    return best, out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--episodes", type=int, default=3000)
+    parser.add_argument("--seeds", type=int, default=4)
+    parser.add_argument("--repeat", type=int, default=2)
+    args = parser.parse_args()
+    from distributed import Client, LocalCluster
+
+    study(20, 2)  # warm-up: compiles or loads the kernel here
+    local_time, local = timed(lambda: study(args.episodes, args.seeds), args.repeat)
+    reference = results(local)
+    seconds = local["tests"].groupby(["problem", "learner", "setting"])["seconds"].max()
+    print(f"study: learning-study grid, {len(seconds)} jobs, {args.episodes} episodes, "
+          f"{args.seeds} seeds; {os.cpu_count()} cores")
+    print(f"local (no executor)   {local_time:7.1f} s")
+    rows = []
+    for n in args.workers:
+        start = time.perf_counter()
+        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster, Client(cluster) as client:
+            study(20, 2, client.get_executor())  # warm-up: each worker loads the kernel
+            started = time.perf_counter() - start
+            wall, far = timed(lambda: study(args.episodes, args.seeds, client.get_executor()),
+                              args.repeat)
+        for k, table in results(far).items():
+            pd.testing.assert_frame_equal(table, reference[k], check_exact=True)
+        rows.append((n, wall))
+        print(f"{n} worker(s)           {wall:7.1f} s   (cluster start and warm-up "
+              f"{started:.1f} s; tables equal to the local run's)")
+    one = dict(rows).get(1)
+    if one is not None:
+        for n, wall in rows:
+            print(f"speed-up 1 -> {n} worker(s): {one / wall:.2f}")
+    print(f"jobs' own times: sum {seconds.sum():.1f} s, longest {seconds.max():.1f} s "
+          f"({seconds.idxmax()}); on N workers no run is shorter than "
+          f"max(longest, sum / N): N = 2: {max(seconds.max(), seconds.sum() / 2):.1f} s, "
+          f"N = 12: {max(seconds.max(), seconds.sum() / 12):.1f} s")
+
+
+if __name__ == "__main__":
+    main()
