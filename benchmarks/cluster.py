@@ -16,21 +16,28 @@ checked equal to the local run's (but for `seconds`, the wall time of training).
 jobs' own times (the `seconds` of their largest checkpoint, from the local run) give the
 bound of any number N of workers: no run is shorter than the longest job, nor than the
 sum of the jobs over N; the script prints both.
+
+`--job-times` times instead single jobs of the notebooks' other studies at their full
+budget (the notebooks' defaults): the landscape's two rule searches and one cell, under
+the event processes "autonomy" and "any-boat", and the sensitivity grid's longest
+setting (16 000 training episodes).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import tempfile
 import time
 
 import pandas as pd
 
 os.environ.pop("BALKING_CACHE", None)  # every run computes its jobs
 os.environ.pop("BALKING_SCHEDULER", None)
+os.environ["TQDM_DISABLE"] = "1"  # no progress bar among the figures
 
 from balking import Scenario  # noqa: E402
-from balking.studies import learning  # noqa: E402
+from balking.studies import ceilings, claims, experiments, landscape, learning  # noqa: E402
 
 
 def study(episodes: int, seeds: int, executor=None) -> dict[str, pd.DataFrame]:
@@ -52,13 +59,39 @@ def timed(run, repeat: int) -> tuple[float, dict]:
     return best, out
 
 
+def job_times() -> None:
+    """Single full-budget jobs of the landscape and the sensitivity grid, timed."""
+    seeds = list(range(30))
+    search = dict(seeds=list(ceilings.SEARCH_SEEDS), episodes=ceilings.SEARCH_EPISODES)
+    landscape.learner_runs(Scenario(), 20, 2, 2)  # warm-up
+    for process in ("autonomy", "any-boat"):
+        base = Scenario(event_process=process, repair_factor=4.0, nq_counts="system")
+        start = time.perf_counter()
+        for metric in ("idle_time", "wait_time"):
+            ceilings.best_rules(base, metric, **search)
+        searched = time.perf_counter() - start
+        start = time.perf_counter()
+        landscape.landscape(["literal"], [process], [4.0], ["system"])  # the 3 jobs
+        cell = time.perf_counter() - start - searched
+        print(f"landscape, {process}: two rule-search jobs {searched:.1f} s, one cell "
+              f"{cell:.1f} s")
+    start = time.perf_counter()
+    claims.headline(experiments.test_phase(Scenario(), 16000, seeds, 30))
+    print(f"sensitivity, 16 000 episodes: {time.perf_counter() - start:.1f} s; load average "
+          f"{os.getloadavg()[0]:.1f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
-    parser.add_argument("--episodes", type=int, default=3000)
+    parser.add_argument("--episodes", type=int, default=50000)
     parser.add_argument("--seeds", type=int, default=4)
     parser.add_argument("--repeat", type=int, default=2)
+    parser.add_argument("--job-times", action="store_true")
     args = parser.parse_args()
+    if args.job_times:
+        os.environ["BALKING_OUTPUT"] = tempfile.mkdtemp()  # the landscape's table goes there
+        return job_times()
     from distributed import Client, LocalCluster
 
     study(20, 2)  # warm-up: compiles or loads the kernel here
@@ -66,7 +99,8 @@ def main() -> None:
     reference = results(local)
     seconds = local["tests"].groupby(["problem", "learner", "setting"])["seconds"].max()
     print(f"study: learning-study grid, {len(seconds)} jobs, {args.episodes} episodes, "
-          f"{args.seeds} seeds; {os.cpu_count()} cores")
+          f"{args.seeds} seeds; {os.cpu_count()} cores, load average "
+          f"{os.getloadavg()[0]:.1f} before the runs")
     print(f"local (no executor)   {local_time:7.1f} s")
     rows = []
     for n in args.workers:
@@ -86,6 +120,7 @@ def main() -> None:
     if one is not None:
         for n, wall in rows:
             print(f"speed-up 1 -> {n} worker(s): {one / wall:.2f}")
+    print(f"load average {os.getloadavg()[0]:.1f} after the runs")
     print(f"jobs' own times: sum {seconds.sum():.1f} s, longest {seconds.max():.1f} s "
           f"({seconds.idxmax()}); on N workers no run is shorter than "
           f"max(longest, sum / N): N = 2: {max(seconds.max(), seconds.sum() / 2):.1f} s, "

@@ -6,6 +6,7 @@ import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -186,6 +187,10 @@ def test_progress_bar_counts_jobs(capfd, monkeypatch):
         jobs.run("counted", slow_identity, [{"i": 2}, {"i": 2}, {"i": 2}], pool)
     err = capfd.readouterr().err
     assert "counted" in err and "1/3" in err and "2/3" in err
+    monkeypatch.setenv("TQDM_DISABLE", "1")
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        jobs.run("hidden", slow_identity, [{"i": 2}, {"i": 2}], pool)
+    assert capfd.readouterr().err == ""
 
 
 @pytest.mark.parametrize("value", ["localhost:8786", "http://host:8786", "tcp://"])
@@ -206,6 +211,7 @@ def test_unset_or_empty_scheduler_means_local(monkeypatch):
     (dict(jobs={"i": 1}), TypeError, "sequence of dicts"),
     (dict(jobs=[1]), TypeError, r"jobs\[0\] must be a dict"),
     (dict(jobs=[{"i": object()}]), TypeError, r"jobs\[0\]\['i'\] must be numbers"),
+    (dict(jobs=[{"i": np.arange(2000)}]), TypeError, r"jobs\[0\]\['i'\] must be numbers"),
     (dict(executor="pool"), TypeError, "executor must be None or a concurrent.futures"),
     (dict(study="no spaces"), ValueError, "name must be a non-empty string"),
     (dict(progress=1), TypeError, "progress must be None or a bool"),

@@ -95,14 +95,11 @@ def executor_from_environment() -> concurrent.futures.Executor | None:
 
 
 def _plain(name: str, value) -> None:
-    """Refuse a job argument that would not name the job by its repr: only numbers,
-    texts, None, numpy scalars and arrays, lists, tuples, dicts and dataclasses of them
-    (a Scenario, a policy) may identify a job, never an object printed by its address."""
+    """Refuse a job argument that would not name the job wholly by its repr: only
+    numbers, texts, None, numpy scalars, lists, tuples, dicts and dataclasses of them (a
+    Scenario, a policy) may identify a job; never an object printed by its address, nor
+    an array (numpy prints a large one in part)."""
     if value is None or isinstance(value, (bool, int, float, str, np.generic)):
-        return
-    if isinstance(value, np.ndarray):
-        if value.dtype == object:
-            raise TypeError(f"{name}: a job's array must hold numbers, not objects")
         return
     if isinstance(value, (list, tuple)):
         for i, v in enumerate(value):
@@ -117,8 +114,8 @@ def _plain(name: str, value) -> None:
         for f in dataclasses.fields(value):
             _plain(f"{name}.{f.name}", getattr(value, f.name))
         return
-    raise TypeError(f"{name} must be numbers, texts, arrays, lists, dicts or dataclasses of "
-                    f"them (a job is named by their repr), got {type(value).__name__}")
+    raise TypeError(f"{name} must be numbers, texts, lists, dicts or dataclasses of them (a "
+                    f"job is named by their repr), got {type(value).__name__}")
 
 
 def _name(function: Callable) -> str:
@@ -185,9 +182,11 @@ def executor_for(executor: concurrent.futures.Executor | None
 
 def _show(progress: bool | None, executor) -> bool:
     """The bar: `progress` when given; else with an executor, or with BALKING_PROGRESS=1
-    (the runners' switch); tqdm's TQDM_DISABLE still turns it off."""
+    (the runners' switch); never when tqdm's own TQDM_DISABLE is set."""
     if progress is not None and not isinstance(progress, bool):
         raise TypeError(f"progress must be None or a bool, got {progress!r}")
+    if os.environ.get("TQDM_DISABLE"):
+        return False
     if progress is None:
         return executor is not None or os.environ.get("BALKING_PROGRESS") == "1"
     return progress
@@ -206,8 +205,8 @@ def run(study: str, function: Callable, jobs: Sequence[Mapping],
     function : callable
         A module-level function (workers import it by name).
     jobs : sequence of dict
-        Each job's keyword arguments: numbers, texts, arrays, lists, dicts and
-        dataclasses (Scenario, policies) of them, its seeds among them.
+        Each job's keyword arguments: numbers, texts, lists, dicts and dataclasses
+        (Scenario, policies) of them, its seeds among them.
     executor : concurrent.futures.Executor, optional
         Where the jobs run: e.g. a dask `Client.get_executor()`. None: the executor of
         `$BALKING_SCHEDULER` (`executor_from_environment`), and if unset, this process,
