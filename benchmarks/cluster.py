@@ -15,7 +15,9 @@ Each configuration's best wall time over --repeat runs is kept; every run's tabl
 checked equal to the local run's (but for `seconds`, the wall time of training). The
 jobs' own times (the `seconds` of their largest checkpoint, from the local run) give the
 bound of any number N of workers: no run is shorter than the longest job, nor than the
-sum of the jobs over N; the script prints both.
+sum of the jobs over N; the script prints both, and, for scale, the speed-up this
+machine gives a pure-Python loop from 1 to 2 processes without dask (on cores shared
+with other work, far below 2).
 
 `--job-times` times instead single jobs of the notebooks' other studies at their full
 budget (the notebooks' defaults): the landscape's two rule searches and one cell, under
@@ -29,6 +31,7 @@ import argparse
 import os
 import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 import pandas as pd
 
@@ -57,6 +60,28 @@ def timed(run, repeat: int) -> tuple[float, dict]:
         out = run()
         best = min(best, time.perf_counter() - start)
     return best, out
+
+
+def spin(n: int) -> int:
+    """A CPU-bound loop of `n` steps in pure Python (no library, no shared state)."""
+    total = 0
+    for i in range(n):
+        total += i * i
+    return total
+
+
+def machine_speedup(steps: int = 10_000_000, tasks: int = 4) -> float:
+    """This machine's own speed-up from 1 to 2 processes, without dask: `tasks` loops of
+    `steps` steps on a `ProcessPoolExecutor` of 1, then 2 processes (what a second
+    worker can gain at best while other work shares the cores)."""
+    walls = []
+    for n in (1, 2):
+        with ProcessPoolExecutor(n) as pool:
+            list(pool.map(spin, [1] * n))  # processes started
+            start = time.perf_counter()
+            list(pool.map(spin, [steps] * tasks))
+            walls.append(time.perf_counter() - start)
+    return walls[0] / walls[1]
 
 
 def job_times() -> None:
@@ -120,6 +145,8 @@ def main() -> None:
     if one is not None:
         for n, wall in rows:
             print(f"speed-up 1 -> {n} worker(s): {one / wall:.2f}")
+    print(f"this machine's own speed-up 1 -> 2 processes (a pure-Python loop, no dask): "
+          f"{machine_speedup():.2f}")
     print(f"load average {os.getloadavg()[0]:.1f} after the runs")
     print(f"jobs' own times: sum {seconds.sum():.1f} s, longest {seconds.max():.1f} s "
           f"({seconds.idxmax()}); on N workers no run is shorter than "

@@ -6,6 +6,7 @@ import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
+import distributed
 import numpy as np
 import pandas as pd
 import pytest
@@ -31,7 +32,6 @@ def no_scheduler(monkeypatch):
 @pytest.fixture(scope="module")
 def cluster():
     """A dask cluster of two worker processes on this machine (loopback only)."""
-    distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as c:
         with distributed.Client(c) as client:
