@@ -173,6 +173,20 @@ def test_a_study_stopped_half_way_resumes_with_the_jobs_not_done(tmp_path, monke
     assert len(calls) == total  # other seeds: other jobs
 
 
+def test_jobs_done_on_a_cluster_are_kept_here_and_read_back(cluster, tmp_path, monkeypatch,
+                                                           local_grid):
+    monkeypatch.setenv("BALKING_CACHE", str(tmp_path / "runs"))
+    grid(cluster.get_executor())
+    kept = sorted(jobs.jobs_folder().glob("learning-study-*.pkl.z"))
+    assert len(kept) == len(learning.grid_jobs(**GRID))
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a kept job was computed again")
+
+    monkeypatch.setattr(learning, "train_to", refuse)
+    assert_identical(without_wall_times(grid()), local_grid)
+
+
 def test_a_worker_of_another_source_refuses_the_job():
     with pytest.raises(RuntimeError, match="source"):
         jobs._perform(record, {"order": [], "i": 1}, "0" * 64, False)
