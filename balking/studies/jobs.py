@@ -76,8 +76,8 @@ def executor_from_environment() -> concurrent.futures.Executor | None:
     ValueError
         If the variable is set but is not a dask address (tcp://host:port, ...).
 
-    Example
-    -------
+    Examples
+    --------
     In a shell: ``dask scheduler`` on one machine, ``dask worker tcp://host:8786`` from a
     checkout of the same commit on each, then
     ``BALKING_SCHEDULER=tcp://host:8786 make figures``.
@@ -228,8 +228,8 @@ def run(study: str, function: Callable, jobs: Sequence[Mapping],
     ValueError
         If `study` is not a name of letters, digits and '-'.
 
-    Example
-    -------
+    Examples
+    --------
     >>> from balking.studies.jobs import run
     >>> run("squares", pow, [{"base": 2, "exp": 3}, {"base": 3, "exp": 2}])
     [8, 9]
