@@ -36,6 +36,7 @@ import pandas as pd
 from scipy import stats
 
 from .experiments import LEARNERS
+from .jobs import run
 from ..agents.learners import IndependentLearners, QLearner
 from ..exact.optimal import policies_value, queue_only, solve
 from ..agents.policies import Policy, ThresholdPolicy
@@ -269,10 +270,12 @@ def _labels(name: str, values, allowed: Iterable[str] | None = None) -> list[str
 
 def run_jobs(scenario: Scenario, jobs: Iterable[Job], settings: dict[str, dict],
              seeds: int | Iterable[int] = 20, test_episodes: int = 30,
-             per_decade: int = 10) -> dict[str, pd.DataFrame]:
+             per_decade: int = 10, executor=None) -> dict[str, pd.DataFrame]:
     """`train_to` for every job, on the problem it names (`problems(scenario)`), under the
     rule `settings[job.setting]`: the tables "curves" and "tests" of `train_to`, with
-    columns problem, learner and setting. Every argument is checked first."""
+    columns problem, learner and setting. Every argument is checked first; the jobs run
+    through `executor` (`balking.studies.jobs.run`: by default here, one after another),
+    the tables the same whatever runs them (but for the wall times, `seconds`)."""
     by_problem, settings = problems(scenario), _settings(settings)
     jobs = list(jobs) if isinstance(jobs, Iterable) else None
     require(bool(jobs) and all(isinstance(j, Job) for j in jobs), "jobs",
@@ -283,15 +286,22 @@ def run_jobs(scenario: Scenario, jobs: Iterable[Job], settings: dict[str, dict],
         check_choice("job.setting", j.setting, tuple(settings))
         bin_edges(_checkpoints(j.checkpoints)[-1], per_decade)
     seeds, test_episodes = seed_list(seeds), check_int("test_episodes", test_episodes, 1)
-    curves, tests = [], []
-    for j in jobs:
-        curve, test = train_to(by_problem[j.problem], j.learner, settings[j.setting],
-                               j.checkpoints, seeds, test_episodes, per_decade)
-        tags = {"problem": j.problem, "learner": j.learner, "setting": j.setting}
-        curves.append(curve.assign(**tags))
-        tests.append(test.assign(**tags))
-    return {"curves": pd.concat(curves, ignore_index=True),
-            "tests": pd.concat(tests, ignore_index=True)}
+    done = run("learning-study", _tagged_run, [
+        dict(scenario=by_problem[j.problem], name=j.learner, setting=settings[j.setting],
+             checkpoints=list(j.checkpoints), seeds=seeds, test_episodes=test_episodes,
+             per_decade=per_decade,
+             tags={"problem": j.problem, "learner": j.learner, "setting": j.setting})
+        for j in jobs], executor)
+    return {"curves": pd.concat([curve for curve, _ in done], ignore_index=True),
+            "tests": pd.concat([test for _, test in done], ignore_index=True)}
+
+
+def _tagged_run(scenario, name, setting, checkpoints, seeds, test_episodes, per_decade,
+                tags) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """One job of `run_jobs`: `train_to`'s tables with the job's `tags` as columns."""
+    curve, test = train_to(scenario, name, setting, checkpoints, seeds, test_episodes,
+                           per_decade)
+    return curve.assign(**tags), test.assign(**tags)
 
 
 KEYS = ["problem", "learner", "setting", "episodes"]
@@ -552,8 +562,8 @@ def _rows(join: np.ndarray) -> str:
 
 def best_known(scenario: Scenario, seeds: int | Iterable[int] = 20, episodes: int = 50,
                validation_seeds: Iterable[int] = range(1000, 1030),
-               validation_episodes: int = 100, fixed: dict[str, Policy] | None = None
-               ) -> pd.DataFrame:
+               validation_episodes: int = 100, fixed: dict[str, Policy] | None = None,
+               executor=None) -> pd.DataFrame:
     """The best fixed policy found for `scenario`: the best `ThresholdPolicy`
     (`exhaustive`), improved by `coordinate_ascent` over thresholds by event and tasks
     left, both on `seeds` x `episodes`; then each (and the `fixed` policies) evaluated on
@@ -568,17 +578,22 @@ def best_known(scenario: Scenario, seeds: int | Iterable[int] = 20, episodes: in
     found = {"best threshold rule": (threshold.policy, len(threshold.evaluated)),
              "best task-threshold rule": (ascent.policy, len(ascent.evaluated))}
     found |= {label: (p, np.nan) for label, p in fixed.items()}
-    rows = []
-    for label, (policy, searched) in found.items():
-        reward, low, high = validate(scenario, policy, "team_reward", validation_seeds,
-                                     validation_episodes)
-        idle = score(scenario, policy, "idle_time", validation_seeds, validation_episodes)
-        half = stats.t.ppf(0.975, len(validation_seeds) - 1)
-        rows.append({"policy": label, "rule": str(getattr(policy, "thresholds", policy.name)),
-                     "reward": reward, "reward_low": low, "reward_high": high,
-                     "reward_sem": (high - low) / 2 / half, "idle_time": idle.mean(),
-                     "idle_sem": idle.std(ddof=1) / np.sqrt(len(idle)), "rules": searched})
+    rows = run("best-known", _validated, [
+        dict(scenario=scenario, label=label, policy=policy, searched=searched,
+             seeds=validation_seeds, episodes=validation_episodes)
+        for label, (policy, searched) in found.items()], executor)
     return pd.DataFrame(rows)
+
+
+def _validated(scenario, label, policy, searched, seeds, episodes) -> dict:
+    """A job of `best_known`: one policy's row, evaluated on the validation seeds."""
+    reward, low, high = validate(scenario, policy, "team_reward", seeds, episodes)
+    idle = score(scenario, policy, "idle_time", seeds, episodes)
+    half = stats.t.ppf(0.975, len(seeds) - 1)
+    return {"policy": label, "rule": str(getattr(policy, "thresholds", policy.name)),
+            "reward": reward, "reward_low": low, "reward_high": high,
+            "reward_sem": (high - low) / 2 / half, "idle_time": idle.mean(),
+            "idle_sem": idle.std(ddof=1) / np.sqrt(len(idle)), "rules": searched}
 
 
 # --- comparisons ---
