@@ -37,7 +37,8 @@ from .experiments import Runs, tagged, per_seed
 from .jobs import run
 from ..exact.optimal import policy_value, queue_only, solve
 from ..agents.policies import AlwaysJoin, Policy, TaskThresholdPolicy, ThresholdPolicy
-from ..simulation.runners import seed_list, evaluate
+from ..simulation.arguments import seed_list
+from ..simulation.runners import evaluate
 from ..model.scenario import Scenario, check_scenario
 from .search import OBJECTIVES, coordinate_ascent, exhaustive
 from ..model.checks import check_choice

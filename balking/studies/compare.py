@@ -21,7 +21,8 @@ from ..exact.optimal import SOLVED_PROCESSES, MAX_BOATS, solve
 from ..model.checks import check_choice, check_int, require
 from ..model.kernel import METRICS as ALL_METRICS
 from ..model.scenario import check_scenario
-from ..simulation.runners import evaluate, seed_list, train
+from ..simulation.arguments import seed_list
+from ..simulation.runners import evaluate, train
 from .ceilings import SEARCH_SEEDS, best_rules
 from .experiments import LEARNERS
 

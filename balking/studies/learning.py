@@ -40,7 +40,8 @@ from .jobs import run
 from ..agents.learners import IndependentLearners, QLearner
 from ..exact.optimal import policies_value, queue_only, solve
 from ..agents.policies import Policy, ThresholdPolicy
-from ..simulation.runners import seed_list, evaluate, train
+from ..simulation.arguments import seed_list
+from ..simulation.runners import evaluate, train
 from ..model.scenario import Scenario, check_scenario
 from .search import coordinate_ascent, exhaustive, score, validate
 from .stats import check_frame

@@ -21,7 +21,7 @@ import pandas as pd
 from ..agents.policies import AlwaysJoin, NaorPolicy, Policy
 from ..model.checks import check_int, require
 from ..model.scenario import Scenario, check_scenario
-from ..simulation.runners import seed_list
+from ..simulation.arguments import seed_list
 from ..store import cache
 from . import learning as study
 

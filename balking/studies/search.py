@@ -30,7 +30,8 @@ from ..model import kernel
 from ..store import cache
 from ..agents.policies import Policy, TaskThresholdPolicy, ThresholdPolicy
 from ..model.kernel import environment
-from ..simulation.runners import policy_array, run_fixed, seed_list
+from ..simulation.arguments import seed_list
+from ..simulation.runners import policy_array, run_fixed
 from ..model.scenario import Scenario, check_scenario
 from ..model.streams import streams
 from ..model.checks import check_choice, check_int, is_int
