@@ -204,8 +204,15 @@ def _table(frame: pd.DataFrame) -> bytes:
 
 
 def write_file(path: Path, data: bytes) -> None:
-    """`data` at `path`, written beside it and renamed into place (a reader never sees a
-    part of it)."""
+    """Write `data` at `path` so that no reader ever sees a part of it.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file; its folder is made if missing.
+    data : bytes
+        What the file holds: written to a temporary file beside it, then renamed into place.
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
@@ -342,9 +349,16 @@ _COUNTING = threading.Lock()
 
 @contextlib.contextmanager
 def studying():
-    """Within this block the process counts as computing a study's tables: the runs it
-    makes are not kept by `remembered` (a study's job run elsewhere, by
-    `balking.studies.jobs`, enters it where it runs)."""
+    """A block within which the process counts as computing a study's tables.
+
+    The runs made within it are not kept by `remembered` (a study's job run elsewhere, by
+    `balking.studies.jobs`, enters it where it runs).
+
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        The block (`with studying(): ...`); it may be nested and entered from threads.
+    """
     with _COUNTING:
         _STUDIES[0] += 1
     try:
@@ -355,7 +369,13 @@ def studying():
 
 
 def in_study() -> bool:
-    """Whether this process is computing a study's tables (`stored`, `studying`)."""
+    """Whether this process is computing a study's tables.
+
+    Returns
+    -------
+    bool
+        True within `stored`'s computing or a `studying` block.
+    """
     return _STUDIES[0] > 0
 
 
@@ -373,8 +393,14 @@ def memo_folder() -> Path | None:
 
 
 def make_memo_folder() -> Path | None:
-    """`memo_folder()`, made if it is not yet (and the runs kept for other sources then
-    removed); None if `$BALKING_CACHE` is not set."""
+    """`memo_folder()`, made if it is not yet.
+
+    Returns
+    -------
+    pathlib.Path or None
+        The folder; when it is made, the runs kept for other sources are removed. None if
+        `$BALKING_CACHE` is not set.
+    """
     folder = memo_folder()
     if folder is not None and not folder.is_dir():
         folder.mkdir(parents=True, exist_ok=True)

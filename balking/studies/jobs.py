@@ -128,14 +128,35 @@ def _name(function: Callable) -> str:
 
 
 def job_key(study: str, function: Callable, job: Mapping) -> str:
-    """The digest under which a job's result is kept: `balking.store.cache.digest` of the
-    study's name and {function, job} (so also of the source and the libraries)."""
+    """The digest under which a job's result is kept.
+
+    Parameters
+    ----------
+    study : str
+        The study's name.
+    function : callable
+        What the job calls, a module-level function of the package.
+    job : mapping
+        The job's keyword arguments.
+
+    Returns
+    -------
+    str
+        `balking.store.cache.digest` of the study's name and {function, job}, so also of
+        the package's source and the libraries' versions.
+    """
     return cache.digest(study, {"function": _name(function), "job": dict(job)})
 
 
 def jobs_folder() -> Path | None:
-    """Where finished jobs are kept: `jobs/` in the runs' folder of this source
-    (`balking.store.cache.memo_folder`), or None when `$BALKING_CACHE` is unset."""
+    """Where finished jobs are kept.
+
+    Returns
+    -------
+    pathlib.Path or None
+        `jobs/` in the runs' folder of this source (`balking.store.cache.memo_folder`),
+        or None when `$BALKING_CACHE` is unset.
+    """
     folder = cache.memo_folder()
     return folder / "jobs" if folder is not None else None
 
@@ -164,8 +185,18 @@ def _perform(function: Callable, job: dict, source: str, studying: bool):
 
 def executor_for(executor: concurrent.futures.Executor | None
                  ) -> concurrent.futures.Executor | None:
-    """The executor `run` sends jobs to when given `executor`: itself, or if None that of
-    `$BALKING_SCHEDULER` (`executor_from_environment`); None (this process) within a job.
+    """The executor `run` sends jobs to when given `executor`.
+
+    Parameters
+    ----------
+    executor : concurrent.futures.Executor or None
+        The executor asked for.
+
+    Returns
+    -------
+    concurrent.futures.Executor or None
+        `executor` itself, or if None that of `$BALKING_SCHEDULER`
+        (`executor_from_environment`); None (this process) within a job.
 
     Raises
     ------
