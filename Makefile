@@ -76,8 +76,9 @@ test: venv ## Run the test suite, then nbval on notebooks/ (extra pytest args: m
 	  --nbval --nbval-current-env \
 	  --nbval-sanitize-with tests/nbval_sanitize.cfg
 
-bench: venv ## Run the benchmarks (benchmarks/bench.py)
+bench: venv ## Run the benchmarks (benchmarks/bench.py, then the environments' benchmarks/env_bench.py)
 	$(VENV_PY) benchmarks/bench.py
+	$(VENV_PY) benchmarks/env_bench.py
 
 lock: ## Regenerate environment.txt: fresh scratch venv, pip install DIRECT_DEPS, pip freeze
 	@tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \

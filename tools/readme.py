@@ -34,32 +34,40 @@ def _text(x) -> str:
 
 def claims_markdown(claims: pd.DataFrame) -> str:
     """The claims table as Markdown: one row per claim and reading. The ceiling of a size
-    claim is the best value found (a lower bound on what the model allows)."""
+    claim is the best value found (a lower bound on what the model allows), the upper
+    bound what no policy can pass (with its method)."""
     lines = ["| claim | statement | reading | paper | measured [95 % CI] "
-             "| best found [95 % CI] | best-found policy | verdict | note |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| best found [95 % CI] | best-found policy | upper bound [95 % CI] | verdict "
+             "| note |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for row in claims.itertuples(index=False):
+        bound = _interval(row.upper_bound, row.upper_bound_low, row.upper_bound_high)
         cells = [row.claim, row.statement, row.reading, _number(row.paper),
                  _interval(row.measured, row.ci_low, row.ci_high),
                  _interval(row.ceiling, row.ceiling_low, row.ceiling_high),
-                 _text(row.ceiling_policy), f"**{row.verdict}**", row.note]
+                 _text(row.ceiling_policy),
+                 f"{bound} ({row.bound_method})" if bound else "", f"**{row.verdict}**",
+                 row.note]
         lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
     return "\n".join(lines)
 
 
 def _verdict(row) -> str:
     """A claim's verdict under one reading; for a size claim (a percentage), with its
-    measured value, interval and best found value."""
+    measured value, interval, best found value and upper bound."""
     verdict = f"**{row.verdict}**"
     if not _number(row.ceiling):
         return verdict
     ci = f" [{_number(row.ci_low)}, {_number(row.ci_high)}]" if _number(row.ci_low) else ""
-    return f"{verdict}: {_number(row.measured)} %{ci}, best found {_number(row.ceiling)} %"
+    bound = f", bound {_number(row.upper_bound)} %" if _number(row.upper_bound) else ""
+    return (f"{verdict}: {_number(row.measured)} %{ci}, best found "
+            f"{_number(row.ceiling)} %{bound}")
 
 
 def verdicts_markdown(claims: pd.DataFrame) -> str:
     """The claims' verdicts as Markdown: one row per claim, a column per reading (in the
-    order of `claims`), the size claims with their measured value and best found value."""
+    order of `claims`), the size claims with their measured value, best found value and
+    upper bound."""
     readings = list(dict.fromkeys(claims.reading))
     lines = ["| claim | the paper says | " + " | ".join(f"{r} reading" for r in readings) + " |",
              "| --- | --- | " + " | ".join("---" for _ in readings) + " |"]
