@@ -30,6 +30,16 @@ class raw_env(AECEnv):
     observation : {"multidiscrete", "box"}
         The observations as `MultiDiscrete`, or the same values as a float32 `Box`.
 
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a Scenario.
+    ValueError
+        If `render_mode`, `streams`, `noise`, `noise_scale` or `observation` is not
+        allowed.
+
+    Notes
+    -----
     Agents
         `boat_0` ... `boat_{n-1}`; `agent_selection` is the boat the current event
         struck. At the episode's end every boat is terminated.
@@ -80,19 +90,79 @@ class raw_env(AECEnv):
         self.state_space = observation_space(self._episode.team_nvec(), observation)
 
     def observation_space(self, agent):
+        """A boat's observation space.
+
+        Parameters
+        ----------
+        agent : str
+            The boat, "boat_0" ... "boat_{n-1}".
+
+        Returns
+        -------
+        gymnasium.spaces.Space
+            `MultiDiscrete([n_events + 1, max_tasks + 1, capacity + 1])`, or the same
+            values' float32 `Box`.
+        """
         return self.observation_spaces[agent]
 
     def action_space(self, agent):
+        """A boat's action space.
+
+        Parameters
+        ----------
+        agent : str
+            The boat, "boat_0" ... "boat_{n-1}".
+
+        Returns
+        -------
+        gymnasium.spaces.Discrete
+            `Discrete(2)`: 0 join, 1 balk.
+        """
         return self.action_spaces[agent]
 
     def observe(self, agent):
+        """What a boat observes now.
+
+        Parameters
+        ----------
+        agent : str
+            The boat, "boat_0" ... "boat_{n-1}".
+
+        Returns
+        -------
+        numpy.ndarray
+            `[event, tasks left, N_q]` (event n_events if the boat is not deciding):
+            int64, or float32 with `observation="box"`.
+        """
         view = self._episode.boat_view(self._index[agent])
         return view if self._integers else as_observation(view, self._observation)
 
     def state(self):
+        """The team's joint state, for centralised critics.
+
+        Returns
+        -------
+        numpy.ndarray
+            `TeamEnv`'s observation with features n_q and decision, in `state_space`.
+        """
         return as_observation(self._episode.team_view(), self._observation)
 
     def reset(self, seed=None, options=None):
+        """Begin an episode; its first deciding boat is `agent_selection`.
+
+        Parameters
+        ----------
+        seed : int or None
+            Start the streams of this seed; None: the next episode of the streams in use
+            (fresh entropy's if no seed was ever given).
+        options : dict or None
+            Ignored (PettingZoo's API).
+
+        Raises
+        ------
+        ValueError
+            If `seed` is neither None nor an integer >= 0.
+        """
         more = self._episode.start(seed)
         self.agents = self.possible_agents[:]
         self.rewards = {a: 0.0 for a in self.agents}
@@ -108,6 +178,21 @@ class raw_env(AECEnv):
             self.infos = {a: dict(metrics) for a in self.agents}
 
     def step(self, action):
+        """The selected boat's action; the turn passes to the boat the next event strikes.
+
+        Parameters
+        ----------
+        action : int
+            0 join, 1 balk (anything `Discrete(2)` contains); None for a terminated boat,
+            which leaves the cycle.
+
+        Raises
+        ------
+        RuntimeError
+            If the episode has ended (call `reset` first).
+        ValueError
+            If `action` is not 0 or 1.
+        """
         if not self.agents:
             raise RuntimeError("step() after the episode ended: call reset() first")
         agent = self.agent_selection
@@ -133,6 +218,14 @@ class raw_env(AECEnv):
             print(self.render())
 
     def render(self):
+        """The state as text (and a warning if no `render_mode` was given).
+
+        Returns
+        -------
+        str or None
+            The time, the decisions, each boat's status and tasks left, the operator's
+            queue and the team reward; None without a `render_mode`.
+        """
         if self.render_mode is None:
             gymnasium.logger.warn("render() was called without a render_mode")
             return None
@@ -143,8 +236,29 @@ class raw_env(AECEnv):
 
 
 def env(scenario: Scenario = Scenario(), render_mode: str | None = None, **options):
-    """`raw_env` (with its keyword `options`) in PettingZoo's usual wrappers (out-of-bounds
-    actions, call order).
+    """`raw_env` in PettingZoo's usual wrappers (out-of-bounds actions, call order).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The model (a Schedule is refused).
+    render_mode : {None, "ansi", "human"}
+        As `raw_env`.
+    **options
+        `raw_env`'s keyword arguments: `streams`, `noise`, `noise_scale`, `observation`.
+
+    Returns
+    -------
+    pettingzoo.utils.wrappers.OrderEnforcingWrapper
+        The wrapped `raw_env`.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a Scenario, or `options` names an argument `raw_env` does
+        not take.
+    ValueError
+        If an argument is not allowed (as `raw_env`).
 
     Example
     -------

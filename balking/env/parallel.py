@@ -37,6 +37,16 @@ class parallel_env(ParallelEnv):
         The decision's reward to the deciding boat only (0 to the others), or to every
         boat.
 
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a Scenario.
+    ValueError
+        If `render_mode`, `streams`, `noise`, `noise_scale`, `observation` or
+        `reward` is not allowed.
+
+    Notes
+    -----
     Observations, state, seeding
         As `balking.env.raw_env`: each boat's `[event, tasks left, N_q]`, the event
         being n_events for every boat but the deciding one; `state()` the joint state.
@@ -82,12 +92,44 @@ class parallel_env(ParallelEnv):
         self._masks.setflags(write=False)
 
     def observation_space(self, agent):
+        """A boat's observation space.
+
+        Parameters
+        ----------
+        agent : str
+            The boat, "boat_0" ... "boat_{n-1}".
+
+        Returns
+        -------
+        gymnasium.spaces.Space
+            `MultiDiscrete([n_events + 1, max_tasks + 1, capacity + 1])`, or the same
+            values' float32 `Box`.
+        """
         return self.observation_spaces[agent]
 
     def action_space(self, agent):
+        """A boat's action space.
+
+        Parameters
+        ----------
+        agent : str
+            The boat, "boat_0" ... "boat_{n-1}".
+
+        Returns
+        -------
+        gymnasium.spaces.Discrete
+            `Discrete(2)`: 0 join, 1 balk.
+        """
         return self.action_spaces[agent]
 
     def state(self):
+        """The team's joint state, for centralised critics.
+
+        Returns
+        -------
+        numpy.ndarray
+            `TeamEnv`'s observation with features n_q and decision, in `state_space`.
+        """
         return as_observation(self._episode.team_view(), self._observation)
 
     def _observations(self) -> dict:
@@ -101,6 +143,29 @@ class parallel_env(ParallelEnv):
                 for b, a, mask in zip(range(len(masks)), self.possible_agents, masks)}
 
     def reset(self, seed=None, options=None):
+        """Begin an episode.
+
+        Parameters
+        ----------
+        seed : int or None
+            Start the streams of this seed; None: the next episode of the streams in use
+            (fresh entropy's if no seed was ever given).
+        options : dict or None
+            Ignored (PettingZoo's API).
+
+        Returns
+        -------
+        observations : dict
+            Each boat's observation.
+        infos : dict
+            Each boat's `deciding` and `action_mask` (the episode's metrics instead if it
+            has no decision).
+
+        Raises
+        ------
+        ValueError
+            If `seed` is neither None nor an integer >= 0.
+        """
         more = self._episode.start(seed)
         self.agents = self.possible_agents[:]
         observations = self._observations()
@@ -111,6 +176,28 @@ class parallel_env(ParallelEnv):
         return observations, {a: dict(metrics) for a in self.possible_agents}
 
     def step(self, actions):
+        """Every boat's action; only the deciding boat's counts.
+
+        Parameters
+        ----------
+        actions : dict
+            Boat -> action (0 join, 1 balk); it must hold the deciding boat's.
+
+        Returns
+        -------
+        observations, rewards, terminations, truncations, infos : dict
+            Each boat's, as PettingZoo's parallel API has them.
+
+        Raises
+        ------
+        RuntimeError
+            If the episode has ended (call `reset` first).
+        TypeError
+            If `actions` is not a dict.
+        ValueError
+            If `actions` names a boat that is not an agent, lacks the deciding boat's
+            action, or holds an action that is not 0 or 1.
+        """
         if not self.agents:
             raise RuntimeError("step() after the episode ended: call reset() first")
         if not isinstance(actions, dict):
@@ -145,6 +232,14 @@ class parallel_env(ParallelEnv):
         return observations, rewards, terminations, truncations, infos
 
     def render(self):
+        """The state as text (and a warning if no `render_mode` was given).
+
+        Returns
+        -------
+        str or None
+            The time, the decisions, each boat's status and tasks left, the operator's
+            queue and the team reward; None without a `render_mode`.
+        """
         if self.render_mode is None:
             gymnasium.logger.warn("render() was called without a render_mode")
             return None

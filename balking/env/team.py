@@ -31,6 +31,16 @@ class TeamEnv(gymnasium.Env):
         deciding boat sees, which Naor's rule needs), "decision" (the decisions made so
         far).
 
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a Scenario.
+    ValueError
+        If `render_mode`, `streams`, `noise`, `noise_scale`, `observation` or
+        `features` is not allowed.
+
+    Notes
+    -----
     Observation
         `[boat, event, status_0, tasks_0, ..., status_{n-1}, tasks_{n-1}, *features]` in
         `MultiDiscrete([n_boats + 1, n_events + 1] + [3, max_tasks + 1] * n_boats + ...)`:
@@ -76,6 +86,28 @@ class TeamEnv(gymnasium.Env):
         self.action_space = spaces.Discrete(2)
 
     def reset(self, *, seed=None, options=None):
+        """Begin an episode.
+
+        Parameters
+        ----------
+        seed : int or None
+            Start the streams of this seed; None: the next episode of the streams in use
+            (the first reset without a seed draws one from Gymnasium's `np_random`).
+        options : dict or None
+            Ignored (Gymnasium's API).
+
+        Returns
+        -------
+        observation : numpy.ndarray
+            The joint state (see the class's notes).
+        info : dict
+            `action_mask`.
+
+        Raises
+        ------
+        ValueError
+            If `seed` is neither None nor an integer >= 0.
+        """
         check_seed(seed)
         super().reset(seed=seed)
         if seed is None and self._episode.rngs is None:
@@ -85,6 +117,33 @@ class TeamEnv(gymnasium.Env):
         return view, {"action_mask": ACTION_MASK.copy()}
 
     def step(self, action):
+        """The deciding boat's action.
+
+        Parameters
+        ----------
+        action : int
+            0 join, 1 balk (anything `Discrete(2)` contains).
+
+        Returns
+        -------
+        observation : numpy.ndarray
+            The joint state after the decision.
+        reward : float
+            The decision's reward.
+        terminated : bool
+            Whether the episode has ended.
+        truncated : bool
+            Always False.
+        info : dict
+            The decision (see the class's notes).
+
+        Raises
+        ------
+        RuntimeError
+            If the episode has ended (call `reset` first).
+        ValueError
+            If `action` is not 0 or 1.
+        """
         episode = self._episode
         if episode.over:
             raise RuntimeError("step() after the episode ended: call reset() first")
@@ -98,4 +157,12 @@ class TeamEnv(gymnasium.Env):
         return view, reward, not more, False, info
 
     def render(self):
+        """The state as text.
+
+        Returns
+        -------
+        str or None
+            The time, the decisions, each boat's status and tasks left, the operator's
+            queue and the team reward, with `render_mode="ansi"`; else None.
+        """
         return self._episode.text() if self.render_mode == "ansi" else None

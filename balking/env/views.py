@@ -29,8 +29,20 @@ ignored, and the mask leaves one action (0) so that a masked sampler still has o
 
 
 def observation_space(nvec, observation: str) -> spaces.Space:
-    """The space of a view whose entries take `nvec` values each (0 .. nvec - 1): a
-    `MultiDiscrete`, or a float32 `Box` in [0, max(nvec) - 1].
+    """The space of a view whose entries take `nvec` values each (0 .. nvec - 1).
+
+    Parameters
+    ----------
+    nvec : sequence of int
+        The number of values of each entry (`Stepper.boat_nvec`, `Stepper.team_nvec`).
+    observation : {"multidiscrete", "box"}
+        The kind of space (`OBSERVATIONS`).
+
+    Returns
+    -------
+    gymnasium.spaces.Space
+        `MultiDiscrete(nvec)`, or a float32 `Box` of len(nvec) entries in
+        [0, max(nvec) - 1].
 
     Raises
     ------
@@ -45,12 +57,38 @@ def observation_space(nvec, observation: str) -> spaces.Space:
 
 
 def as_observation(view: np.ndarray, observation: str) -> np.ndarray:
-    """A view as an element of `observation_space(..., observation)`."""
+    """A view as an element of `observation_space(..., observation)`.
+
+    Parameters
+    ----------
+    view : numpy.ndarray
+        An int64 view of `Stepper` (`boat_view`, `boat_views`, `team_view`).
+    observation : {"multidiscrete", "box"}
+        The kind of space (not checked here).
+
+    Returns
+    -------
+    numpy.ndarray
+        `view` itself for "multidiscrete", a float32 copy for "box".
+    """
     return view if observation == "multidiscrete" else view.astype(np.float32)
 
 
 def check_render_mode(render_mode, modes) -> None:
-    """Refuse a `render_mode` that is neither None nor one of `modes` (ValueError)."""
+    """Refuse a `render_mode` that is neither None nor one of `modes`.
+
+    Parameters
+    ----------
+    render_mode : str or None
+        The mode asked for.
+    modes : sequence of str
+        The modes the environment renders in (its `metadata["render_modes"]`).
+
+    Raises
+    ------
+    ValueError
+        If `render_mode` is neither None nor one of `modes`.
+    """
     if render_mode not in (None, *modes):
         raise ValueError(f"render_mode must be None or one of {list(modes)}, got "
                          f"{render_mode!r}")

@@ -70,7 +70,18 @@ def as_action(action) -> int:
 
 
 def check_seed(seed) -> None:
-    """Refuse a seed that is not None or an integer >= 0."""
+    """Refuse a seed that is not None or an integer >= 0.
+
+    Parameters
+    ----------
+    seed : int or None
+        A seed of the streams (`balking.model.streams`), or None for fresh entropy.
+
+    Raises
+    ------
+    ValueError
+        If `seed` is neither None nor an integer >= 0.
+    """
     if not (seed is None or is_int(seed) and seed >= 0):
         raise ValueError(f"seed must be an integer >= 0 or None, got {seed!r}")
 
@@ -128,8 +139,24 @@ class Stepper:
         self._nq_system = scenario.nq_counts == "system"
 
     def start(self, seed: int | None) -> bool:
-        """Begin the next episode (the first of `seed`'s streams if given, of fresh
-        entropy's if no seed was ever given); False if it has no decision."""
+        """Begin the next episode.
+
+        Parameters
+        ----------
+        seed : int or None
+            Restart on the first episode of this seed's streams; None goes on with the
+            streams in use (with fresh entropy's if no seed was ever given).
+
+        Returns
+        -------
+        bool
+            Whether the episode has a decision to make (False: it is already over).
+
+        Raises
+        ------
+        ValueError
+            If `seed` is neither None nor an integer >= 0.
+        """
         check_seed(seed)
         if seed is not None or self.rngs is None:
             if seed is None:
@@ -144,14 +171,41 @@ class Stepper:
         return more
 
     def act(self, action: int) -> tuple[float, bool]:
-        """The deciding boat's action (0 or 1, `as_action`): the decision's reward and
-        whether another decision follows."""
+        """Apply the deciding boat's action.
+
+        Parameters
+        ----------
+        action : int
+            0 (join) or 1 (balk), as `as_action` returns it (not checked here).
+
+        Returns
+        -------
+        reward : float
+            The team reward the decision earned.
+        more : bool
+            Whether another decision follows in the episode.
+        """
         reward, more, _ = self.decide(action)
         return reward, more
 
     def decide(self, action: int) -> tuple[float, bool, dict]:
-        """`act`, with what the decision was: the event it answered, the N_q the boat saw
-        and its outcome (`OUTCOMES`)."""
+        """`act`, with what the decision was.
+
+        Parameters
+        ----------
+        action : int
+            0 (join) or 1 (balk), as `as_action` returns it (not checked here).
+
+        Returns
+        -------
+        reward : float
+            The team reward the decision earned.
+        more : bool
+            Whether another decision follows in the episode.
+        decided : dict
+            "event" (the type of the event the decision answered), "n_q" (the N_q the
+            boat saw) and "outcome" (one of `OUTCOMES`).
+        """
         ints = self._ints
         event, n_q = ints.item(kernel.I_EVENT), ints.item(kernel.I_NQ)
         failures = ints.item(kernel.I_FAILURES)
@@ -186,7 +240,13 @@ class Stepper:
         return self._ints.item(kernel.I_DECISIONS)
 
     def tasks(self) -> np.ndarray:
-        """Each boat's tasks left now (a buffer, rewritten once the episode moves on)."""
+        """Each boat's tasks left now.
+
+        Returns
+        -------
+        numpy.ndarray
+            int64, one entry per boat: a buffer, rewritten once the episode moves on.
+        """
         if not self._tasks_now:
             model, sim = self.model, self.sim
             kernel.every_tasks_left(model.cfg, sim.boats, sim.clocks, sim.floats, self._tasks)
@@ -194,18 +254,42 @@ class Stepper:
         return self._tasks
 
     def n_q(self) -> int:
-        """The queue size a boat sees now (as `Scenario.nq_counts` says)."""
+        """The queue size a boat sees now.
+
+        Returns
+        -------
+        int
+            N_q: the boats waiting, and the one served if `Scenario.nq_counts` is
+            "system".
+        """
         i = self._ints
         return i.item(kernel.I_QUEUED) + (i.item(kernel.I_BUSY) if self._nq_system else 0)
 
     def boat_nvec(self) -> list[int]:
-        """The number of values of each entry of `boat_view`."""
+        """The number of values of each entry of `boat_view`.
+
+        Returns
+        -------
+        list of int
+            n_events + 1, max(tasks) + 1 and capacity + 1 (a MultiDiscrete's nvec).
+        """
         s = self.scenario
         return [s.n_events + 1, max(s.tasks) + 1, s.capacity + 1]
 
     def boat_view(self, b: int) -> np.ndarray:
-        """What boat b observes: the type of the event striking it (n_events if it is not
-        deciding), its tasks left and N_q; what an IL-O learner observes."""
+        """What boat `b` observes (what an IL-O learner observes).
+
+        Parameters
+        ----------
+        b : int
+            The boat, 0 .. n_boats - 1 (not checked here).
+
+        Returns
+        -------
+        numpy.ndarray
+            int64 `[event, tasks left, N_q]`: the type of the event striking the boat
+            (n_events if it is not deciding), its tasks left and N_q.
+        """
         i = self._ints
         event = (i.item(kernel.I_EVENT) if not self.over and b == i.item(kernel.I_BOAT)
                  else self._n_events)
@@ -214,7 +298,13 @@ class Stepper:
         return np.array((event, tasks.item(b), n_q), dtype=np.int64)
 
     def boat_views(self) -> np.ndarray:
-        """Every boat's `boat_view`, one row each (a new array)."""
+        """Every boat's `boat_view`.
+
+        Returns
+        -------
+        numpy.ndarray
+            int64, shape (n_boats, 3), one row per boat (a new array).
+        """
         views = np.empty((self.scenario.n_boats, 3), np.int64)
         views[:, 0] = self.scenario.n_events
         if not self.over:
@@ -224,16 +314,30 @@ class Stepper:
         return views
 
     def team_nvec(self) -> list[int]:
-        """The number of values of each entry of `team_view`."""
+        """The number of values of each entry of `team_view`.
+
+        Returns
+        -------
+        list of int
+            n_boats + 1, n_events + 1, then 3 and max(tasks) + 1 per boat, then those of
+            the `features` (capacity + 1 for N_q, episode_events + 1 for the decision).
+        """
         s = self.scenario
         extra = {"n_q": s.capacity + 1, "decision": s.episode_events + 1}
         return ([s.n_boats + 1, s.n_events + 1] + [3, max(s.tasks) + 1] * s.n_boats
                 + [extra[f] for f in self.features])
 
     def team_view(self) -> np.ndarray:
-        """The joint state: the deciding boat and its event type (n_boats and n_events once
-        the episode is over), every boat's status (0 autonomy, 1 waiting, 2 failed) and
-        tasks left, then the `features` asked for (N_q, the decision's index)."""
+        """The team's joint state.
+
+        Returns
+        -------
+        numpy.ndarray
+            int64 (a new array): the deciding boat and its event type (n_boats and
+            n_events once the episode is over), every boat's status (0 autonomy,
+            1 waiting, 2 failed) and tasks left, then the `features` asked for (N_q, the
+            decision's index).
+        """
         s, out, n = self.scenario, self._team, self.scenario.n_boats
         if self.over:
             out[0], out[1] = s.n_boats, s.n_events
@@ -248,20 +352,39 @@ class Stepper:
         return out.copy()
 
     def metrics(self) -> dict[str, float]:
-        """The episode's metrics so far (`balking.METRICS`), final once it is over."""
+        """The episode's metrics so far, final once it is over.
+
+        Returns
+        -------
+        dict of str to float
+            Each of `balking.METRICS` and its value.
+        """
         out = np.empty(len(kernel.METRICS))
         sim = self.sim
         kernel.metrics(self.model.cfg, sim.boats, sim.clocks, sim.ints, sim.floats, out)
         return dict(zip(kernel.METRICS, out.tolist()))
 
     def summary(self) -> dict[str, float]:
-        """`metrics`, and the episode's generating `lam` and `mu` (noise included)."""
+        """`metrics`, and the episode's generating rates.
+
+        Returns
+        -------
+        dict of str to float
+            `metrics`, then "lam" and "mu" as the episode drew them (noise included).
+        """
         par = self.model.par
         return {**self.metrics(), "lam": par[0, kernel.LAM] * self.factors[0],
                 "mu": par[0, kernel.MU] * self.factors[1]}
 
     def text(self) -> str:
-        """The state as text: time, decisions, each boat, the operator's queue."""
+        """The state as text.
+
+        Returns
+        -------
+        str
+            One line: the time, the decisions, each boat's status and tasks left, the
+            operator's queue and the team reward so far.
+        """
         boats, i, f = self.sim.boats, self.sim.ints, self.sim.floats
         cells = " ".join(f"{b}:{STATUS_NAMES[boats[b, kernel.STATUS]]}{tasks}"
                          for b, tasks in enumerate(self.tasks()))
