@@ -33,9 +33,27 @@ METRICS = ("team_reward", "idle_time")
 
 
 def exactly_solved(scenario) -> bool:
-    """Whether the exact optimum of `scenario` is known: the queue-only problem (tasks
-    that never end, a FIFO operator) with an event process and a fleet
-    `balking.exact.optimal` solves."""
+    """Whether the exact optimum of `scenario` is known to `comparison`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The model.
+
+    Returns
+    -------
+    bool
+        Whether it is the queue-only problem (tasks that never end, a FIFO operator) with
+        an event process and a fleet `balking.exact.optimal` solves (`SOLVED_PROCESSES`,
+        at most `MAX_BOATS` boats).
+
+    Example
+    -------
+    >>> from balking import Scenario
+    >>> from balking.exact.optimal import queue_only
+    >>> exactly_solved(queue_only(Scenario())), exactly_solved(Scenario())
+    (True, False)
+    """
     return (scenario.task_time == math.inf and scenario.discipline == "fifo"
             and scenario.event_process in SOLVED_PROCESSES and scenario.n_boats <= MAX_BOATS)
 

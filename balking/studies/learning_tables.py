@@ -110,7 +110,45 @@ def stored_jobs(name: str, scenario: Scenario, jobs: Iterable[study.Job],
 
 @dataclass
 class LearningStudy:
-    """The tables of `learning_study`."""
+    """The tables of `learning_study`.
+
+    Parameters
+    ----------
+    learners : list of str
+        The learners, in the tables' order.
+    settings : list of str
+        The names of the grid's settings (of `balking.studies.learning.SETTINGS`).
+    checkpoints, long_checkpoints : list of int
+        The training lengths of the grid and of the long runs.
+    tl_full_max : int
+        Most training episodes of TL on the full problem.
+    exact : pandas.DataFrame
+        `exact_references` of the queue-only problem.
+    search : pandas.DataFrame
+        `best_known` of the full problem.
+    reference : dict of str to tuple of float
+        (value, idle time) of each problem's reference.
+    naor_value : dict of str to float
+        Naor's rule's value on each problem.
+    grid, long : dict of str to pandas.DataFrame
+        The kept tables ("curves", "tests") of the grid and of the long runs.
+    best : dict of tuple to str
+        The best setting of each (problem, learner) at the grid's last checkpoint.
+    long_jobs : list of Job
+        The jobs of the long runs.
+    tests : pandas.DataFrame
+        The grid's and the long runs' tests per seed, merged.
+    table : pandas.DataFrame
+        `summary` of `tests` with each setting's rule.
+    well : pandas.DataFrame
+        `best_rows(table)` indexed by (problem, learner).
+    split : pandas.DataFrame
+        `gaps` of the queue-only problem's `chosen` rows.
+    full_split : pandas.DataFrame
+        The full problem's `chosen` rows of `table`.
+    curves : pandas.DataFrame
+        `curve` of the long runs.
+    """
 
     learners: list[str]
     settings: list[str]
@@ -159,14 +197,48 @@ class LearningStudy:
         return self.table.merge(keys)
 
     def chosen(self, problem: str) -> list[tuple[str, str, int]]:
-        """(learner, setting, episodes) of the paper's setting at the paper's length for
-        each learner, then of each learner's best row (`well`)."""
+        """The rows of a problem the study's tables single out.
+
+        Parameters
+        ----------
+        problem : {"queue-only", "full"}
+            The problem (a key of `balking.studies.learning.PROBLEMS`).
+
+        Returns
+        -------
+        list of tuple
+            (learner, setting, episodes) of the paper's setting at the paper's length for
+            each learner, then of each learner's best row (`well`).
+
+        Raises
+        ------
+        KeyError
+            If `well` has no row of `problem` for a learner.
+        """
         keys = [(name, "paper", study.PAPER_EPISODES) for name in self.learners]
         return keys + [(name, self.well.loc[(problem, name), "setting"],
                         self.well.loc[(problem, name), "episodes"]) for name in self.learners]
 
     def key(self, problem: str, learner: str) -> tuple:
-        """The (problem, learner, setting, episodes) of `learner` trained well."""
+        """The key of `learner` trained well on `problem`.
+
+        Parameters
+        ----------
+        problem : {"queue-only", "full"}
+            The problem.
+        learner : str
+            One of `learners`.
+
+        Returns
+        -------
+        tuple
+            (problem, learner, setting, episodes) of its row of `well`.
+
+        Raises
+        ------
+        KeyError
+            If `well` has no row (problem, learner).
+        """
         row = self.well.loc[(problem, learner)]
         return (problem, learner, row["setting"], row["episodes"])
 

@@ -35,6 +35,11 @@ def threshold_rules(rc: Iterable[float], lam: float, mu: float) -> pd.DataFrame:
         Columns R_over_C; "individual, eq. (B-Thresh)" (Naor's n_s + 1: the most
         requests in the system under the individual rule); "individual, Naor n_s";
         "social optimum n_o"; "revenue maximum n_r".
+
+    Raises
+    ------
+    ValueError
+        If a value of `rc`, `lam` or `mu` is out of `balking.exact.naor.REAL_RANGE`.
     """
     rc = np.asarray(list(rc), dtype=float)
     rules = {
@@ -47,13 +52,33 @@ def threshold_rules(rc: Iterable[float], lam: float, mu: float) -> pd.DataFrame:
 
 
 def mm1k_by_capacity(lam: float, mu: float, k_max: int) -> pd.DataFrame:
-    """M/M/1/K for K = 1 .. k_max: columns K, L (mean number in the system), W (mean
-    sojourn) and balk_prob (pi_K).
+    """The stationary M/M/1/K queue for K = 1 .. k_max.
+
+    Parameters
+    ----------
+    lam, mu : float
+        Arrival and service rates.
+    k_max : int
+        The largest capacity K, >= 1.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns K, L (mean number in the system), W (mean sojourn) and balk_prob (pi_K),
+        one row per K.
 
     Raises
     ------
     ValueError
         If `k_max` is not an integer >= 1, or a rate is out of range.
+
+    Example
+    -------
+    >>> mm1k_by_capacity(1.0, 2.0, 3).round(3)
+       K      L      W  balk_prob
+    0  1  0.333  0.500      0.333
+    1  2  0.571  0.667      0.143
+    2  3  0.733  0.786      0.067
     """
     ks = np.arange(1, check_int("k_max", k_max, 1) + 1)
     queues = [mm1k(lam, mu, int(K)) for K in ks]
@@ -123,6 +148,11 @@ def learned_policy_maps(scenarios: Mapping[str, Scenario], episodes: int = 4000,
         seeds x boats whose table joins, and Naor's threshold of the event.
     ties : dict of str to int
         Per reading, the decision states with tied Q-values (acted on at random).
+
+    Raises
+    ------
+    ValueError
+        If `episodes` or `seeds` is out of range (as `train`).
     """
     maps, ties = [], {}
     for r, s in scenarios.items():

@@ -172,7 +172,19 @@ def fixed_agreement(table: pd.DataFrame, models: Iterable[str] = tuple(FIXED)
 
 @dataclass
 class LongRuns:
-    """What `long_runs` returns: a learner trained long, beside another's usual runs."""
+    """What `long_runs` returns: a learner trained long, beside another's usual runs.
+
+    Parameters
+    ----------
+    blocks : pandas.DataFrame
+        Learning curves per reading, model, seed and block of episodes.
+    curve : pandas.DataFrame
+        Mean and SEM over seeds of `blocks` per reading, model and block.
+    seed_means : pandas.DataFrame
+        Per-seed test means per reading, model and trained_episodes.
+    test : pandas.DataFrame
+        `summary` of `seed_means`.
+    """
 
     blocks: pd.DataFrame
     """Learning curves per reading, model, seed and block of episodes (block_start,
