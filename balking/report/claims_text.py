@@ -117,7 +117,25 @@ def verdict_text(table: pd.DataFrame, reading: str) -> str:
 
 
 def verdicts_text(table: pd.DataFrame, readings: Sequence[str]) -> str:
-    """`verdict_text` of every reading, after a sentence naming the run's tables."""
+    """`verdict_text` of every reading, after a sentence naming the run's tables.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The table of `balking.studies.claims.claims_table`.
+    readings : sequence of str
+        The readings of `table`, in the order written.
+
+    Returns
+    -------
+    str
+        Markdown: a sentence, then a paragraph per reading.
+
+    Raises
+    ------
+    ValueError
+        If `table` lacks a column.
+    """
     return ("At this notebook's parameters (the tables above), claim by claim:\n\n"
             + "\n\n".join(verdict_text(table, r) for r in readings))
 

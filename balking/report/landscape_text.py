@@ -19,8 +19,27 @@ CLAIM_COLUMNS = [*KEYS, "claim", "panel", "verdict", "measured", "ci_low", "ci_h
 
 
 def combo(row) -> str:
-    """A combination of choices as the text names it (with its metric, if the row has
-    one)."""
+    """A combination of choices as the text names it.
+
+    Parameters
+    ----------
+    row : pandas.Series
+        A row of the landscape's claims table (reading, event_process, repair_factor,
+        nq_counts, and metric if the table has one).
+
+    Returns
+    -------
+    str
+        E.g. "literal, autonomy, repair x2, $N_q$ system, idle time".
+
+    Example
+    -------
+    >>> import pandas as pd
+    >>> combo(pd.Series({"reading": "literal", "event_process": "autonomy",
+    ...                  "repair_factor": 2.0, "nq_counts": "system",
+    ...                  "metric": "idle_time"}))
+    'literal, autonomy, repair x2, $N_q$ system, idle time'
+    """
     text = (f"{row.reading}, {row.event_process}, repair x{row.repair_factor:g}, "
             f"$N_q$ {row.nq_counts}")
     return text + (f", {row.metric.replace('_', ' ')}" if "metric" in row.index else "")

@@ -14,7 +14,28 @@ from .notebook import number, percent, pm, versus
 
 
 def change_pm(table: pd.DataFrame, name: str, metric: str) -> str:
-    """Mean ± SEM of `metric` for the group `name` of an `around_change` table."""
+    """Mean ± SEM of `metric` for one group of an `around_change` table.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The table of `balking.studies.learning_phase.around_change`: indexed by group,
+        columns ("mean", metric) and ("sem", metric).
+    name : str
+        The group (a row of `table`).
+    metric : str
+        The metric.
+
+    Returns
+    -------
+    str
+        E.g. "-131.2 ± 1.4" (`balking.report.notebook.pm`).
+
+    Raises
+    ------
+    KeyError
+        If `table` has no row `name` or no columns of `metric`.
+    """
     return pm(table.loc[name, ("mean", metric)], table.loc[name, ("sem", metric)])
 
 

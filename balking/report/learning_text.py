@@ -21,13 +21,51 @@ REFERENCE_NAMES = {"queue-only": "the exact optimum", "full": "the best known fi
 
 
 def r(x: float, digits: int = 1) -> str:
-    """`x` with `digits` decimals, as the study's text writes every number."""
+    """`x` with `digits` decimals, as the study's text writes every number.
+
+    Parameters
+    ----------
+    x : float
+        The number.
+    digits : int
+        Decimals (default 1).
+
+    Returns
+    -------
+    str
+
+    Example
+    -------
+    >>> r(2.345), r(2.345, 2)
+    ('2.3', '2.35')
+    """
     return f"{x:.{digits}f}"
 
 
 def described(setting: str) -> str:
-    """A setting's changes to the paper's rule, as the text shows them ("alpha = 0.03"),
-    or "the paper's rule"."""
+    """A setting's changes to the paper's rule, as the text shows them.
+
+    Parameters
+    ----------
+    setting : str
+        A name of `balking.studies.learning.SETTINGS`.
+
+    Returns
+    -------
+    str
+        Its fields as "name = value", comma-separated ("step = visits, omega = 0.8"), or
+        "the paper's rule" if it changes none.
+
+    Raises
+    ------
+    KeyError
+        If `setting` is not a name of `SETTINGS`.
+
+    Example
+    -------
+    >>> described("paper")
+    "the paper's rule"
+    """
     return ", ".join(f"{k} = {v}" for k, v in study.SETTINGS[setting].items()) or "the paper's rule"
 
 

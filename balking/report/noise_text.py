@@ -13,7 +13,7 @@ from ..studies.stats import check_frame
 from .notebook import number, percent, pm
 
 
-def noisy(table: pd.DataFrame, metric: str, model: str) -> pd.DataFrame:
+def _noisy(table: pd.DataFrame, metric: str, model: str) -> pd.DataFrame:
     """The rows of a `noise_table` for `metric` and `model` at the noise levels above 0,
     indexed by noise."""
     check_frame(table, ["model", "noise", "metric"], "table")
@@ -22,18 +22,34 @@ def noisy(table: pd.DataFrame, metric: str, model: str) -> pd.DataFrame:
 
 
 def levels_text(levels) -> str:
-    """Noise levels as "10, 30 %", or "no level"."""
+    """Noise levels in words.
+
+    Parameters
+    ----------
+    levels : sequence of float
+        Noise levels, as shares (0.1 for 10 %).
+
+    Returns
+    -------
+    str
+        The levels in % ("10, 30 %"), or "no level" if there is none.
+
+    Example
+    -------
+    >>> levels_text([0.1, 0.3]), levels_text([])
+    ('10, 30 %', 'no level')
+    """
     return ", ".join(f"{100 * a:g}" for a in levels) + " %" if len(levels) else "no level"
 
 
-def change_text(rows: pd.DataFrame, a: float) -> str:
-    """The paired change at noise `a` of `noisy` rows: "a = 40 % (2.8 ± 1.3, 2.1 %, z = 2.2)"."""
+def _change_text(rows: pd.DataFrame, a: float) -> str:
+    """The paired change at noise `a` of `_noisy` rows: "a = 40 % (2.8 ± 1.3, 2.1 %, z = 2.2)"."""
     row = rows.loc[a]
     return (f"a = {100 * a:g} % ({pm(row['change'], row['change_sem'])}, "
             f"{percent(row['change %'])}, z = {number(row['z'])})")
 
 
-def main_level(table: pd.DataFrame, metric: str) -> str:
+def _main_level(table: pd.DataFrame, metric: str) -> str:
     """IL-O's noise-free mean ± SEM of `metric`."""
     row = table[(table.metric == metric) & (table.model == "IL-O") & (table.noise == 0.0)]
     return pm(row["mean"].iloc[0], row["sem"].iloc[0])
@@ -54,20 +70,25 @@ def reward_text(table: pd.DataFrame, run: str) -> str:
     -------
     str
         Markdown, one paragraph.
+
+    Raises
+    ------
+    ValueError
+        If `table` lacks a column.
     """
-    ilo, fifo = noisy(table, "team_reward", "IL-O"), noisy(table, "team_reward", "FIFO")
+    ilo, fifo = _noisy(table, "team_reward", "IL-O"), _noisy(table, "team_reward", "FIFO")
     if ilo.empty:
         moves = "This run tests no noise level above 0."
     else:
         largest = ilo["change"].abs().idxmax()
         moves = (f"Its paired change from noise-free reaches $|z| \\ge 2$ at "
                  f"{levels_text(ilo.index[ilo['z'].abs() >= 2])}; the largest change is at "
-                 f"{change_text(ilo, largest)}. FIFO's reward reaches $|z| \\ge 2$ at "
+                 f"{_change_text(ilo, largest)}. FIFO's reward reaches $|z| \\ge 2$ at "
                  f"{levels_text(fifo.index[fifo['z'].abs() >= 2])} (largest $|z|$ "
                  f"{number(fifo['z'].abs().max())}).")
     return f"""
     In this run ({run}), IL-O's team reward per episode is
-    {main_level(table, "team_reward")} without noise. {moves} The reward uses the nominal
+    {_main_level(table, "team_reward")} without noise. {moves} The reward uses the nominal
     lam_bar and mu_bar, so it feels the noise only through the queue sizes seen and the
     failures: it is a weak test of robustness, and the idle time below is the telling one.
     """
@@ -91,8 +112,13 @@ def idle_text(table: pd.DataFrame, against: pd.DataFrame, run: str) -> str:
     -------
     str
         Markdown, one paragraph.
+
+    Raises
+    ------
+    ValueError
+        If `table` lacks a column.
     """
-    ilo, fifo = noisy(table, "idle_time", "IL-O"), noisy(table, "idle_time", "FIFO")
+    ilo, fifo = _noisy(table, "idle_time", "IL-O"), _noisy(table, "idle_time", "FIFO")
     decrease = against["IL-O decrease vs FIFO %"]
     span = (percent(decrease.iloc[0]) if len(decrease) == 1
             else f"{percent(decrease.min())} to {percent(decrease.max())}")
@@ -108,22 +134,22 @@ def idle_text(table: pd.DataFrame, against: pd.DataFrame, run: str) -> str:
         stays = (f"it stays within 2 SEMs of that up to a = {100 * max(calm):g} %" if calm
                  else "it leaves 2 SEMs of that at the lowest level")
         rises = ("; its paired change reaches $|z| \\ge 2$ at "
-                 + "; ".join(change_text(ilo, a) for a in risen) if len(risen) else
+                 + "; ".join(_change_text(ilo, a) for a in risen) if len(risen) else
                  "; its paired change stays below $|z|$ = 2 at every level")
         keeps = ("IL-O copes with the noise in this sense: the policy learned without noise "
                  "keeps its advantage over not balking at every level." if (decrease > 0).all()
                  else "At some levels the policy learned without noise loses its advantage "
                  "over not balking.")
         top = ilo.index.max()
-        text = (f"{stays}{rises}. FIFO's idle time changes at {change_text(fifo, top)}, and "
+        text = (f"{stays}{rises}. FIFO's idle time changes at {_change_text(fifo, top)}, and "
                 f"{against_fifo} across the levels. {keeps} Part of any rise is the mean "
                 f"service time itself, which grows by "
                 f"{percent(100 * (against.loc[top, 'service time factor'] - 1))} at "
                 f"a = {100 * top:g} % and which no policy can avoid.")
     return f"""
-    In this run ({run}), IL-O's idle time is {main_level(table, "idle_time")} time
+    In this run ({run}), IL-O's idle time is {_main_level(table, "idle_time")} time
     units per episode without noise; {text}
     """
 
 
-__all__ = ["noisy", "levels_text", "change_text", "main_level", "reward_text", "idle_text"]
+__all__ = ["levels_text", "reward_text", "idle_text"]

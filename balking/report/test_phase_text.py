@@ -36,15 +36,55 @@ def shown(stats: pd.DataFrame, model: str, metric: str) -> str:
 
 
 def paper_order(ranked: list[str], figure: str) -> str:
-    """Whether the learners' order `ranked` is the paper's (IL-O, IL-U, TL) in its
-    figure `figure`, in words."""
+    """Whether the learners' order is the paper's (IL-O, IL-U, TL) in one of its figures,
+    in words.
+
+    Parameters
+    ----------
+    ranked : list of str
+        The learners in our order (`ranking`).
+    figure : str
+        The paper's figure, as the text names it ("reward", "waiting").
+
+    Returns
+    -------
+    str
+        "the paper's ordering in Fig. `reward`", or "not the paper's ordering (...)".
+
+    Example
+    -------
+    >>> paper_order(["IL-O", "IL-U", "TL"], "reward")
+    "the paper's ordering in Fig. `reward`"
+    """
     return (f"the paper's ordering in Fig. `{figure}`" if ranked == ["IL-O", "IL-U", "TL"]
             else f"not the paper's ordering (IL-O first, then IL-U, then TL) in Fig. `{figure}`")
 
 
 def against(stats: pd.DataFrame, model: str, others, metric: str = "idle_time") -> str:
-    """How `model`'s mean `metric` stands to each of `others`: the difference in time
-    units and its z ("3.1 time units below FIFO (z = -2.2) and ...")."""
+    """How one model's mean `metric` stands to each of `others`.
+
+    Parameters
+    ----------
+    stats : pandas.DataFrame
+        The table of `statistics`.
+    model : str
+        The model compared.
+    others : iterable of str
+        The models it is compared with.
+    metric : str
+        The metric, in time units (default the idle time).
+
+    Returns
+    -------
+    str
+        Per other model the difference in time units and its z, joined by "and": "3.1
+        time units below FIFO (z = -2.2) and ...".
+
+    Raises
+    ------
+    ValueError
+        If `stats` lacks a column or a model's row of `metric` (as `contrast`).
+    """
     parts = []
     for other in others:
         difference, z = contrast(stats, model, other, metric)
@@ -77,7 +117,31 @@ def ratio_text(ratios: pd.DataFrame, claim: str) -> str:
 
 def reward_text(stats: pd.DataFrame, ratios: pd.DataFrame, reading: str, run: str) -> str:
     """The learners' test reward, their order against the paper's, and IL-O's gain over
-    IL-U against the paper's 56 %."""
+    IL-U against the paper's 56 %.
+
+    Parameters
+    ----------
+    stats : pandas.DataFrame
+        The table of `statistics`.
+    ratios : pandas.DataFrame
+        The table of `comparisons`, indexed by claim.
+    reading : str
+        The reading of the test phase.
+    run : str
+        The words naming the run.
+
+    Returns
+    -------
+    str
+        Markdown, one paragraph.
+
+    Raises
+    ------
+    ValueError
+        If `stats` lacks a column.
+    KeyError
+        If `ratios` lacks a headline comparison's row or its column "ours %".
+    """
     ranked, order = ranking(stats, "team_reward", LEARNER_MODELS, highest_first=True)
     gain = ratios.loc["C2 reward gain IL-O vs IL-U", "ours %"]
     return f"""
@@ -91,7 +155,29 @@ def reward_text(stats: pd.DataFrame, ratios: pd.DataFrame, reading: str, run: st
 
 def idle_text(stats: pd.DataFrame, ratios: pd.DataFrame, run: str) -> str:
     """The learners' idle times, their order against the paper's, and IL-O's decrease
-    from IL-U against the paper's 40 %."""
+    from IL-U against the paper's 40 %.
+
+    Parameters
+    ----------
+    stats : pandas.DataFrame
+        The table of `statistics`.
+    ratios : pandas.DataFrame
+        The table of `comparisons`, indexed by claim.
+    run : str
+        The words naming the run.
+
+    Returns
+    -------
+    str
+        Markdown, one paragraph.
+
+    Raises
+    ------
+    ValueError
+        If `stats` lacks a column.
+    KeyError
+        If `ratios` lacks a headline comparison's row or its column "ours %".
+    """
     ranked, order = ranking(stats, "idle_time", LEARNER_MODELS, highest_first=False)
     from_ilu = ratios.loc["C3 idle-time decrease IL-O vs IL-U", "ours %"]
     from_tl = ratios.loc["C4 idle-time decrease IL-O vs TL", "ours %"]
@@ -160,7 +246,27 @@ C4 = ("C4 reward gain IL-O vs TL", "C4 idle-time decrease IL-O vs TL")
 
 def ratios_text(ratios: pd.DataFrame, reading: str, run: str) -> str:
     """How many comparisons go the paper's way with z >= 2, each headline comparison
-    with its z, and whether C4 (IL-O better than TL in reward and idle time) holds."""
+    with its z, and whether C4 (IL-O better than TL in reward and idle time) holds.
+
+    Parameters
+    ----------
+    ratios : pandas.DataFrame
+        The table of `comparisons`, indexed by claim.
+    reading : str
+        The reading of the test phase.
+    run : str
+        The words naming the run.
+
+    Returns
+    -------
+    str
+        Markdown, one paragraph.
+
+    Raises
+    ------
+    KeyError, ValueError
+        If `ratios` lacks a column ("ours %", "z") or a headline comparison's row.
+    """
     favour = int((ratios["z"] >= 2).sum())
     c4 = "holds" if (ratios.loc[list(C4), "z"] >= 2).all() else "does not hold with z ≥ 2 in both"
     return rf"""

@@ -84,7 +84,7 @@ def service_time_factor(a: float) -> float:
 
     Examples
     --------
-    >>> round(service_time_factor(0.5), 4)
+    >>> print(round(service_time_factor(0.5), 4))
     1.0986
     """
     check_real("a", a, 0.0, 1.0, what="a noise half-width", open_high=True)
