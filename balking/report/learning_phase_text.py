@@ -62,6 +62,11 @@ def convergence_text(levels: pd.DataFrame, curve: pd.DataFrame, half: dict[str, 
     -------
     str
         Markdown, one paragraph.
+
+    Raises
+    ------
+    KeyError
+        If `levels`, `curve`, `half` or `converged` lacks a learner (TL, IL-U, IL-O).
     """
     speed = converged["IL-O"] / max(converged["TL"], 1)
     smooth = curve.pivot(index="episode", columns="policy", values="mean")
@@ -121,6 +126,11 @@ def rate_change_text(changes: pd.DataFrame, labels: dict[float, str], unchanged:
     -------
     str
         Markdown, one paragraph.
+
+    Raises
+    ------
+    KeyError
+        If `changes` lacks a run of `labels` or `unchanged`.
     """
     jumps = [f"{change_pm(changes, labels[m], 'jump')} for μ = {m}, a "
              f"{'rise' if changes.loc[labels[m], ('mean', 'jump')] > 0 else 'drop'}"
@@ -176,6 +186,11 @@ def mix_change_text(levels: pd.DataFrame, changes: pd.DataFrame, labels: dict[fl
     -------
     str
         Markdown, one paragraph.
+
+    Raises
+    ------
+    KeyError
+        If `levels` or `changes` lacks a run of `labels` or `unchanged`.
     """
     names = [labels[p] for p in sorted(labels)]
     ordered = all(a > b for a, b in zip(levels.loc[names, "mean"], levels.loc[names, "mean"][1:]))

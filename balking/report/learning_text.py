@@ -142,6 +142,11 @@ def settings_text(s: LearningStudy) -> str:
     -------
     str
         Markdown: a heading and a paragraph per problem.
+
+    Raises
+    ------
+    KeyError
+        If the study's tables lack a row the text quotes (a learner, a problem).
     """
     table, well, learners, checkpoints = s.table, s.well, s.learners, s.checkpoints
     paper = _paper(s)
@@ -224,6 +229,11 @@ def gaps_text(s: LearningStudy) -> str:
     -------
     str
         Markdown: a heading and a paragraph.
+
+    Raises
+    ------
+    KeyError
+        If the study's tables lack a row the text quotes (a learner, a problem).
     """
     s_paper, s_well = _split_halves(s)
     exact_rows = s.exact.set_index("policy")
@@ -281,6 +291,11 @@ def ordering_text(s: LearningStudy) -> str:
     -------
     str
         Markdown: two headings and their paragraphs.
+
+    Raises
+    ------
+    KeyError
+        If the study's tables lack a row the text quotes (a learner, a problem).
     """
     table, learners, checkpoints = s.table, s.learners, s.checkpoints
     key = {p: {name: s.key(p, name) for name in learners} for p in study.PROBLEMS}
@@ -349,6 +364,11 @@ def conclusion_text(s: LearningStudy, seeds: int, test_episodes: int) -> str:
     -------
     str
         Markdown: a heading and two paragraphs.
+
+    Raises
+    ------
+    KeyError
+        If the study's tables lack a row the text quotes (a learner, a problem).
     """
     table, well = s.table, s.well
     paper = _paper(s)

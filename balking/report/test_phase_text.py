@@ -31,6 +31,11 @@ def shown(stats: pd.DataFrame, model: str, metric: str) -> str:
     -------
     str
         E.g. "-131.2 ± 1.4" (`pm`).
+
+    Raises
+    ------
+    KeyError
+        If `stats` has no row (model, metric).
     """
     return pm(*stats.set_index(["model", "metric"]).loc[(model, metric), ["mean", "sem"]])
 
@@ -107,6 +112,13 @@ def ratio_text(ratios: pd.DataFrame, claim: str) -> str:
     -------
     str
         E.g. "8.6 % (z = 3.1, below the paper's 56 %)".
+
+    Raises
+    ------
+    ValueError
+        If `ratios` lacks a column ("ours %", "z").
+    KeyError
+        If `ratios` has no row `claim`.
     """
     check_frame(ratios, ["ours %", "z"], "ratios")
     value = ratios.loc[claim, "ours %"]
@@ -210,6 +222,12 @@ def queues_text(stats: pd.DataFrame, ratios: pd.DataFrame, scenario: Scenario, r
     -------
     str
         Markdown, one paragraph.
+
+    Raises
+    ------
+    KeyError
+        If `stats` lacks a model of the test phase (the paper's, Naor, always-balk) or
+        `ratios` the C1 comparison.
     """
     idle = stats[stats.metric == "idle_time"].set_index("model")["mean"]
     worst = idle.loc[list(PAPER_MODELS)].idxmax()
@@ -311,6 +329,13 @@ def other_reading_text(stats_other: pd.DataFrame, ratios: pd.DataFrame,
     -------
     str
         Markdown, one paragraph.
+
+    Raises
+    ------
+    ValueError
+        If `stats_other` lacks Naor's or IL-O's rows (as `contrast`).
+    KeyError
+        If `ratios` or `other` lacks a headline comparison.
     """
     naor_vs_ilo = {metric: contrast(stats_other, "Naor", "IL-O", metric)[1]
                    for metric in ("team_reward", "idle_time")}
