@@ -37,7 +37,6 @@ ROOT = Path(__file__).resolve().parents[1]
 API = ROOT / "docs" / "api.md"
 
 NOT_YET_CONVERTED = (
-    "balking.env.environments",
     "balking.model.kernel",
     "balking.report.notebook",
     "balking.simulation.runners",
