@@ -412,6 +412,13 @@ class ExternalPolicy:
     name : str
         The policy's name in result tables.
 
+    Raises
+    ------
+    TypeError
+        If `act` is not callable.
+    ValueError
+        If `view` or a feature is not allowed, or `name` is not a non-empty string.
+
     Example
     -------
     >>> from balking import Scenario, evaluate
