@@ -14,7 +14,28 @@ from .notebook import number, percent, pm, versus
 
 
 def change_pm(table: pd.DataFrame, name: str, metric: str) -> str:
-    """Mean ± SEM of `metric` for the group `name` of an `around_change` table."""
+    """Mean ± SEM of `metric` for one group of an `around_change` table.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The table of `balking.studies.learning_phase.around_change`: indexed by group,
+        columns ("mean", metric) and ("sem", metric).
+    name : str
+        The group (a row of `table`).
+    metric : str
+        The metric.
+
+    Returns
+    -------
+    str
+        E.g. "-131.2 ± 1.4" (`balking.report.notebook.pm`).
+
+    Raises
+    ------
+    KeyError
+        If `table` has no row `name` or no columns of `metric`.
+    """
     return pm(table.loc[name, ("mean", metric)], table.loc[name, ("sem", metric)])
 
 
@@ -41,6 +62,11 @@ def convergence_text(levels: pd.DataFrame, curve: pd.DataFrame, half: dict[str, 
     -------
     str
         Markdown, one paragraph.
+
+    Raises
+    ------
+    KeyError
+        If `levels`, `curve`, `half` or `converged` lacks a learner (TL, IL-U, IL-O).
     """
     speed = converged["IL-O"] / max(converged["TL"], 1)
     smooth = curve.pivot(index="episode", columns="policy", values="mean")
@@ -100,6 +126,11 @@ def rate_change_text(changes: pd.DataFrame, labels: dict[float, str], unchanged:
     -------
     str
         Markdown, one paragraph.
+
+    Raises
+    ------
+    KeyError
+        If `changes` lacks a run of `labels` or `unchanged`.
     """
     jumps = [f"{change_pm(changes, labels[m], 'jump')} for μ = {m}, a "
              f"{'rise' if changes.loc[labels[m], ('mean', 'jump')] > 0 else 'drop'}"
@@ -155,6 +186,11 @@ def mix_change_text(levels: pd.DataFrame, changes: pd.DataFrame, labels: dict[fl
     -------
     str
         Markdown, one paragraph.
+
+    Raises
+    ------
+    KeyError
+        If `levels` or `changes` lacks a run of `labels` or `unchanged`.
     """
     names = [labels[p] for p in sorted(labels)]
     ordered = all(a > b for a, b in zip(levels.loc[names, "mean"], levels.loc[names, "mean"][1:]))
