@@ -58,7 +58,25 @@ SIZE_CLAIMS = {"C1": (68.0, "FIFO", percent_decrease), "C2": (56.0, "IL-U", perc
 
 def search_levels(scenario: Scenario) -> list[int]:
     """The thresholds tried: all, -1 .. capacity - 1, unless the capacity exceeds n_boats,
-    then -1 .. n_boats and capacity - 1 (always join)."""
+    then -1 .. n_boats and capacity - 1 (always join).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario searched.
+
+    Returns
+    -------
+    list of int
+        The thresholds, in increasing order (-1: never join).
+
+    Examples
+    --------
+    >>> from balking import Scenario
+    >>> s = Scenario()
+    >>> search_levels(s) == list(range(-1, s.capacity))
+    True
+    """
     if scenario.capacity <= scenario.n_boats:
         return list(range(-1, scenario.capacity))
     return list(range(-1, scenario.n_boats + 1)) + [scenario.capacity - 1]
@@ -67,7 +85,29 @@ def search_levels(scenario: Scenario) -> list[int]:
 def rule_name(policy: Policy) -> str:
     """A threshold rule as text: "thresholds (4, -1, -1)", or, for thresholds by tasks
     left, "thresholds by tasks left 1..T: E1 (...), E2 (...)" (a rule that does not depend
-    on the tasks left is named as the first)."""
+    on the tasks left is named as the first).
+
+    Parameters
+    ----------
+    policy : ThresholdPolicy or TaskThresholdPolicy
+        The rule.
+
+    Returns
+    -------
+    str
+        Its name, the model's name in a test phase (`with_best_rules`).
+
+    Raises
+    ------
+    TypeError
+        If `policy` is not a threshold rule.
+
+    Examples
+    --------
+    >>> from balking.agents.policies import ThresholdPolicy
+    >>> rule_name(ThresholdPolicy((4, -1, -1)))
+    'thresholds (4, -1, -1)'
+    """
     if isinstance(policy, ThresholdPolicy):
         return f"thresholds {tuple(policy.thresholds)}"
     if not isinstance(policy, TaskThresholdPolicy):
@@ -82,7 +122,33 @@ def rule_name(policy: Policy) -> str:
 def best_rules(scenario: Scenario, objective: str, seeds: int | Iterable[int] = SEARCH_SEEDS,
                episodes: int = SEARCH_EPISODES) -> list[Policy]:
     """The best threshold rule of `scenario` by `objective` (every rule tried) and the
-    best thresholds by tasks left that coordinate ascent reaches from it."""
+    best thresholds by tasks left that coordinate ascent reaches from it.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario searched.
+    objective : str
+        A key of `balking.studies.search.OBJECTIVES`.
+    seeds : int or iterable of int, default SEARCH_SEEDS
+        The search's seeds (an int n: seeds 0 .. n - 1).
+    episodes : int, default SEARCH_EPISODES
+        Test episodes per seed.
+
+    Returns
+    -------
+    list of Policy
+        The best `ThresholdPolicy` (`balking.studies.search.exhaustive` over
+        `search_levels`), then the `TaskThresholdPolicy` of
+        `balking.studies.search.coordinate_ascent` from it.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    ValueError
+        If `objective`, `seeds` or `episodes` is out of its range.
+    """
     levels = search_levels(scenario)
     found = exhaustive(scenario, objective, seeds, episodes, levels)
     ascent = coordinate_ascent(scenario, found.policy, objective, seeds, episodes,
@@ -105,7 +171,37 @@ def with_best_rules(runs: Runs, objectives: Iterable[str] = ("team_reward", "idl
     """`runs` with the best rules for each of `objectives` (searched on `seeds`, which must
     differ from the test phase's) and any other `rules`, run in its test phase under
     `runs.scenario`: one model each, named by `rule_name`. Each objective's search and
-    each rule's test is a job (`balking.studies.jobs.run`, through `executor`)."""
+    each rule's test is a job (`balking.studies.jobs.run`, through `executor`).
+
+    Parameters
+    ----------
+    runs : Runs
+        The runs whose test phase is extended (its seeds and episodes are reused).
+    objectives : iterable of str, default ("team_reward", "idle_time")
+        Each a key of `METRICS`; empty: no search.
+    seeds : int or iterable of int, default SEARCH_SEEDS
+        The searches' seeds, none of the test phase's.
+    episodes : int, default SEARCH_EPISODES
+        Test episodes per search seed.
+    rules : iterable of Policy, default ()
+        Threshold rules added as they are (e.g. those of another search).
+    executor : optional
+        What runs the jobs (see `balking.studies.jobs.run`); None: here, in order.
+
+    Returns
+    -------
+    Runs
+        A copy of `runs` whose test phase also holds each new rule (a rule whose name the
+        test phase already holds is not run again).
+
+    Raises
+    ------
+    TypeError
+        If `runs` is not `Runs`, or a rule is not a threshold rule.
+    ValueError
+        If an objective is not one of `METRICS`, or `seeds` share a seed with the test
+        phase.
+    """
     objectives = [check_choice("objectives", o, METRICS) for o in objectives]
     test_seeds, test_episodes = _test_shape(runs)
     seeds = seed_list(seeds)
@@ -133,7 +229,24 @@ def _rule_test(scenario, policy, name, episodes, seeds) -> pd.DataFrame:
 def exact(scenario: Scenario) -> pd.DataFrame:
     """On `queue_only(scenario)`, exactly: per objective, the optimal policy's and the best
     threshold rule's expected team reward, idle and waiting time of an episode; and
-    FIFO's (objective "none"). Columns objective, policy, rule, and the three metrics."""
+    FIFO's (objective "none").
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose queue-only version is solved.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns objective, policy ("FIFO", "optimal", "best threshold rule"), rule (the
+        best rule's `rule_name`, else empty), team_reward, idle_time, wait_time.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    """
     problem = queue_only(check_scenario(scenario))
     every = itertools.product(range(-1, problem.n_boats), repeat=problem.n_events)
     values = {rule: policy_value(problem, ThresholdPolicy(rule).join_table(problem), METRICS)
@@ -165,8 +278,31 @@ def exact_claims(runs: Runs, table: pd.DataFrame, metric: str = "idle_time") -> 
     """The size claims on the queue-only problem: measured on `runs` (IL-O, IL-U and FIFO
     run on it), with the exact ceiling (the optimum of `table`, from `exact`) and the
     best threshold rule's; C1's reference is FIFO's exact value, C2's and C3's IL-U's
-    per-seed values, so that only they make the ceilings' intervals. `metric`: C1's and
-    C3's idle or waiting time."""
+    per-seed values, so that only they make the ceilings' intervals.
+
+    Parameters
+    ----------
+    runs : Runs
+        Runs on the queue-only problem, their test phase holding IL-O, IL-U and FIFO.
+    table : pandas.DataFrame
+        `exact` of the same problem.
+    metric : str, default "idle_time"
+        C1's and C3's time: one of `balking.studies.claims.SIZE_METRICS`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per size claim: claim, metric, paper, measured, ci_low, ci_high, ceiling,
+        ceiling_low, ceiling_high, threshold_ceiling (the best threshold rule's statistic)
+        and threshold_gap (ceiling - threshold_ceiling).
+
+    Raises
+    ------
+    TypeError
+        If `runs` is not `Runs`.
+    ValueError
+        If `metric` is not one of `SIZE_METRICS`, or the runs lack a model.
+    """
     check_choice("metric", metric, SIZE_METRICS)
     _test_shape(runs)
     measured = {"C1": c1(runs, metric), "C2": c2(runs), "C3": c3(runs, metric)}
