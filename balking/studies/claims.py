@@ -96,7 +96,37 @@ STATEMENTS = {
 
 @dataclass(frozen=True)
 class Claim:
-    """One claim measured on one scenario's runs."""
+    """One claim measured on one scenario's runs.
+
+    Parameters
+    ----------
+    claim : str
+        Its label, "C1" .. "C11".
+    paper : float
+        The paper's figure (NaN for a claim without one).
+    measured : float
+        The measured figure, in the unit `note` gives.
+    ci_low, ci_high : float
+        Its 95 % interval (NaN where none).
+    verdict : str
+        One of `VERDICTS`.
+    note : str
+        Unit of `measured`, and the other numbers the verdict rests on.
+    ceiling, ceiling_low, ceiling_high : float, default NaN
+        A size claim's ceiling (`ceiling`) and its interval.
+    ceiling_policy : str, default ""
+        The policy that reaches the ceiling.
+    upper_bound, upper_bound_low, upper_bound_high : float, default NaN
+        The claim's statistic of the best value any policy can reach (`upper_bound`), and
+        its interval.
+    bound_method : str, default ""
+        How the bound is obtained: a `balking.exact.bounds.METHODS` entry.
+
+    Raises
+    ------
+    ValueError
+        If `verdict` is not one of `VERDICTS`.
+    """
 
     claim: str
     paper: float
@@ -141,9 +171,41 @@ def bootstrap(values, statistic: Callable[[np.ndarray], np.ndarray],
               n_resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
     """Point estimate and percentile interval of `statistic` of the means over seeds.
 
-    `values` has one row per seed (the per-seed values, aligned across columns);
-    `statistic` maps an array of column means, shape (B, k), to B values. Returns
-    (statistic of the sample means, low, high) at the level `LEVEL`.
+    The seeds (rows) are resampled with replacement, the same resample for every column.
+
+    Parameters
+    ----------
+    values : array_like
+        One row per seed (the per-seed values, aligned across columns), 1-D or 2-D,
+        finite, at least 2 rows.
+    statistic : callable
+        Maps an array of column means, shape (B, k), to B values.
+    n_resamples : int, default 2000
+        Resamples, >= 100.
+    seed : int, default 0
+        Seed of the resampling's generator, >= 0.
+
+    Returns
+    -------
+    tuple of float
+        (statistic of the sample means, low, high), the interval at the level `LEVEL`.
+
+    Raises
+    ------
+    TypeError
+        If `statistic` is not callable.
+    ValueError
+        If `values` is not a finite 1-D or 2-D array of at least 2 rows, `n_resamples` or
+        `seed` is out of range, the resamples would need too much memory, or `statistic`
+        does not give one value per row.
+
+    Examples
+    --------
+    >>> point, low, high = bootstrap([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]], percent_decrease)
+    >>> round(point, 6)
+    25.0
+    >>> bool(low <= point <= high)
+    True
     """
     values = as_floats("values", values, "an array of numbers")
     require(values.ndim in (1, 2) and np.isfinite(values).all(), "values",
@@ -192,12 +254,46 @@ def _curves(frame: pd.DataFrame, metric: str = "team_reward") -> np.ndarray:
 
 
 def percent_decrease(m):
-    """100 (1 - a / b): how much lower, in %, the first column is than the second."""
+    """100 (1 - a / b): how much lower, in %, the first column is than the second.
+
+    Parameters
+    ----------
+    m : numpy.ndarray
+        Shape (B, 2): columns a, b.
+
+    Returns
+    -------
+    numpy.ndarray
+        B values.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> percent_decrease(np.array([[1.0, 4.0]]))
+    array([75.])
+    """
     return 100 * (1 - m[:, 0] / m[:, 1])
 
 
 def percent_gain(m):
-    """100 (a - b) / |b|: how much higher, in %, the first column is than the second."""
+    """100 (a - b) / |b|: how much higher, in %, the first column is than the second.
+
+    Parameters
+    ----------
+    m : numpy.ndarray
+        Shape (B, 2): columns a, b.
+
+    Returns
+    -------
+    numpy.ndarray
+        B values.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> percent_gain(np.array([[3.0, -2.0]]))
+    array([250.])
+    """
     return 100 * (m[:, 0] - m[:, 1]) / np.abs(m[:, 1])
 
 
@@ -251,7 +347,20 @@ def _time_scenario(scenario: Scenario, objective: str) -> Scenario:
 
 def upper_bound(scenario: Scenario, objective: str) -> Bound:
     """`balking.exact.bounds.bound` of `objective` under `scenario` (a time's under the
-    first main reading, since the idle and waiting times do not depend on the reward)."""
+    first main reading, since the idle and waiting times do not depend on the reward).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario of the claim's runs.
+    objective : str
+        "team_reward", "idle_time" or "wait_time".
+
+    Returns
+    -------
+    Bound
+        The best value any policy can reach in expectation, and how it was obtained.
+    """
     return bound(_time_scenario(scenario, objective), objective)
 
 
@@ -263,7 +372,22 @@ def _fifo_value(scenario: Scenario, metric: str) -> float:
 def exact_reference(scenario: Scenario, reference: str, metric: str) -> float | None:
     """The exact expected `metric` of an episode of the claim's `reference` where it is a
     fixed policy of a model solved exactly (FIFO without balking: `full_policy_value`),
-    else None (a learner's, or a model not solved: measured)."""
+    else None (a learner's, or a model not solved: measured).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario of the claim's runs (anything else, e.g. a schedule: None).
+    reference : str
+        The claim's reference model ("FIFO", "IL-U").
+    metric : str
+        A column of `balking.model.kernel.METRICS`.
+
+    Returns
+    -------
+    float or None
+        The exact value, or None where it is measured.
+    """
     if reference != "FIFO" or not isinstance(scenario, Scenario):
         return None
     scenario = _time_scenario(scenario, metric)
@@ -274,7 +398,32 @@ def ceiling(test: pd.DataFrame, reference: str, metric: str,
             statistic: Callable[[np.ndarray], np.ndarray]
             ) -> tuple[tuple[float, float, float], str]:
     """The best `statistic` of (policy, `reference`) in `metric` over the policies of a test
-    phase (all but `CEILING_EXCLUDED`): its (point, low, high) and the policy's name."""
+    phase (all but `CEILING_EXCLUDED`): its (point, low, high) and the policy's name.
+
+    The policy is chosen by its point estimate, then its interval is bootstrapped
+    (`bootstrap`).
+
+    Parameters
+    ----------
+    test : pandas.DataFrame
+        A test phase, columns model, seed, episode and `metric`.
+    reference : str
+        The claim's reference model, a model of `test`.
+    metric : str
+        The column compared.
+    statistic : callable
+        As `bootstrap` takes it: columns (policy, reference).
+
+    Returns
+    -------
+    tuple
+        ((point, low, high), the best policy's model name).
+
+    Raises
+    ------
+    ValueError
+        If `test` lacks `reference` or its models are not run on the same seeds.
+    """
     models = [m for m in test.model.unique() if m not in CEILING_EXCLUDED]
     means = _wide(test, models + [reference], metric)
     points = [float(_apply(statistic, means[:, [i, -1]].mean(axis=0, keepdims=True))[0])
@@ -325,6 +474,22 @@ def c1(runs: Runs, metric: str = "idle_time") -> Claim:
     Rule (`size_verdict`): "reproduced" if the interval covers 68 %; "out of reach" if
     68 % lies above the upper bound's interval; "beyond best found" if it lies above the
     ceiling's; "direction only" if the interval lies above 0; else "not reproduced".
+
+    Parameters
+    ----------
+    runs : Runs
+        One scenario's runs (`balking.studies.experiments`).
+    metric : str, default "idle_time"
+        One of `SIZE_METRICS`.
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    ValueError
+        If `metric` is not one of `SIZE_METRICS`, or the test phase lacks IL-O or FIFO.
     """
     _time_metric(metric)
     return _size_claim("C1", 68.0, runs, "FIFO", metric, percent_decrease,
@@ -337,6 +502,20 @@ def c2(runs: Runs) -> Claim:
 
     Ceiling: the best team reward of the test phase's policies, 100 (R_best - R_ILU) /
     |R_ILU|. Rule: as C1 with 56 %.
+
+    Parameters
+    ----------
+    runs : Runs
+        One scenario's runs (`balking.studies.experiments`).
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    ValueError
+        If the test phase lacks IL-O or IL-U.
     """
     return _size_claim("C2", 56.0, runs, "IL-U", "team_reward", percent_gain,
                        "% gain of the test-phase team reward per episode, IL-O vs IL-U")
@@ -350,6 +529,22 @@ def c3(runs: Runs, metric: str = "idle_time") -> Claim:
     alone (service excluded); with the idle time the note adds the decrease of the
     waiting time. Ceiling: the least idle time of the test phase's policies,
     100 (1 - I_best / I_ILU). Rule: as C1 with 40 %.
+
+    Parameters
+    ----------
+    runs : Runs
+        One scenario's runs (`balking.studies.experiments`).
+    metric : str, default "idle_time"
+        One of `SIZE_METRICS`.
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    ValueError
+        If `metric` is not one of `SIZE_METRICS`, or the test phase lacks IL-O or IL-U.
     """
     _time_metric(metric)
     note = f"% decrease of the test-phase {TIME_WORDS[metric]} per episode, IL-O vs IL-U"
@@ -365,6 +560,20 @@ def c4(runs: Runs) -> Claim:
     Measured: R_ILO - R_TL (reward per episode); also I_TL - I_ILO (time units).
     Rule: "reproduced" if both differences' intervals lie above 0 (IL-O better), else
     "not reproduced".
+
+    Parameters
+    ----------
+    runs : Runs
+        One scenario's runs (`balking.studies.experiments`).
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    ValueError
+        If the test phase lacks IL-O or TL.
     """
     reward = bootstrap(_wide(runs.test, ["IL-O", "TL"], "team_reward"), _diff)
     idle = bootstrap(_wide(runs.test, ["TL", "IL-O"], "idle_time"), _diff)
@@ -387,7 +596,32 @@ def convergence_episode(curves: np.ndarray, window: int = 100, head: int = 100,
                         tail: int = 500, share: float = 0.95) -> np.ndarray:
     """First episode at which the moving average of each curve (last axis) has made
     `share` of its total rise, from the mean of the first `head` episodes to the mean of
-    the last `tail` (a fall for a falling curve); the curve's length if it never does."""
+    the last `tail` (a fall for a falling curve); the curve's length if it never does.
+
+    Parameters
+    ----------
+    curves : array_like
+        A learning curve, or one per row (episodes on the last axis).
+    window : int, default 100
+        Width of the centred moving average (`balking.studies.stats.moving_average`).
+    head : int, default 100
+        Episodes of the start's mean, >= 1.
+    tail : int, default 500
+        Episodes of the end's mean, >= 1.
+    share : float, default 0.95
+        Share of the rise, in (0, 1].
+
+    Returns
+    -------
+    numpy.ndarray
+        One episode index per curve.
+
+    Raises
+    ------
+    ValueError
+        If `curves` is not a 1-D or 2-D array of numbers, or another argument is out of
+        its range.
+    """
     curves = np.atleast_2d(as_floats("curves", curves, "an array of learning curves"))
     require(curves.ndim == 2 and curves.shape[1] >= 1, "curves",
              "a 1-D or 2-D array of learning curves (episodes on the last axis)", curves)
@@ -409,6 +643,20 @@ def c5(runs: Runs) -> Claim:
     difference is within 5 % of |TL's plateau|.
     Measured: the ratio of the convergence episodes, IL-O / TL.
     Rule: "reproduced" if both hold, else "not reproduced".
+
+    Parameters
+    ----------
+    runs : Runs
+        One scenario's runs (`balking.studies.experiments`).
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    ValueError
+        If IL-O and TL are not trained on the same seeds and episodes.
     """
     ilo = _curves(runs.training[runs.training.model == "IL-O"])
     tl = _curves(runs.training[runs.training.model == "TL"])
@@ -443,6 +691,20 @@ def c6(runs: Runs) -> Claim:
 
     Measured: how many of the 6 differences I_model - I_baseline have an interval below 0.
     Rule: "reproduced" if all 6, else "not reproduced".
+
+    Parameters
+    ----------
+    runs : Runs
+        One scenario's runs (`balking.studies.experiments`).
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    ValueError
+        If the test phase lacks one of the five models.
     """
     parts, met = [], 0
     for model in ("TL", "IL-U", "IL-O"):
@@ -461,6 +723,20 @@ def c7(runs: Runs) -> Claim:
     Measured: I_FIFO - I_second, the second being the model with the largest mean idle
     time after FIFO. Rule: "reproduced" if FIFO's interval lies above every other model's
     mean and the interval of I_FIFO - I_second lies above 0, else "not reproduced".
+
+    Parameters
+    ----------
+    runs : Runs
+        One scenario's runs (`balking.studies.experiments`).
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    ValueError
+        If the test phase lacks one of the five models.
     """
     models = ["FIFO", "SJF", "TL", "IL-U", "IL-O"]
     idle = _wide(runs.test, models, "idle_time")
@@ -493,6 +769,21 @@ def c8(runs: Runs) -> Claim:
     than 2 % of |plateau| (mean of the last 500 episodes).
     Measured: the jump after the first new mu (team reward per episode).
     Rule: "reproduced" if all conditions hold (2 per new mu), else "not reproduced".
+
+    Parameters
+    ----------
+    runs : Runs
+        One scenario's runs (`balking.studies.experiments`).
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    ValueError
+        If `runs.rate_change` is missing, or `runs.at` leaves fewer than 100 episodes
+        either side.
     """
     frame = _present(runs.rate_change, "rate_change")
     at, met, parts, first = runs.at, 0, [], None
@@ -525,6 +816,20 @@ def c9(runs: Runs) -> Claim:
     Measured: plateau at the smallest share minus plateau at the largest.
     Rule: "reproduced" if ordered and the difference's interval lies above 0, else
     "not reproduced".
+
+    Parameters
+    ----------
+    runs : Runs
+        One scenario's runs (`balking.studies.experiments`).
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    ValueError
+        If `runs.mix_change` is missing.
     """
     frame = _present(runs.mix_change, "mix_change")
     tail = frame[frame.episode >= frame.episode.max() - 499]
@@ -548,6 +853,20 @@ def c10(runs: Runs) -> Claim:
     estimate), and IL-O's idle time is below FIFO's under the same noise (the interval of
     I_ILO - I_FIFO lies below 0). Measured: the change in %.
     Rule: "reproduced" if both, else "not reproduced".
+
+    Parameters
+    ----------
+    runs : Runs
+        One scenario's runs (`balking.studies.experiments`).
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    ValueError
+        If `runs.noise` is missing or lacks the noise-free level.
     """
     frame = _present(runs.noise, "noise")
     a = frame.noise.max()
@@ -564,7 +883,17 @@ def c10(runs: Runs) -> Claim:
 def c11(runs: Runs) -> Claim:
     """C11: training took 88-95 hours per model: a property of the paper's implementation
     and hardware, "not applicable" here. Measured: the decisions of one model's learning
-    phase on one seed (the paper's workload per model), mean over models and seeds."""
+    phase on one seed (the paper's workload per model), mean over models and seeds.
+
+    Parameters
+    ----------
+    runs : Runs
+        One scenario's runs (`balking.studies.experiments`).
+
+    Returns
+    -------
+    Claim
+    """
     decisions = runs.training.groupby(["model", "seed"]).decisions.sum().mean()
     episodes = runs.training.episode.max() + 1
     return Claim("C11", np.nan, float(decisions), np.nan, np.nan, "not applicable",
@@ -633,7 +962,25 @@ def pooled(runs_by_reading: dict[str, Runs], reading: str) -> Runs:
 
 def claims_table(runs_by_reading: dict[str, Runs]) -> pd.DataFrame:
     """Every claim for every reading's runs: one row per (claim, reading); C1's and C3's
-    ceilings over the policies of every reading (`pooled`)."""
+    ceilings over the policies of every reading (`pooled`).
+
+    Parameters
+    ----------
+    runs_by_reading : dict of Runs
+        The runs of each reading, by reading.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns `COLUMNS`: the `Claim`'s fields, its statement (`STATEMENTS`) and reading.
+
+    Raises
+    ------
+    TypeError
+        If `runs_by_reading` is not a dict of `Runs`.
+    ValueError
+        If the runs lack a model or experiment a claim needs (see the claim functions).
+    """
     if not (isinstance(runs_by_reading, dict)
             and all(isinstance(runs, Runs) for runs in runs_by_reading.values())):
         raise TypeError(f"runs_by_reading must be a dict of Runs by reading, got "
@@ -660,7 +1007,25 @@ HEADLINES = {
 
 
 def headline(runs: Runs) -> pd.DataFrame:
-    """The headline ratios of a test phase: columns ratio, mean, ci_low, ci_high (%)."""
+    """The headline ratios (`HEADLINES`) of a test phase.
+
+    Parameters
+    ----------
+    runs : Runs
+        Runs whose test phase holds IL-O, IL-U, TL and FIFO.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per ratio: ratio, mean, ci_low, ci_high (%).
+
+    Raises
+    ------
+    TypeError
+        If `runs` is not `Runs`.
+    ValueError
+        If the test phase lacks a model.
+    """
     if not isinstance(runs, Runs):
         raise TypeError(f"runs must be Runs (see balking.studies.experiments), got {type(runs).__name__}")
     rows = []
@@ -671,7 +1036,22 @@ def headline(runs: Runs) -> pd.DataFrame:
 
 
 def factor_label(value) -> str:
-    """A factor's value as `headline_sensitivity` writes it (a float to 4 digits)."""
+    """A factor's value as `headline_sensitivity` writes it (a float to 4 digits).
+
+    Parameters
+    ----------
+    value : object
+        A factor's value.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> factor_label(0.123456), factor_label(30), factor_label("rates")
+    ('0.1235', '30', 'rates')
+    """
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
@@ -679,10 +1059,38 @@ def headline_sensitivity(readings: Iterable[str], factors: dict[str, Iterable],
                          episodes: int = 4000, seeds: int = 30,
                          test_episodes: int = 30, executor=None) -> pd.DataFrame:
     """The headline ratios (`headline`) of `one_at_a_time` from the default scenario of
-    each reading, the reading itself a factor: columns factor, value (`factor_label`),
-    reading, ratio, mean, ci_low, ci_high. A study (its table kept by `cache.stored`);
-    each distinct setting is a job (`balking.studies.jobs.run`, through `executor`: by
-    default here, one after another), the table the same whatever runs them."""
+    each reading, the reading itself a factor. A study (its table kept by
+    `cache.stored`); each distinct setting is a job (`balking.studies.jobs.run`, through
+    `executor`: by default here, one after another), the table the same whatever runs
+    them.
+
+    Parameters
+    ----------
+    readings : iterable of str
+        A non-empty list of `balking.model.scenario.READINGS`.
+    factors : dict
+        Values by Scenario field or "episodes", as `one_at_a_time_settings` takes them.
+    episodes : int, default 4000
+        Training episodes of the default setting.
+    seeds : int or iterable of int, default 30
+        Seeds (an int n: seeds 0 .. n - 1).
+    test_episodes : int, default 30
+        Test episodes per seed.
+    executor : optional
+        What runs the jobs (see `balking.studies.jobs.run`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns factor, value (`factor_label`), reading, ratio, mean, ci_low, ci_high.
+
+    Raises
+    ------
+    TypeError
+        If `factors` is not a dict.
+    ValueError
+        If an argument is out of its range (a factor's value checked as a Scenario's).
+    """
     listed = isinstance(readings, Iterable) and not isinstance(readings, str)
     require(listed, "readings", f"a non-empty list of {READINGS}", readings)
     readings = [check_choice(f"readings[{i}]", r, READINGS) for i, r in enumerate(readings)]
