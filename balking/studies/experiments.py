@@ -35,8 +35,34 @@ LEARNERS: dict[str, Callable[[], QLearner]] = {
 
 
 def items_of(name: str, values, check: Callable) -> list:
-    """`values` as a list, each item passed through `check(f"{name}[i]", item)`; ValueError
-    unless it is a non-empty iterable (not a string)."""
+    """`values` as a list, each item passed through `check(f"{name}[i]", item)`.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the messages.
+    values : iterable
+        A non-empty iterable, not a string.
+    check : callable
+        Called as ``check(label, item)``; returns the checked item or raises.
+
+    Returns
+    -------
+    list
+        The checked items, in order.
+
+    Raises
+    ------
+    ValueError
+        Unless `values` is a non-empty iterable (not a string); and whatever `check`
+        raises.
+
+    Examples
+    --------
+    >>> from balking.model.checks import check_int
+    >>> items_of("episodes", (10, 20), lambda n, v: check_int(n, v, 1))
+    [10, 20]
+    """
     require(isinstance(values, Iterable) and not isinstance(values, (str, bytes)), name,
              "a non-empty sequence", values)
     items = list(values)
@@ -77,6 +103,22 @@ def _learner_names(learners) -> list[str]:
 
 
 def tagged(frame: pd.DataFrame, model: str, **columns) -> pd.DataFrame:
+    """`frame` (a runner's table) without its policy column, `model` and `columns` in front.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A table of `train` or `evaluate`, with a policy column.
+    model : str
+        The model's name, the new first column "model".
+    **columns
+        Further constant columns, after "model", in order.
+
+    Returns
+    -------
+    pandas.DataFrame
+        A new table; `frame` is left as it is.
+    """
     frame = frame.drop(columns="policy")
     for i, (name, value) in enumerate({"model": model, **columns}.items()):
         frame.insert(i, name, value)
@@ -85,7 +127,23 @@ def tagged(frame: pd.DataFrame, model: str, **columns) -> pd.DataFrame:
 
 @dataclass
 class Runs:
-    """What `paper_runs` (or `test_phase` alone) produced for one scenario."""
+    """What `paper_runs` (or `test_phase` alone) produced for one scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario of the runs.
+    training : pandas.DataFrame
+        Learning phase of TL, IL-U and IL-O: one row per (model, seed, episode).
+    test : pandas.DataFrame
+        Test phase of every model: one row per (model, seed, episode).
+    learners : dict of QLearner, optional
+        The trained learners, by model name.
+    rate_change, mix_change, noise : pandas.DataFrame, optional
+        The results of `rate_change`, `mix_change` and `noise_test` (None if not run).
+    at : int, default 2150
+        Episode of the rate and event-mix changes.
+    """
 
     scenario: Scenario
     training: pd.DataFrame
@@ -112,6 +170,33 @@ def test_phase(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[i
 
     FIFO and SJF are `AlwaysJoin` under the scenario with the operator's discipline set
     to "fifo" and "sjf"; the learners and the other policies run under `scenario` as is.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    episodes : int, default 4000
+        Training episodes, >= 1.
+    seeds : int or iterable of int, default 30
+        Seeds (an int n: seeds 0 .. n - 1), the replications.
+    test_episodes : int, default 30
+        Test episodes per seed, >= 1.
+    extras : bool, default True
+        Whether to test Naor's policy and always-balk too.
+    learners : iterable of str, default all of `LEARNERS`
+        Distinct names of `LEARNERS`.
+
+    Returns
+    -------
+    Runs
+        `training`, `test` and `learners` set; the other experiments None.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    ValueError
+        If another argument is out of its range.
     """
     check_scenario(scenario)
     episodes, test_episodes = _count("episodes", episodes), _count("test_episodes", test_episodes)
@@ -139,7 +224,33 @@ test_phase.__test__ = False  # not a pytest test, whatever imports it
 
 def rate_change(scenario: Scenario, values: Iterable[float] = (0.37, 0.17), at: int = 2150,
                 episodes: int = 4000, seeds: int | Iterable[int] = 30) -> pd.DataFrame:
-    """IL-O's learning phase with mu changed to each of `values` from episode `at` on."""
+    """IL-O's learning phase with mu changed to each of `values` from episode `at` on.
+
+    Parameters
+    ----------
+    scenario : Scenario or Schedule
+        The scenario before the change.
+    values : iterable of float, default (0.37, 0.17)
+        The new service rates, each a finite rate.
+    at : int, default 2150
+        Episode of the change, in 1 .. episodes - 1.
+    episodes : int, default 4000
+        Training episodes, >= 1.
+    seeds : int or iterable of int, default 30
+        Seeds (an int n: seeds 0 .. n - 1), the replications.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The training tables, model "IL-O", column `mu_after` the new mu.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is neither a `Scenario` nor a `Schedule`.
+    ValueError
+        If another argument is out of its range.
+    """
     as_schedule(scenario)  # a Scenario or a Schedule, else TypeError
     episodes, seeds = _count("episodes", episodes), seed_list(seeds)
     at = _change_at(at, episodes)
@@ -150,7 +261,35 @@ def rate_change(scenario: Scenario, values: Iterable[float] = (0.37, 0.17), at: 
 
 
 def e1_mix(scenario: Scenario, share: float) -> tuple[float, ...]:
-    """An event mix with E1 at `share` and the rest split evenly among the other types."""
+    """An event mix with E1 at `share` and the rest split evenly among the other types.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose event types are mixed (at least two).
+    share : float
+        E1's share, in [0, 1].
+
+    Returns
+    -------
+    tuple of float
+        One share per event type, summing to 1.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    ValueError
+        If `share` is out of [0, 1] or the scenario has a single event type.
+
+    Examples
+    --------
+    >>> from balking import Scenario
+    >>> s = Scenario()
+    >>> mix = e1_mix(s, 0.5)
+    >>> len(mix) == s.n_events, mix[0], round(sum(mix), 12)
+    (True, 0.5, 1.0)
+    """
     check_scenario(scenario)
     _share("share", share)
     rest = scenario.n_events - 1
@@ -162,7 +301,34 @@ def e1_mix(scenario: Scenario, share: float) -> tuple[float, ...]:
 def mix_change(scenario: Scenario, shares: Iterable[float] = (1.0, 0.8, 0.5, 0.1, 0.0),
                at: int = 2150, episodes: int = 4000,
                seeds: int | Iterable[int] = 30) -> pd.DataFrame:
-    """IL-O's learning phase with the share of E1 set to each of `shares` from `at` on."""
+    """IL-O's learning phase with the share of E1 set to each of `shares` from `at` on (the
+    other types' shares by `e1_mix`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario before the change.
+    shares : iterable of float, default (1.0, 0.8, 0.5, 0.1, 0.0)
+        E1's shares after the change, each in [0, 1].
+    at : int, default 2150
+        Episode of the change, in 1 .. episodes - 1.
+    episodes : int, default 4000
+        Training episodes, >= 1.
+    seeds : int or iterable of int, default 30
+        Seeds (an int n: seeds 0 .. n - 1), the replications.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The training tables, model "IL-O", column `e1_share` the new share.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    ValueError
+        If another argument is out of its range, or the scenario has a single event type.
+    """
     check_scenario(scenario)
     episodes, seeds = _count("episodes", episodes), seed_list(seeds)
     at = _change_at(at, episodes)
@@ -177,7 +343,34 @@ def noise_test(scenario: Scenario, learner: QLearner,
                levels: Iterable[float] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
                test_episodes: int = 30, noise_scale: str = "half-width") -> pd.DataFrame:
     """Test phase of a trained learner and of FIFO without balking at each noise level
-    (a level's meaning, half-width or standard deviation: `noise_scale`, see `evaluate`)."""
+    (a level's meaning, half-width or standard deviation: `noise_scale`, see `evaluate`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario the learner was trained on.
+    learner : QLearner
+        A trained learner; its seeds are the test's.
+    levels : iterable of float, default (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)
+        Noise levels on lam and mu, in [0, 1) for a half-width, [0, 1/sqrt(3)) for a
+        standard deviation.
+    test_episodes : int, default 30
+        Test episodes per seed, >= 1.
+    noise_scale : str, default "half-width"
+        One of `balking.simulation.arguments.NOISE_SCALES`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The test tables of the learner (model: its name) and of FIFO, column `noise`.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario` or `learner` not a `QLearner`.
+    ValueError
+        If `learner` is untrained, or another argument is out of its range.
+    """
     check_scenario(scenario)
     if not isinstance(learner, QLearner):
         raise TypeError(f"learner must be a trained QLearner, got {type(learner).__name__}")
@@ -204,7 +397,41 @@ def paper_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[i
                noise_scale: str = "half-width") -> Runs:
     """Every experiment behind the claims: `test_phase`, `rate_change`, `mix_change` and
     `noise_test` of the trained IL-O (at `noise_levels` read as `noise_scale`), for one
-    scenario. Every argument is checked before the first run."""
+    scenario. Every argument is checked before the first run.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    episodes : int, default 4000
+        Training episodes, >= 1.
+    seeds : int or iterable of int, default 30
+        Seeds (an int n: seeds 0 .. n - 1), the replications.
+    test_episodes : int, default 30
+        Test episodes per seed, >= 1.
+    at : int, default 2150
+        Episode of the rate and event-mix changes, in 1 .. episodes - 1.
+    mu_values : iterable of float, default (0.37, 0.17)
+        The new mu of `rate_change`.
+    e1_shares : iterable of float, default (1.0, 0.8, 0.5, 0.1, 0.0)
+        The new shares of E1 of `mix_change`.
+    noise_levels : iterable of float, default (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)
+        The levels of `noise_test`.
+    noise_scale : str, default "half-width"
+        What a noise level means (see `noise_test`).
+
+    Returns
+    -------
+    Runs
+        Every field set.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    ValueError
+        If another argument is out of its range, or the scenario has a single event type.
+    """
     check_scenario(scenario)
     episodes, test_episodes = _count("episodes", episodes), _count("test_episodes", test_episodes)
     seeds, at = seed_list(seeds), _change_at(at, episodes)
@@ -225,7 +452,40 @@ def per_seed(frame: pd.DataFrame, by: str | Iterable[str] = "model",
              last: int | None = None) -> pd.DataFrame:
     """Mean of the episodes within each seed and group of `by` (the replications); with
     `last`, of the `last` highest-numbered episodes of each seed and group only (e.g. the
-    end of a learning phase)."""
+    end of a learning phase).
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A tidy table with a seed column, the columns of `by` and, with `last`, episode.
+    by : str or iterable of str, default "model"
+        The grouping columns.
+    last : int, optional
+        Episodes kept per seed and group, >= 1; None: all.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per group and seed: the columns of `by`, seed, and the mean of each other
+        numeric column (episode aside).
+
+    Raises
+    ------
+    TypeError
+        If `frame` is not a DataFrame.
+    ValueError
+        If it lacks a column, or `last` is out of its range.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> frame = pd.DataFrame({"model": ["a"] * 4, "seed": [0, 0, 1, 1],
+    ...                       "episode": [0, 1, 0, 1], "team_reward": [1.0, 3.0, 2.0, 6.0]})
+    >>> per_seed(frame)
+      model  seed  team_reward
+    0     a     0          2.0
+    1     a     1          4.0
+    """
     by = column_list("by", by)
     check_frame(frame, [*by, "seed"] + (["episode"] if last is not None else []))
     if last is not None:
@@ -242,9 +502,35 @@ def one_at_a_time(base: Scenario, factors: dict[str, Iterable], episodes: int = 
                   ) -> Iterator[tuple[str, object, Runs]]:
     """`test_phase` of `base` and of `base` with one factor changed at a time.
 
-    `factors` maps a Scenario field, or "episodes" (training episodes), to its values.
-    Yields (factor, value, runs) for every value, the default setting's runs (trained once)
-    for a value equal to the default. Runs are made lazily, one setting at a time.
+    The settings are those of `one_at_a_time_settings`; the default setting's runs are
+    made once, for every value equal to the default. Runs are made lazily, one setting at
+    a time.
+
+    Parameters
+    ----------
+    base : Scenario
+        The default scenario.
+    factors : dict
+        Values by Scenario field, or by "episodes" (training episodes).
+    episodes : int, default 4000
+        The default setting's training episodes.
+    seeds : int or iterable of int, default 30
+        Seeds (an int n: seeds 0 .. n - 1), the replications.
+    test_episodes : int, default 30
+        Test episodes per seed.
+
+    Returns
+    -------
+    iterator of tuple
+        (factor, value, runs) for every value of every factor.
+
+    Raises
+    ------
+    TypeError
+        If `base` is not a `Scenario` or `factors` not a dict.
+    ValueError
+        If a factor is not a Scenario field or "episodes", or an argument or value is out
+        of its range.
     """
     check_scenario(base, "base")
     episodes, test_episodes = _count("episodes", episodes), _count("test_episodes", test_episodes)
@@ -255,9 +541,32 @@ def one_at_a_time(base: Scenario, factors: dict[str, Iterable], episodes: int = 
 
 def one_at_a_time_settings(base: Scenario, factors: dict[str, Iterable],
                            episodes: int = 4000) -> list[tuple[str, object, Scenario, int]]:
-    """The settings of `one_at_a_time`, checked, without their runs: (factor, value,
-    scenario, training episodes) for every value of every factor; a value equal to the
-    default gives `base` and `episodes` themselves."""
+    """The settings of `one_at_a_time`, checked, without their runs.
+
+    Parameters
+    ----------
+    base : Scenario
+        The default scenario.
+    factors : dict
+        Values by Scenario field, or by "episodes" (training episodes); each a non-empty
+        sequence.
+    episodes : int, default 4000
+        The default setting's training episodes.
+
+    Returns
+    -------
+    list of tuple
+        (factor, value, scenario, training episodes) for every value of every factor; a
+        value equal to the default gives `base` and `episodes` themselves.
+
+    Raises
+    ------
+    TypeError
+        If `base` is not a `Scenario` or `factors` not a dict.
+    ValueError
+        If a factor is not a Scenario field or "episodes", or a value is not one its
+        field accepts.
+    """
     check_scenario(base, "base")
     episodes = _count("episodes", episodes)
     if not isinstance(factors, Mapping):
@@ -312,10 +621,40 @@ def long_training(scenario: Scenario, learner: str = "TL",
     episodes is that of a run of n episodes. Seeds are trained a few at a time (as many as
     the calling machine's cores), each batch a job (`balking.studies.jobs.run`, through
     `executor`: by default here, one after another), and dropped after their last test,
-    to bound memory. Returns the learning curve in blocks of `block` episodes (columns
-    model, seed, block_start, team_reward, idle_time) and the test phase after each
-    checkpoint (column `trained_episodes`). A study: its two tables are kept by
-    `cache.stored` ("long-training"), the same whatever runs the jobs.
+    to bound memory. A study: its two tables are kept by `cache.stored`
+    ("long-training"), the same whatever runs the jobs.
+
+    Parameters
+    ----------
+    scenario : Scenario or Schedule
+        What the learner is trained and tested on.
+    learner : str, default "TL"
+        A name of `LEARNERS`.
+    checkpoints : iterable of int, default (4000, 20000, 100000)
+        Training lengths at which it is tested, each >= 1.
+    seeds : int or iterable of int, default 30
+        Seeds (an int n: seeds 0 .. n - 1), the replications.
+    test_episodes : int, default 30
+        Test episodes per seed and checkpoint.
+    block : int, default 100
+        Episodes per block of the learning curve.
+    executor : optional
+        What runs the jobs (see `balking.studies.jobs.run`).
+
+    Returns
+    -------
+    curve : pandas.DataFrame
+        The learning curve in blocks of `block` episodes: columns model, seed,
+        block_start, team_reward, idle_time (means per episode).
+    tests : pandas.DataFrame
+        The test phase after each checkpoint (column `trained_episodes`).
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is neither a `Scenario` nor a `Schedule`.
+    ValueError
+        If another argument is out of its range.
     """
     as_schedule(scenario)  # a Scenario or a Schedule, else TypeError
     check_choice("learner", learner, tuple(LEARNERS))
