@@ -39,7 +39,6 @@ ROOT = Path(__file__).resolve().parents[1]
 API = ROOT / "docs" / "api.md"
 
 NOT_YET_CONVERTED = (
-    "balking.studies.landscape",
     "balking.studies.learning",
 )
 """Modules whose public names do not all have numpydoc docstrings yet."""

@@ -54,7 +54,36 @@ def learner_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable
                  test_episodes: int = 30, executor=None, **settings) -> Runs:
     """IL-U and IL-O (with the learner `settings`, e.g. ties="join") trained on `scenario`
     and tested beside FIFO without balking: the runs of the size claims. FIFO's test and
-    each learner are a job (`balking.studies.jobs.run`, through `executor`)."""
+    each learner are a job (`balking.studies.jobs.run`, through `executor`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    episodes : int, default 4000
+        Training episodes.
+    seeds : int or iterable of int, default 30
+        Seeds (an int n: seeds 0 .. n - 1).
+    test_episodes : int, default 30
+        Test episodes per seed.
+    executor : optional
+        What runs the jobs (see `balking.studies.jobs.run`).
+    **settings
+        `IndependentLearners` fields, the same for both learners.
+
+    Returns
+    -------
+    Runs
+        An empty training table, the test phase of FIFO, IL-U and IL-O, and the two
+        trained learners.
+
+    Raises
+    ------
+    TypeError
+        If `settings` names a field `IndependentLearners` lacks.
+    ValueError
+        If an argument is out of its range (checked by `train` and `evaluate`).
+    """
     seeds = seed_list(seeds)
     done = run("learner-runs", _learner_run, [
         dict(scenario=scenario, name=name, observe=observe, episodes=episodes, seeds=seeds,
@@ -110,15 +139,51 @@ def landscape(readings: Iterable[str] = tuple(READING_TERMS),
               search_seeds: int | Iterable[int] = SEARCH_SEEDS,
               search_episodes: int = SEARCH_EPISODES, executor=None
               ) -> dict[str, pd.DataFrame]:
-    """C1-C3 at every combination of the choices: {"claims": one row per (combination,
-    claim) with the `Claim`'s fields (the ceiling, best found, and the upper bound, what
-    no policy passes) and `ceiling_gap` (the best threshold rule's shortfall from the
-    optimum on the queue-only version, in the claim's points; NaN where it is not
-    solved), "exact": `exact` of each scenario, with its choices}. C1's and C3's
-    ceilings are taken over the policies of every reading's runs (`pooled`). Jobs
+    """C1-C3 at every combination of the choices (`CHOICES`). C1's and C3's ceilings are
+    taken over the policies of every reading's runs (`pooled`). Jobs
     (`balking.studies.jobs.run`, through `executor`: by default here, in order): the
     best rules of each (event process, repair factor, N_q convention) and metric, then
-    each such combination with every reading (one job, for the pooled ceilings)."""
+    each such combination with every reading (one job, for the pooled ceilings).
+
+    Parameters
+    ----------
+    readings : iterable of str, default every reading of `READING_TERMS`
+        The reward's readings.
+    event_processes : iterable of str, default `EVENT_PROCESSES`
+        The event processes.
+    repair_factors : iterable of float, default `REPAIR_FACTORS`
+        The repair factors, each a finite rate.
+    nq_counts : iterable of str, default `NQ_CONVENTIONS`
+        What N_q counts.
+    metrics : iterable of str, default `SIZE_METRICS`
+        The times C1 and C3 compare.
+    episodes : int, default 4000
+        Training episodes, >= 1.
+    seeds : int or iterable of int, default 30
+        The learners' and tests' seeds.
+    test_episodes : int, default 30
+        Test episodes per seed, >= 1.
+    search_seeds : int or iterable of int, default SEARCH_SEEDS
+        The searches' seeds, none of `seeds`.
+    search_episodes : int, default SEARCH_EPISODES
+        Test episodes per search seed, >= 1.
+    executor : optional
+        What runs the jobs (see `balking.studies.jobs.run`).
+
+    Returns
+    -------
+    dict of pandas.DataFrame
+        "claims": one row per (combination, claim) with the choices, the `Claim`'s fields
+        (the ceiling, best found, and the upper bound, what no policy passes) and
+        `ceiling_gap` (the best threshold rule's shortfall from the optimum on the
+        queue-only version, in the claim's points; NaN where it is not solved); "exact":
+        `exact` of each scenario solved, with its choices.
+
+    Raises
+    ------
+    ValueError
+        If an argument is out of its range, or `search_seeds` share a seed with `seeds`.
+    """
     readings = _choices("readings", readings, tuple(READING_TERMS))
     processes = _choices("event_processes", event_processes, EVENT_PROCESSES)
     repairs = items_of("repair_factors", repair_factors, lambda n, v: check_real(
@@ -180,8 +245,37 @@ def learner_choices(readings: Iterable[str] = ("literal", "rates"), episodes: in
     """At the default scenario of each reading: C1-C3 (idle time, with the ceilings of the
     best rules for reward and idle time) with IL-U and IL-O trained under each value of
     `LEARNER_CHOICES`, and C10 with the default IL-O under `noise` read as each of
-    `NOISE_SCALES`. One row per (reading, choice, value, claim). The learners' runs go
-    through `executor` (`learner_runs`)."""
+    `NOISE_SCALES`. The learners' runs go through `executor` (`learner_runs`).
+
+    Parameters
+    ----------
+    readings : iterable of str, default ("literal", "rates")
+        Readings of `READING_TERMS`.
+    episodes : int, default 4000
+        Training episodes.
+    seeds : int or iterable of int, default 30
+        The learners' and tests' seeds.
+    test_episodes : int, default 30
+        Test episodes per seed.
+    noise : float, default 0.5
+        C10's noise level, in (0, 1/sqrt(3)) (a level both scales allow).
+    search_seeds : int or iterable of int, default SEARCH_SEEDS
+        The searches' seeds, none of `seeds`.
+    search_episodes : int, default SEARCH_EPISODES
+        Test episodes per search seed.
+    executor : optional
+        What runs the learners' jobs (see `balking.studies.jobs.run`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (reading, choice, value, claim): those four and the `Claim`'s fields.
+
+    Raises
+    ------
+    ValueError
+        If an argument is out of its range, or `search_seeds` share a seed with `seeds`.
+    """
     readings = _choices("readings", readings, tuple(READING_TERMS))
     check_real("noise", noise, 0.0, 3 ** -0.5, what="a noise level", open_low=True,
                 open_high=True)
