@@ -38,9 +38,7 @@ import balking
 ROOT = Path(__file__).resolve().parents[1]
 API = ROOT / "docs" / "api.md"
 
-NOT_YET_CONVERTED = (
-    "balking.studies.learning",
-)
+NOT_YET_CONVERTED = ()
 """Modules whose public names do not all have numpydoc docstrings yet."""
 
 COMPILED_STEPS = {

@@ -88,7 +88,23 @@ LEVEL = 0.95
 
 
 def problems(scenario: Scenario) -> dict[str, Scenario]:
-    """The queue-only problem of `scenario` and the full one (`scenario` itself)."""
+    """The queue-only problem of `scenario` and the full one (`scenario` itself).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The full problem.
+
+    Returns
+    -------
+    dict of Scenario
+        By `PROBLEMS` name: "queue-only" (`balking.exact.optimal.queue_only`), "full".
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    """
     check_scenario(scenario)
     return {"queue-only": queue_only(scenario), "full": scenario}
 
@@ -117,23 +133,99 @@ def _settings(settings) -> dict[str, dict]:
 
 
 def setting_name(name: str, value) -> None:
-    """A notebook rule: `value` must be a setting of `SETTINGS`."""
+    """A notebook rule: `value` must be a setting of `SETTINGS`.
+
+    Parameters
+    ----------
+    name : str
+        The notebook parameter's name, for the message.
+    value : object
+        Its value.
+
+    Raises
+    ------
+    ValueError
+        If `value` is not a key of `SETTINGS`.
+    """
     check_choice(name, value, tuple(SETTINGS))
 
 
 def increasing(name: str, values) -> None:
-    """A notebook rule: `values` must be a list of increasing numbers."""
+    """A notebook rule: `values` must be a list of increasing numbers.
+
+    Parameters
+    ----------
+    name : str
+        The notebook parameter's name, for the message.
+    values : list
+        Its value.
+
+    Raises
+    ------
+    ValueError
+        If `values` is not strictly increasing.
+
+    Examples
+    --------
+    >>> increasing("checkpoints", [4000, 2000])
+    Traceback (most recent call last):
+    ...
+    ValueError: checkpoints must be increasing, got [4000, 2000]
+    """
     require(all(a < b for a, b in zip(values, values[1:])), name, "increasing", values)
 
 
 def rule(setting: dict) -> dict:
-    """Every field of the learning rule under `setting` (the paper's where it is silent)."""
+    """Every field of the learning rule under `setting` (the paper's where it is silent).
+
+    Parameters
+    ----------
+    setting : dict
+        `RULE_FIELDS` to values.
+
+    Returns
+    -------
+    dict
+        Every field of `RULE_FIELDS` to its value.
+
+    Raises
+    ------
+    TypeError
+        If `setting` is not a dict.
+    ValueError
+        If it names a field outside `RULE_FIELDS` or a value a `QLearner` refuses.
+
+    Examples
+    --------
+    >>> rule({"alpha": 0.03})["alpha"], rule({})["target"]
+    (0.03, 'q-learning')
+    """
     defaults = {f.name: f.default for f in fields(QLearner) if f.name in RULE_FIELDS}
     return defaults | _settings({"setting": setting})["setting"]
 
 
 def learner(name: str, setting: dict) -> QLearner:
-    """An untrained TL, IL-U or IL-O (`name`) with the learning rule of `setting`."""
+    """An untrained TL, IL-U or IL-O (`name`) with the learning rule of `setting`.
+
+    Parameters
+    ----------
+    name : str
+        A name of `balking.studies.experiments.LEARNERS`.
+    setting : dict
+        `RULE_FIELDS` to values ({}: the paper's rule).
+
+    Returns
+    -------
+    QLearner
+
+    Raises
+    ------
+    TypeError
+        If `setting` is not a dict.
+    ValueError
+        If `name` is not a learner's name, or `setting` names a field outside
+        `RULE_FIELDS` or a value a `QLearner` refuses.
+    """
     check_choice("learner", name, tuple(LEARNERS))
     return replace(LEARNERS[name](), **_settings({"setting": setting})["setting"])
 
@@ -152,7 +244,31 @@ def _checkpoints(checkpoints) -> list[int]:
 
 def bin_edges(episodes: int, per_decade: int = 10) -> np.ndarray:
     """Edges of log-spaced bins of training episodes 0 .. episodes - 1: 0, then `per_decade`
-    points a decade (rounded down) from `FIRST_BIN` to `episodes`."""
+    points a decade (rounded down) from `FIRST_BIN` to `episodes`.
+
+    Parameters
+    ----------
+    episodes : int
+        Training episodes, >= 1.
+    per_decade : int, default 10
+        Bins per decade, >= 1.
+
+    Returns
+    -------
+    numpy.ndarray
+        Increasing integer edges, from 0 to `episodes`; bin i holds the episodes
+        edges[i] .. edges[i + 1] - 1.
+
+    Raises
+    ------
+    ValueError
+        If an argument is out of its range.
+
+    Examples
+    --------
+    >>> bin_edges(100, per_decade=2).tolist()
+    [0, 10, 31, 100]
+    """
     episodes = check_int("episodes", episodes, 1)
     per_decade = check_int("per_decade", per_decade, 1)
     first = min(FIRST_BIN, episodes)
@@ -186,11 +302,41 @@ def train_to(scenario: Scenario, name: str, setting: dict, checkpoints: Iterable
     tested greedily for `test_episodes` after each.
 
     Seeds are trained as many at a time as there are cores, in chunks of at most `CHUNK`
-    episodes, and dropped after their last test (TL's tables grow large). Returns the
-    training rewards per seed and log-spaced bin of episodes (`bin_edges`: columns seed,
-    start, stop, team_reward, idle_time, means per episode) and the test per seed and
-    checkpoint (seed, episodes, team_reward, idle_time, the table's states and MiB, and
-    `seconds`: the wall time of training the seed's batch, each seed on one core)
+    episodes, and dropped after their last test (TL's tables grow large).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The problem trained on.
+    name : str
+        A name of `balking.studies.experiments.LEARNERS`.
+    setting : dict
+        The learning rule (see `rule`).
+    checkpoints : iterable of int
+        Increasing training lengths, each >= 1, at which the learner is tested.
+    seeds : int or iterable of int, default 20
+        Seeds (an int n: seeds 0 .. n - 1).
+    test_episodes : int, default 30
+        Test episodes per seed and checkpoint.
+    per_decade : int, default 10
+        Bins per decade of the learning curve (`bin_edges`).
+
+    Returns
+    -------
+    curve : pandas.DataFrame
+        The training rewards per seed and log-spaced bin of episodes: columns seed,
+        start, stop, team_reward, idle_time (means per episode).
+    tests : pandas.DataFrame
+        The test per seed and checkpoint: seed, episodes, team_reward, idle_time, the
+        table's states and MiB, and `seconds` (the wall time of training the seed's
+        batch, each seed on one core).
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario` or `setting` not a dict.
+    ValueError
+        If another argument is out of its range.
     """
     check_scenario(scenario)
     learner(name, setting)
@@ -220,7 +366,19 @@ def train_to(scenario: Scenario, name: str, setting: dict, checkpoints: Iterable
 
 @dataclass(frozen=True)
 class Job:
-    """One learner trained under one setting on one problem, tested at each checkpoint."""
+    """One learner trained under one setting on one problem, tested at each checkpoint.
+
+    Parameters
+    ----------
+    problem : str
+        One of `PROBLEMS`.
+    learner : str
+        A name of `balking.studies.experiments.LEARNERS`.
+    setting : str
+        The name of a setting (a key of the settings `run_jobs` is given).
+    checkpoints : tuple of int
+        Increasing training lengths.
+    """
 
     problem: str
     learner: str
@@ -230,7 +388,35 @@ class Job:
 
 def grid_jobs(names: Iterable[str], settings: Iterable[str], checkpoints: Iterable[int],
               problems: Iterable[str] = PROBLEMS) -> list[Job]:
-    """Every problem x learner x setting (names of settings), to the same checkpoints."""
+    """Every problem x learner x setting (names of settings), to the same checkpoints.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Distinct learners' names.
+    settings : iterable of str
+        Distinct settings' names.
+    checkpoints : iterable of int
+        Increasing training lengths, each >= 1.
+    problems : iterable of str, default PROBLEMS
+        Distinct names of `PROBLEMS`.
+
+    Returns
+    -------
+    list of Job
+        In the order problem, learner, setting.
+
+    Raises
+    ------
+    ValueError
+        If an argument is not a non-empty sequence of distinct allowed names, or the
+        checkpoints are not increasing integers >= 1.
+
+    Examples
+    --------
+    >>> [(j.learner, j.setting) for j in grid_jobs(["IL-O"], ["paper", "sarsa"], [100], ["full"])]
+    [('IL-O', 'paper'), ('IL-O', 'sarsa')]
+    """
     names, checkpoints = _names(names), tuple(_checkpoints(checkpoints))
     labels = _labels("settings", settings)
     problems = _labels("problems", problems, PROBLEMS)
@@ -241,10 +427,38 @@ def grid_jobs(names: Iterable[str], settings: Iterable[str], checkpoints: Iterab
 def long_jobs(best: Mapping[tuple[str, str], str], checkpoints: Iterable[int],
               limits: Mapping[tuple[str, str], int] | None = None,
               baseline: str = "paper") -> list[Job]:
-    """Per (problem, learner) of `best` (a setting by (problem, learner), e.g. from
-    `best_settings`), `baseline` and the best setting trained to every checkpoint of
-    `checkpoints`, or only to those up to `limits[(problem, learner)]` and that limit;
-    none for a pair whose limit is below the first checkpoint."""
+    """Per (problem, learner) of `best`, `baseline` and the best setting trained to every
+    checkpoint of `checkpoints`, or only to those up to `limits[(problem, learner)]` and
+    that limit; none for a pair whose limit is below the first checkpoint.
+
+    Parameters
+    ----------
+    best : mapping
+        A setting's name by (problem, learner), e.g. from `best_settings`.
+    checkpoints : iterable of int
+        Increasing training lengths, each >= 1.
+    limits : mapping, optional
+        The longest training by (problem, learner); a pair not in it: the last
+        checkpoint.
+    baseline : str, default "paper"
+        The setting trained beside the best (once, if it is the best).
+
+    Returns
+    -------
+    list of Job
+
+    Raises
+    ------
+    ValueError
+        If the checkpoints are not increasing integers >= 1, a limit is not an integer
+        >= 1, or `baseline` is not a string.
+
+    Examples
+    --------
+    >>> [j.checkpoints for j in long_jobs({("full", "IL-O"): "sarsa"}, [4000, 20000],
+    ...                                   {("full", "IL-O"): 10000})]
+    [(4000, 10000), (4000, 10000)]
+    """
     checkpoints, limits = _checkpoints(checkpoints), dict(limits or {})
     require(isinstance(baseline, str), "baseline", "a setting's name", baseline)
     out = []
@@ -273,10 +487,40 @@ def run_jobs(scenario: Scenario, jobs: Iterable[Job], settings: dict[str, dict],
              seeds: int | Iterable[int] = 20, test_episodes: int = 30,
              per_decade: int = 10, executor=None) -> dict[str, pd.DataFrame]:
     """`train_to` for every job, on the problem it names (`problems(scenario)`), under the
-    rule `settings[job.setting]`: the tables "curves" and "tests" of `train_to`, with
-    columns problem, learner and setting. Every argument is checked first; the jobs run
-    through `executor` (`balking.studies.jobs.run`: by default here, one after another),
-    the tables the same whatever runs them (but for the wall times, `seconds`)."""
+    rule `settings[job.setting]`. Every argument is checked first; the jobs run through
+    `executor` (`balking.studies.jobs.run`: by default here, one after another), the
+    tables the same whatever runs them (but for the wall times, `seconds`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The full problem.
+    jobs : iterable of Job
+        A non-empty sequence.
+    settings : dict of dict
+        Learning rules by name (see `rule`), one for each job's setting.
+    seeds : int or iterable of int, default 20
+        Seeds (an int n: seeds 0 .. n - 1).
+    test_episodes : int, default 30
+        Test episodes per seed and checkpoint.
+    per_decade : int, default 10
+        Bins per decade of the learning curves.
+    executor : optional
+        What runs the jobs (see `balking.studies.jobs.run`).
+
+    Returns
+    -------
+    dict of pandas.DataFrame
+        "curves" and "tests", the tables of `train_to` with columns problem, learner and
+        setting.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario` or `settings` not a non-empty dict of dicts.
+    ValueError
+        If another argument, or a job's field, is out of its range.
+    """
     by_problem, settings = problems(scenario), _settings(settings)
     jobs = list(jobs) if isinstance(jobs, Iterable) else None
     require(bool(jobs) and all(isinstance(j, Job) for j in jobs), "jobs",
@@ -311,7 +555,25 @@ KEYS = ["problem", "learner", "setting", "episodes"]
 
 def merged(first: pd.DataFrame, then: pd.DataFrame) -> pd.DataFrame:
     """The tests of `first` and those of `then` at (problem, learner, setting, episodes)
-    that `first` does not hold (a longer run repeats the shorter one's checkpoints)."""
+    that `first` does not hold (a longer run repeats the shorter one's checkpoints).
+
+    Parameters
+    ----------
+    first, then : pandas.DataFrame
+        Tests tables of `run_jobs`, columns `KEYS` at least.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows of `first`, then the new rows of `then`.
+
+    Raises
+    ------
+    TypeError
+        If either is not a DataFrame.
+    ValueError
+        If either lacks a column of `KEYS`.
+    """
     check_frame(first, KEYS, "first")
     check_frame(then, KEYS, "then")
     known = pd.MultiIndex.from_frame(first[KEYS].drop_duplicates())
@@ -330,7 +592,30 @@ def _mean_sem(x: pd.Series) -> tuple[float, float]:
 
 def fraction(reward, optimum: float):
     """Share of the optimum reached: 1 - (optimum - reward) / |optimum| (1 at the
-    optimum, lower below it, for either sign of the optimum)."""
+    optimum, lower below it, for either sign of the optimum).
+
+    Parameters
+    ----------
+    reward : float or array_like
+        Rewards.
+    optimum : float
+        The reference value, finite and non-zero.
+
+    Returns
+    -------
+    numpy.ndarray or float
+        One share per reward.
+
+    Raises
+    ------
+    ValueError
+        If `optimum` is not a finite non-zero number.
+
+    Examples
+    --------
+    >>> fraction([-2.0, -1.5], -1.0).tolist(), float(fraction(0.5, 1.0))
+    ([0.0, 0.5], 0.5)
+    """
     check_real("optimum", optimum, -math.inf, math.inf, what="a non-zero number",
                 open_low=True, open_high=True)
     require(optimum != 0, "optimum", "a non-zero number", optimum)
@@ -353,7 +638,31 @@ def summary(tests: pd.DataFrame, references: Mapping[str, tuple[float, float]],
     problem's reference value (`optimum`) and idle time (`optimum_idle_time`) from
     `references`; `gap` = optimum - reward; `fraction` (see `fraction`); the table's mean
     states and MiB; the training's wall time per seed; with `settings`, each setting's
-    full rule."""
+    full rule.
+
+    Parameters
+    ----------
+    tests : pandas.DataFrame
+        The "tests" table of `run_jobs`.
+    references : mapping
+        (value, idle_time) by problem, for every problem of `tests`.
+    settings : dict of dict, optional
+        The learning rules by name, whose fields become columns.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns `KEYS`, seeds, reward, reward_sem, idle_time, idle_sem, states,
+        table_mib, seconds, optimum, optimum_idle_time, gap, fraction (and the rule's
+        fields with `settings`).
+
+    Raises
+    ------
+    TypeError
+        If `tests` is not a DataFrame or `settings` not a dict of dicts.
+    ValueError
+        If `tests` lacks a column, or `references` a problem or a finite value.
+    """
     check_frame(tests, KEYS + ["seed", "team_reward", "idle_time", "states", "table_mib",
                                 "seconds"], "tests")
     references = _references(references)
@@ -384,7 +693,28 @@ def curve(curves: pd.DataFrame, references: Mapping[str, tuple[float, float]]
           ) -> pd.DataFrame:
     """Per (problem, learner, setting, bin) of `curves` (from `run_jobs`): the mean over
     seeds of the training reward as a `fraction` of the problem's reference value, with
-    a 95 % t band over seeds (low, high)."""
+    a 95 % t band over seeds (low, high).
+
+    Parameters
+    ----------
+    curves : pandas.DataFrame
+        The "curves" table of `run_jobs`.
+    references : mapping
+        (value, idle_time) by problem.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns problem, learner, setting, start, stop, mean, sem, seeds, low, high.
+
+    Raises
+    ------
+    TypeError
+        If `curves` is not a DataFrame.
+    ValueError
+        If it lacks a column, or `references` is not a dict of (value, idle_time) by
+        problem.
+    """
     check_frame(curves, ["problem", "learner", "setting", "seed", "start", "stop",
                           "team_reward"], "curves")
     references = _references(references)
@@ -399,7 +729,25 @@ def curve(curves: pd.DataFrame, references: Mapping[str, tuple[float, float]]
 
 def best_settings(table: pd.DataFrame) -> dict[tuple[str, str], str]:
     """Per (problem, learner) of a `summary` table, the setting of the highest mean test
-    reward at the most episodes every setting of that learner was trained for."""
+    reward at the most episodes every setting of that learner was trained for.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A `summary`.
+
+    Returns
+    -------
+    dict
+        A setting's name by (problem, learner), as `long_jobs` takes it.
+
+    Raises
+    ------
+    TypeError
+        If `table` is not a DataFrame.
+    ValueError
+        If it lacks a column of `KEYS` or reward.
+    """
     check_frame(table, KEYS + ["reward"], "table")
     out = {}
     for (problem, name), group in table.groupby(["problem", "learner"], sort=False):
@@ -411,7 +759,27 @@ def best_settings(table: pd.DataFrame) -> dict[tuple[str, str], str]:
 
 def best_rows(table: pd.DataFrame, at_most: int | None = None) -> pd.DataFrame:
     """Per (problem, learner) of a `summary` table, the row of the highest mean test
-    reward among those at the learner's longest training (up to `at_most` episodes)."""
+    reward among those at the learner's longest training (up to `at_most` episodes).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A `summary`.
+    at_most : int, optional
+        The longest training considered, >= 1; None: any.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row of `table` per (problem, learner).
+
+    Raises
+    ------
+    TypeError
+        If `table` is not a DataFrame.
+    ValueError
+        If it lacks a column of `KEYS` or reward, or `at_most` is out of its range.
+    """
     check_frame(table, KEYS + ["reward"], "table")
     if at_most is not None:
         table = table[table["episodes"] <= check_int("at_most", at_most, 1)]
@@ -435,9 +803,29 @@ CLASS_LIMIT = 2**20
 
 def class_tables(scenario: Scenario, name: str) -> np.ndarray:
     """Every deterministic policy shared by the boats that `name` (IL-U or IL-O) can
-    express on the queue-only problem, as P(Join) tables by [event, N_q]: shape
-    (2^(n_events x sizes), n_events, n_boats + 1), sizes = 1 for IL-U and the number of
-    N_q values a deciding boat can see for IL-O (the unseen ones copy the largest)."""
+    express on the queue-only problem, as P(Join) tables by [event, N_q].
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its queue-only problem: `problems`).
+    name : str
+        "IL-U" or "IL-O".
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (2^(n_events x sizes), n_events, n_boats + 1), sizes = 1 for IL-U and the
+        number of N_q values a deciding boat can see for IL-O (the unseen ones copy the
+        largest); entries 0 or 1.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    ValueError
+        If `name` is neither, or the class holds more than `CLASS_LIMIT` policies.
+    """
     scenario = problems(scenario)["queue-only"]
     check_choice("name", name, ("IL-U", "IL-O"))
     sizes = _seen_queue_sizes(scenario) if name == "IL-O" else 1
@@ -453,7 +841,19 @@ def class_tables(scenario: Scenario, name: str) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Best:
-    """The best policy of a class on the queue-only problem, evaluated exactly."""
+    """The best policy of a class on the queue-only problem, evaluated exactly.
+
+    Parameters
+    ----------
+    join : numpy.ndarray
+        Its P(Join) by [event, N_q].
+    value : float
+        Its expected team reward of an episode.
+    idle_time : float
+        Its expected idle time of an episode.
+    policies : int
+        Policies of the class evaluated.
+    """
 
     join: np.ndarray
     """Its P(Join) by [event, N_q]."""
@@ -465,7 +865,24 @@ class Best:
 
 def best_of(scenario: Scenario, tables: np.ndarray) -> Best:
     """The best of the policies `tables` (P(Join) by [event, N_q]) on the queue-only
-    problem of `scenario`, by exact expected team reward."""
+    problem of `scenario`, by exact expected team reward.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its queue-only problem: `problems`).
+    tables : numpy.ndarray
+        Policies, shape (k, n_events, n_boats + 1).
+
+    Returns
+    -------
+    Best
+
+    Raises
+    ------
+    TypeError, ValueError
+        As `balking.exact.optimal.policies_value`.
+    """
     values, idle = policies_value(problems(scenario)["queue-only"], tables)
     i = int(np.argmax(values))
     return Best(np.asarray(tables[i]), float(values[i]), float(idle[i]), len(values))
@@ -473,14 +890,53 @@ def best_of(scenario: Scenario, tables: np.ndarray) -> Best:
 
 def representational_best(scenario: Scenario, name: str) -> Best:
     """The best deterministic policy shared by the boats that `name` (IL-U or IL-O) can
-    express on the queue-only problem (`class_tables`)."""
+    express on the queue-only problem (`class_tables`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its queue-only problem: `problems`).
+    name : str
+        "IL-U" or "IL-O".
+
+    Returns
+    -------
+    Best
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    ValueError
+        As `class_tables`.
+    """
     return best_of(scenario, class_tables(scenario, name))
 
 
 def threshold_tables(scenario: Scenario, name: str | None = None) -> np.ndarray:
     """Every `ThresholdPolicy` of the queue-only problem as a P(Join) table by [event,
     N_q]; with `name` (IL-U or IL-O), only those that learner's class holds (for IL-U:
-    each event type always or never joined, whatever N_q it can see)."""
+    each event type always or never joined, whatever N_q it can see).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its queue-only problem: `problems`).
+    name : str, optional
+        "IL-U" or "IL-O"; None: every rule.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (rules, n_events, n_boats + 1).
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario`.
+    ValueError
+        If `name` is not None, "IL-U" or "IL-O".
+    """
     scenario = problems(scenario)["queue-only"]
     levels = range(-1, scenario.n_boats)
     tables = np.array([ThresholdPolicy(rule).join_table(scenario)
@@ -496,9 +952,28 @@ def threshold_tables(scenario: Scenario, name: str | None = None) -> np.ndarray:
 
 def exact_references(scenario: Scenario, fixed: dict[str, Policy]) -> pd.DataFrame:
     """The queue-only problem's exact values: the optimum, the best threshold rule, the
-    best policy of IL-U's and IL-O's classes, and each of the `fixed` policies; columns
-    policy, value, idle_time, policies (how many were searched), join (the P(Join)
-    table by event, N_q = 0 .. n_boats - 1, as rows of 0 and 1)."""
+    best policy of IL-U's and IL-O's classes, and each of the `fixed` policies.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its queue-only problem: `problems`).
+    fixed : dict of Policy
+        Fixed policies by label.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns policy, value, idle_time, policies (how many were searched), join (the
+        P(Join) table by event, N_q = 0 .. n_boats - 1, as rows of 0 and 1).
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario` or `fixed` not a dict of Policy by name.
+    ValueError
+        If a class holds more than `CLASS_LIMIT` policies.
+    """
     q, fixed = problems(scenario)["queue-only"], _policies(fixed)
     optimum = solve(q)
     found = {"best threshold rule": best_of(q, threshold_tables(q)),
@@ -524,10 +999,30 @@ def gaps(table: pd.DataFrame, exact: pd.DataFrame, keys: Iterable[tuple]) -> pd.
     representation gap (optimum - the best policy of its class) and the learning gap (the
     best of its class - its test reward).
 
-    `table` is a `summary`, `exact` the `exact_references`, `keys` (learner, setting,
-    episodes) rows of `table`. For TL the class best is IL-O's (`CLASS_OF`): its
-    representation gap is an upper bound and its learning gap a lower bound (`exact`
-    False).
+    For TL the class best is IL-O's (`CLASS_OF`): its representation gap is an upper
+    bound and its learning gap a lower bound (`exact` False).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A `summary`.
+    exact : pandas.DataFrame
+        The `exact_references` of the same problem.
+    keys : iterable of tuple
+        (learner, setting, episodes) rows of `table`'s queue-only problem.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per key: learner, setting, episodes, reward, reward_sem, optimum,
+        class_best, representation_gap, learning_gap, exact.
+
+    Raises
+    ------
+    TypeError
+        If `table` or `exact` is not a DataFrame.
+    ValueError
+        If either lacks a column, or a key is not a row of `table`.
     """
     check_frame(table, KEYS + ["reward", "reward_sem"], "table")
     check_frame(exact, ["policy", "value"], "exact")
@@ -568,8 +1063,39 @@ def best_known(scenario: Scenario, seeds: int | Iterable[int] = 20, episodes: in
     """The best fixed policy found for `scenario`: the best `ThresholdPolicy`
     (`exhaustive`), improved by `coordinate_ascent` over thresholds by event and tasks
     left, both on `seeds` x `episodes`; then each (and the `fixed` policies) evaluated on
-    `validation_seeds` x `validation_episodes` (`validate`): columns policy, rule,
-    reward, reward_low, reward_high, reward_sem, idle_time, idle_sem, rules (searched)."""
+    `validation_seeds` x `validation_episodes` (`validate`), each a job
+    (`balking.studies.jobs.run`, through `executor`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The full problem.
+    seeds : int or iterable of int, default 20
+        The searches' seeds.
+    episodes : int, default 50
+        Test episodes per search seed.
+    validation_seeds : iterable of int, default range(1000, 1030)
+        At least two seeds, for the validation.
+    validation_episodes : int, default 100
+        Test episodes per validation seed.
+    fixed : dict of Policy, optional
+        Further policies, by label, validated beside.
+    executor : optional
+        What runs the validations (see `balking.studies.jobs.run`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per policy: policy, rule, reward, reward_low, reward_high, reward_sem,
+        idle_time, idle_sem, rules (how many were searched).
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a `Scenario` or `fixed` not a dict of Policy by name.
+    ValueError
+        If another argument is out of its range.
+    """
     check_scenario(scenario)
     validation_seeds, fixed = seed_list(validation_seeds), _policies(fixed or {})
     require(len(validation_seeds) >= 2, "validation_seeds", "at least two seeds",
@@ -603,7 +1129,30 @@ def difference(tests: pd.DataFrame, a: tuple, b: tuple, metric: str = "team_rewa
                ) -> tuple[float, float, float]:
     """Mean over seeds of `metric` of a minus b, each a (problem, learner, setting,
     episodes) of `tests`, paired by seed (on a seed, every policy is tested on the same
-    episodes), with a 95 % t interval: (difference, low, high)."""
+    episodes), with a 95 % t interval.
+
+    Parameters
+    ----------
+    tests : pandas.DataFrame
+        A tests table of `run_jobs` (or `merged`).
+    a, b : tuple
+        (problem, learner, setting, episodes), each.
+    metric : str, default "team_reward"
+        The column compared.
+
+    Returns
+    -------
+    tuple of float
+        (difference, low, high).
+
+    Raises
+    ------
+    TypeError
+        If `tests` is not a DataFrame.
+    ValueError
+        If it lacks a column, a key is not a tuple of `KEYS`, or a and b share fewer than
+        two seeds.
+    """
     check_frame(tests, KEYS + ["seed", metric], "tests")
 
     def pick(key):
@@ -621,7 +1170,27 @@ def difference(tests: pd.DataFrame, a: tuple, b: tuple, metric: str = "team_rewa
 def holds(differences: Iterable[tuple[float, float, float]]) -> str:
     """Whether an ordering a > b > ... holds, from the intervals of its successive
     differences a - b, b - c, ...: "holds" (every interval above 0), "does not hold" (one
-    below 0) or "is not resolved"."""
+    below 0) or "is not resolved".
+
+    Parameters
+    ----------
+    differences : iterable of tuple
+        (difference, low, high) of each, as `difference` gives them.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ValueError
+        If `differences` is empty.
+
+    Examples
+    --------
+    >>> holds([(1.0, 0.2, 1.8), (0.5, 0.1, 0.9)]), holds([(1.0, -0.2, 2.0)])
+    ('holds', 'is not resolved')
+    """
     differences = list(differences)
     require(len(differences) >= 1, "differences", "a non-empty sequence of (difference, "
              "low, high)", differences)
@@ -634,7 +1203,24 @@ def holds(differences: Iterable[tuple[float, float, float]]) -> str:
 
 def similar(diff: tuple[float, float, float], reference: float) -> bool:
     """C5's rule for "a similar team reward": the interval of the difference covers 0,
-    or the difference is within 5 % of |reference|."""
+    or the difference is within 5 % of |reference|.
+
+    Parameters
+    ----------
+    diff : tuple of float
+        (difference, low, high), as `difference` gives it.
+    reference : float
+        The value the 5 % is of.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> similar((0.3, -0.1, 0.7), 10.0), similar((1.0, 0.5, 1.5), 10.0)
+    (True, False)
+    """
     point, low, high = diff
     return bool(low <= 0 <= high or abs(point) <= 0.05 * abs(reference))
 
