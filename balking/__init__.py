@@ -11,7 +11,7 @@ needs matplotlib or seaborn.
 The subpackages, each importing only those before it: `balking.store` (paths, results
 kept on disk), `balking.model` (the scenario, its checks, the random streams, the
 compiled kernel), `balking.exact` (Naor's queue, the exact optimum of the queue-only
-problem), `balking.agents` (policies, learners), `balking.simulation` (`train`,
+problem, and the full model's exact optimum, the proven bound of the size claims), `balking.agents` (policies, learners), `balking.simulation` (`train`,
 `evaluate`), `balking.env` (PettingZoo and Gymnasium environments), `balking.studies` (the
 paper's experiments, claims, searches and studies) and `balking.report` (the notebooks'
 figures and prose). docs/api.md lists every public name; docs/model.md describes the

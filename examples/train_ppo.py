@@ -43,9 +43,9 @@ def train(algorithm: str, steps: int, seed: int, train_seed: int):
 
     torch.set_num_threads(1)
     env = gymnasium.make(ENV_ID, scenario=Scenario())
-    env.reset(seed=train_seed)
     make = {"ppo": PPO, "dqn": DQN}[algorithm]
     model = make("MlpPolicy", env, seed=seed, device="cpu", verbose=0)
+    model.env.seed(train_seed)  # the model's seed also seeds its env's next reset: override
     model.learn(total_timesteps=steps)
     return model
 

@@ -195,3 +195,15 @@ def test_text_render():
     e.step(0)
     text = e.render()
     assert "decision 1 of 20" in text and "operator serving boat" in text
+
+
+def test_an_episode_without_a_decision_is_refused_by_the_team_env_and_ends_the_boats():
+    """With events so rare that every boat finishes first, the team env cannot begin an
+    episode (a clear error, not a failure at the first step), while the AEC env's agents
+    end at once."""
+    s = Scenario(lam=0.01, task_time=1.0)
+    with pytest.raises(ValueError, match="no decision"):
+        TeamEnv(s).reset(seed=0)
+    boats = raw_env(s)
+    boats.reset(seed=0)
+    assert all(boats.terminations.values())

@@ -106,13 +106,19 @@ class TeamEnv(gymnasium.Env):
         Raises
         ------
         ValueError
-            If `seed` is neither None nor an integer >= 0.
+            If `seed` is neither None nor an integer >= 0, or the episode has no decision
+            to step (no event struck a boat before every boat finished its tasks: a
+            single-agent episode must begin with an observation to act on).
         """
         check_seed(seed)
         super().reset(seed=seed)
         if seed is None and self._episode.rngs is None:
             seed = int(self.np_random.integers(2**62))
-        self._episode.start(seed)
+        if not self._episode.start(seed):
+            raise ValueError("scenario: this episode has no decision (no event struck a boat "
+                             "before every boat finished its tasks), so TeamEnv has nothing "
+                             "to step; raise lam or task_time, or use the AEC env, whose "
+                             "agents end at once")
         view = as_observation(self._episode.team_view(), self._observation)
         return view, {"action_mask": ACTION_MASK.copy()}
 

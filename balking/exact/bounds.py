@@ -311,9 +311,12 @@ def full_optimum(scenario: Scenario, objective: str = "team_reward") -> Bound:
 
     Examples
     --------
+    >>> import numpy as np
     >>> from balking import Scenario
-    >>> b = full_optimum(Scenario(n_boats=2, n_locations=2, episode_events=3), "idle_time")
-    >>> b.method, b.value <= b.idle_time + 1e-12
+    >>> s = Scenario(n_boats=2, n_locations=2, episode_events=3)
+    >>> b = full_optimum(s, "idle_time")
+    >>> always_join = full_policy_value(s, np.ones((s.n_events, s.n_boats + 1)))
+    >>> b.method, b.value <= always_join["idle_time"]
     ('exact optimum', True)
     """
     _check_exact(scenario)
