@@ -514,17 +514,25 @@ def test_e1_mix_and_factor_checks():
 @pytest.mark.parametrize("name, rows", [("claims", 6), ("landscape", 432)])
 def test_the_committed_claims_respect_their_ceilings(name, rows):
     """data/claims.csv and data/landscape.csv: every size claim has a ceiling that its
-    measured interval does not lie above and an upper bound not below the ceiling's
-    interval; it says "out of reach" exactly when the paper's figure lies above the
+    measured interval does not lie above and an upper bound whose interval reaches the
+    ceiling's; it says "out of reach" exactly when the paper's figure lies above the
     bound's interval and outside the measured one, "beyond best found" when it lies
-    between the ceiling's interval and the bound's."""
+    between the ceiling's interval and the bound's.
+
+    The bound is an exact expectation (C2's and C3's relative to IL-U as measured), the
+    ceiling the best of many candidates measured on the same finite test episodes, so the
+    ceiling's point can lie above the bound's by chance (the best of many noisy
+    estimates is biased upwards): only the intervals are compared, and C1, whose bound
+    involves no measured run, must not lie below the ceiling's interval."""
     table = pd.read_csv(ROOT / "data" / f"{name}.csv")
     sizes = table[table.claim.isin(["C1", "C2", "C3"])]
     assert len(sizes) == rows and sizes.ceiling.notna().all()
     assert (sizes.ci_low <= sizes.ceiling_high).all()
     assert (sizes.measured <= sizes.ceiling + 1e-9).all()
     assert sizes.upper_bound.notna().all()
-    assert (sizes.upper_bound >= sizes.ceiling_low).all()
+    assert (sizes.upper_bound_high >= sizes.ceiling_low).all()
+    c1 = sizes[sizes.claim == "C1"]
+    assert (c1.upper_bound >= c1.ceiling_low).all()
     inside = (sizes.ci_low <= sizes.paper) & (sizes.paper <= sizes.ci_high)
     out = ~inside & (sizes.paper > sizes.upper_bound_high)
     beyond = ~inside & ~out & (sizes.paper > sizes.ceiling_high)

@@ -49,19 +49,24 @@ def test_the_verdicts_give_each_size_claim_its_value_and_best_found():
         {"claim": "C1", "statement": "s", "reading": "literal", "paper": 68.0,
          "measured": 17.26, "ci_low": 15.8, "ci_high": 18.6, "ceiling": 39.37,
          "ceiling_low": 36.7, "ceiling_high": 41.9, "ceiling_policy": "p",
-         "verdict": "out of reach", "note": "n"},
+         "upper_bound": 41.35, "upper_bound_low": 41.35, "upper_bound_high": 41.35,
+         "bound_method": "exact optimum", "verdict": "out of reach", "note": "n"},
         {"claim": "C1", "statement": "s", "reading": "rates", "paper": 68.0,
          "measured": 10.75, "ci_low": 8.62, "ci_high": 13.0, "ceiling": 39.37,
          "ceiling_low": 36.7, "ceiling_high": 41.9, "ceiling_policy": "p",
-         "verdict": "direction only", "note": "n"},
+         "upper_bound": 41.35, "upper_bound_low": 41.35, "upper_bound_high": 41.35,
+         "bound_method": "exact optimum", "verdict": "direction only", "note": "n"},
         {"claim": "C4", "statement": "a | b", "reading": "literal", "paper": float("nan"),
          "measured": 71.2, "ci_low": 68.0, "ci_high": 74.4, "ceiling": float("nan"),
          "ceiling_low": float("nan"), "ceiling_high": float("nan"),
-         "ceiling_policy": float("nan"), "verdict": "reproduced", "note": "n"}])
+         "ceiling_policy": float("nan"), "upper_bound": float("nan"),
+         "upper_bound_low": float("nan"), "upper_bound_high": float("nan"),
+         "bound_method": float("nan"), "verdict": "reproduced", "note": "n"}])
     lines = readme.verdicts_markdown(claims).splitlines()
     assert lines[0] == "| claim | the paper says | literal reading | rates reading |"
-    assert lines[2] == ("| C1 | s | **out of reach**: 17.3 % [15.8, 18.6], best found 39.4 % "
-                        "| **direction only**: 10.8 % [8.62, 13], best found 39.4 % |")
+    assert lines[2] == ("| C1 | s | **out of reach**: 17.3 % [15.8, 18.6], best found 39.4 %, "
+                        "bound 41.4 % | **direction only**: 10.8 % [8.62, 13], best found "
+                        "39.4 %, bound 41.4 % |")
     assert lines[3] == "| C4 | a \\| b | **reproduced** |  |"
 
 
@@ -89,17 +94,21 @@ def test_the_table_shows_each_size_claims_ceiling_and_policy():
         {"claim": "C1", "statement": "s", "reading": "literal", "paper": 68.0,
          "measured": 17.26, "ci_low": 15.8, "ci_high": 18.6, "ceiling": 39.37,
          "ceiling_low": 36.7, "ceiling_high": 41.9, "ceiling_policy": "thresholds (4, -1, -1)",
-         "verdict": "out of reach", "note": "a | b"},
+         "upper_bound": 41.35, "upper_bound_low": 40.1, "upper_bound_high": 42.6,
+         "bound_method": "exact optimum", "verdict": "out of reach", "note": "a | b"},
         {"claim": "C11", "statement": "t", "reading": "rates", "paper": float("nan"),
          "measured": 79579.2, "ci_low": float("nan"), "ci_high": float("nan"),
          "ceiling": float("nan"), "ceiling_low": float("nan"), "ceiling_high": float("nan"),
-         "ceiling_policy": float("nan"), "verdict": "not applicable", "note": "n"}])
+         "ceiling_policy": float("nan"), "upper_bound": float("nan"),
+         "upper_bound_low": float("nan"), "upper_bound_high": float("nan"),
+         "bound_method": float("nan"), "verdict": "not applicable", "note": "n"}])
     lines = readme.claims_markdown(claims).splitlines()
-    assert lines[0].count("|") == lines[3].count("|") == lines[2].count("|") - 1 == 10
-    assert "best found [95 % CI]" in lines[0]
+    assert lines[0].count("|") == lines[3].count("|") == lines[2].count("|") - 1 == 11
+    assert "best found [95 % CI]" in lines[0] and "upper bound [95 % CI]" in lines[0]
     assert lines[2] == ("| C1 | s | literal | 68 | 17.3 [15.8, 18.6] | 39.4 [36.7, 41.9] | "
-                        "thresholds (4, -1, -1) | **out of reach** | a \\| b |")
-    assert lines[3] == "| C11 | t | rates |  | 7.96e+04 |  |  | **not applicable** | n |"
+                        "thresholds (4, -1, -1) | 41.4 [40.1, 42.6] (exact optimum) | "
+                        "**out of reach** | a \\| b |")
+    assert lines[3] == "| C11 | t | rates |  | 7.96e+04 |  |  |  | **not applicable** | n |"
 
 
 def test_a_page_without_markers_is_refused():

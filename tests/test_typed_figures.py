@@ -39,10 +39,12 @@ def c1_c3_sentences() -> list[str]:
     c1 = {r: claim("C1", r) for r in ("literal", "rates")}
     c3 = {r: claim("C3", r) for r in ("literal", "rates")}
     assert c1["literal"].ceiling == c1["rates"].ceiling  # idle time does not read the reward
+    assert c1["literal"].upper_bound == c1["rates"].upper_bound
     wait = landscape_row("C3", "wait_time")
     return [
         f"{c1['literal'].ceiling:.0f} % less than FIFO",
         f"({queue_only('C1').ceiling:.0f} % on the queue-only problem, exactly)",
+        f"no policy at all can idle more than {c1['literal'].upper_bound:.0f} % less",
         f"IL-O reaches {c1['literal'].measured:.0f} % and {c1['rates'].measured:.0f} %",
         f"(best found {c3['literal'].ceiling:.0f} %)",
         f"IL-O reaches {wait.measured:.1f} % against a best found of {wait.ceiling:.1f} %",
@@ -91,9 +93,16 @@ def test_the_landscape_figures_are_the_data():
     size = d[d.claim.isin(["C1", "C2", "C3"])]
     most = size.groupby(keys).verdict.apply(lambda v: (v == "reproduced").sum()).max()
     assert most <= 1
-    within = d[(d.claim == "C1") & (d.verdict != "out of reach")]
+    c1 = d[d.claim == "C1"]
+    within = c1[~c1.verdict.isin(["out of reach", "beyond best found"])]
     assert len(within) and (within.metric == "wait_time").all()
     assert (within.repair_factor == 1).all()
+    beyond = c1[c1.verdict == "beyond best found"]
+    assert (beyond.bound_method == "decision-wise").all()
+    assert (c1[c1.bound_method == "exact optimum"].verdict != "beyond best found").all()
+    any_boat = c1[c1.event_process == "any-boat"]
+    text = flat((ROOT / "docs" / "claims.md").read_text())
+    assert f"in {len(beyond)} of its {len(any_boat)} rows" in text
     for page in ("README.md", "docs/claims.md"):
         assert f"{n} combinations" in flat((ROOT / page).read_text()), page
 
