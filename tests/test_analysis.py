@@ -291,6 +291,7 @@ for K in (1, 5, 17, 31, 35, 38, 39, 333, 4097):
 """
 
 
+@pytest.mark.slow
 @x86_only
 def test_mm1k_gives_the_same_bits_under_every_blas_kernel():
     """L does not depend on the kernel OpenBLAS selects for the CPU (as a dot product of

@@ -235,6 +235,7 @@ def test_no_policy_passes_the_exact_optimum():
         assert getattr(b, objective) == b.value
 
 
+@pytest.mark.slow
 def test_no_simulated_policy_passes_the_bound_of_the_paper_scenario():
     """At the paper's scenario, the simulated means (seeds 0..9, 30 episodes) of FIFO, Naor,
     always-balk and the best rule found for the idle time stay within 4 standard errors

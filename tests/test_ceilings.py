@@ -93,6 +93,7 @@ def test_exact_bounds_of_the_queue_only_problem(reading):
         assert sense * optimum >= sense * max(values, key=lambda v: sense * v) - 1e-9
 
 
+@pytest.mark.slow
 def test_exact_claims_on_a_problem_with_free_balks():
     """Balks never fail: the least idle time is 0, so C1's and C3's exact ceilings are
     100 % with no interval, reached by never joining; the learners' C1 lies below it."""

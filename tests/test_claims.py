@@ -411,6 +411,7 @@ print(bootstrap(values.T.copy(), _slope))
 """
 
 
+@pytest.mark.slow
 @x86_only
 def test_bootstrap_gives_the_same_bits_under_every_blas_kernel():
     """The interval does not depend on the matrix-product kernel OpenBLAS selects for the

@@ -74,6 +74,7 @@ def test_a_ppo_policy_is_scored_on_the_test_streams():
     np.testing.assert_array_equal(rewards, frame.team_reward[:3])
 
 
+@pytest.mark.slow
 def test_the_ppo_example_runs_and_writes_its_table(tmp_path):
     pytest.importorskip("stable_baselines3")
     import importlib.util

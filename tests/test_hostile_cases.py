@@ -285,6 +285,7 @@ def test_jupyterlab_saves_the_explorer_without_outputs(tmp_path):
     assert "Traceback" in (root / "other.ipynb").read_text()  # other notebooks as they are
 
 
+@pytest.mark.slow
 def test_git_compares_the_explorer_without_its_outputs(tmp_path):
     """However the explorer was saved, with the clean filter `make explore` sets, git sees
     no change (`git diff` is empty, and adding it stores the same blob: git status, which

@@ -61,6 +61,7 @@ def local_grid():
     return without_wall_times(grid())
 
 
+@pytest.mark.slow
 def test_a_cluster_gives_the_local_tables(cluster, local_grid):
     far = without_wall_times(grid(cluster.get_executor()))
     assert_identical(far, local_grid)
@@ -69,12 +70,14 @@ def test_a_cluster_gives_the_local_tables(cluster, local_grid):
     assert "perform" in prefixes  # the jobs went through the scheduler (jobs._perform)
 
 
+@pytest.mark.slow
 def test_a_cluster_runs_nested_studies_the_same(cluster):
     """A landscape cell is a job that trains learners (jobs of `learner_runs`) where it runs."""
     assert_identical(landscape(**LANDSCAPE, executor=cluster.get_executor()),
                      landscape(**LANDSCAPE))
 
 
+@pytest.mark.slow
 def test_the_scheduler_variable_sends_studies_to_the_cluster(cluster, monkeypatch, local_grid):
     monkeypatch.setenv(jobs.SCHEDULER, cluster.scheduler.address)
     try:
@@ -173,6 +176,7 @@ def test_a_study_stopped_half_way_resumes_with_the_jobs_not_done(tmp_path, monke
     assert len(calls) == total  # other seeds: other jobs
 
 
+@pytest.mark.slow
 def test_jobs_done_on_a_cluster_are_kept_here_and_read_back(cluster, tmp_path, monkeypatch,
                                                            local_grid):
     monkeypatch.setenv("BALKING_CACHE", str(tmp_path / "runs"))

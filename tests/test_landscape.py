@@ -16,6 +16,7 @@ def small():
                      repair_factors=[1.0], nq_counts=["queue"], **SMALL)
 
 
+@pytest.mark.slow
 def test_one_row_per_combination_and_claim(small):
     claims = small["claims"]
     assert len(claims) == 2 * 2 * 1 * 1 * 2 * 3
@@ -26,6 +27,7 @@ def test_one_row_per_combination_and_claim(small):
     assert (claims.ceiling_low <= claims.ceiling).all()
 
 
+@pytest.mark.slow
 def test_upper_bounds_and_reading_free_time_ceilings(small):
     """Every size claim has an upper bound, exact where the full model is solved and
     decision-wise under "any-boat", not below the best found's interval; C1's ceiling, a
@@ -44,6 +46,7 @@ def test_upper_bounds_and_reading_free_time_ceilings(small):
     assert (claims[out].paper > claims[out].upper_bound_high).all()
 
 
+@pytest.mark.slow
 def test_c2_does_not_depend_on_the_time_metric(small):
     c2 = small["claims"][small["claims"].claim == "C2"]
     by_metric = c2.pivot_table(index=["reading", "event_process"], columns="metric",
@@ -51,6 +54,7 @@ def test_c2_does_not_depend_on_the_time_metric(small):
     np.testing.assert_array_equal(by_metric.idle_time, by_metric.wait_time)
 
 
+@pytest.mark.slow
 def test_the_gap_to_the_optimum_is_known_where_the_problem_is_solved(small):
     """With repairs as long as a service never joining is optimal for idle time, and a
     threshold rule: no gap for C1 and C3; any-boat is not solved (NaN)."""
@@ -69,6 +73,7 @@ def test_learner_runs_pass_the_settings_on():
     assert sorted(runs.test.model.unique()) == ["FIFO", "IL-O", "IL-U"]
 
 
+@pytest.mark.slow
 def test_learner_choices_rows():
     table = learner_choices(readings=["rates"], **SMALL)
     assert len(table) == (3 + 2) * 3 + 2

@@ -56,6 +56,7 @@ def test_references_keeps_its_tables_under_every_argument(kept, argument):
     assert name == "learning-study-references" and before != after
 
 
+@pytest.mark.slow
 def test_the_references_are_the_exact_optimum_and_the_best_known_policy():
     s = tiny_study()
     optimum = solve(queue_only(Scenario()))

@@ -130,6 +130,7 @@ def test_a_path_that_is_not_utf8_is_refused_before_anything_is_written(checkout,
     assert list((checkout / "notebooks" / ".stamps").iterdir()) == []
 
 
+@pytest.mark.slow
 def test_two_runs_at_once_one_installs_a_whole_notebook_the_other_is_refused(tmp_path):
     """The make step started twice on one notebook: the first runs it to its end and
     installs it, every cell executed; the second is refused, naming the first's pid."""

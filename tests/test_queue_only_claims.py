@@ -13,6 +13,7 @@ from balking.studies.landscape import learner_runs
 from balking.studies.queue_only_claims import queue_only_claims
 
 
+@pytest.mark.slow
 def test_queue_only_claims_gather_exact_and_exact_claims_per_reading_and_metric():
     scenarios = {"literal": Scenario(), "rates": Scenario(reading="rates")}
     values, claims = queue_only_claims(scenarios, episodes=30, seeds=2, test_episodes=2)

@@ -123,6 +123,7 @@ with open(sys.argv[2], "wb") as f:
 """
 
 
+@pytest.mark.slow
 def test_a_fresh_process_gives_the_same(tmp_path):
     """Training then evaluating here, after everything else this session ran, gives what
     a new interpreter gives (no state is carried between runs)."""
@@ -169,6 +170,7 @@ def short_runs():
 JIT_OFF_RUN = FRESH_RUN.replace("learn_and_test", "short_runs")
 
 
+@pytest.mark.slow
 def test_with_the_jit_off_the_kernel_runs_as_python_and_gives_the_same(tmp_path):
     """NUMBA_DISABLE_JIT=1 (numba's switch for debugging) runs the kernel's functions as
     Python: slowly, to the same numbers as the compiled kernel."""
