@@ -308,3 +308,12 @@ def test_state_count_and_refusals():
         full_policy_value(SMALL, np.full((3, 3, 4), 2.0))
     with pytest.raises(TypeError, match="scenario must be a Scenario"):
         bound(None)
+
+
+@pytest.mark.parametrize("scenario, objective, error, match", [
+    ({}, "team_reward", TypeError, "scenario"),
+    (Scenario(), ["team_reward"], ValueError, "objective"),
+    (Scenario(), "reward", ValueError, "objective")])
+def test_bound_names_a_bad_argument_before_keeping_anything(scenario, objective, error, match):
+    with pytest.raises(error, match=match):
+        bound(scenario, objective)

@@ -131,3 +131,21 @@ def test_long_training_tests_each_checkpoint_as_a_run_of_that_length_and_is_kept
     monkeypatch.setattr(experiments, "_long_training", never)
     again = long_training(s, "TL", [3, 8], seeds, 2, 2)
     assert again[0].equals(curve) and again[1].equals(tests)
+
+
+@pytest.mark.parametrize("cores", [1, 2, 5])
+def test_long_training_gives_the_same_tables_on_any_number_of_cores(tmp_path, monkeypatch,
+                                                                    cores):
+    """Its seeds are cut into a job per `os.cpu_count()` of them; the tables must not
+    depend on that cut (rows in the order of the checkpoints, then the seeds)."""
+    monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path))
+    s, seeds = Scenario(), [0, 1, 2, 3, 4]
+    monkeypatch.setattr(experiments.os, "cpu_count", lambda: 1)
+    one = experiments._long_training(s, "IL-O", [3, 6], seeds, 2, 2, None)
+    monkeypatch.setattr(experiments.os, "cpu_count", lambda: cores)
+    many = experiments._long_training(s, "IL-O", [3, 6], seeds, 2, 2, None)
+    for a, b in zip(one, many):
+        pd.testing.assert_frame_equal(a, b, check_exact=True)
+    tests = many[1]
+    assert list(tests.trained_episodes.unique()) == [3, 6]
+    assert list(tests[tests.trained_episodes == 3].seed.unique()) == seeds

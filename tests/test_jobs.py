@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 
 from balking import Scenario
+from balking.store import cache
 from balking.studies import jobs, learning
 from balking.studies.experiments import long_training
 from balking.studies.landscape import landscape
@@ -193,7 +194,38 @@ def test_jobs_done_on_a_cluster_are_kept_here_and_read_back(cluster, tmp_path, m
 
 def test_a_worker_of_another_source_refuses_the_job():
     with pytest.raises(RuntimeError, match="source"):
-        jobs._perform(record, {"order": [], "i": 1}, "0" * 64, False)
+        jobs._perform(record, {"order": [], "i": 1}, "0" * 64, cache.versions(), False)
+
+
+def test_a_worker_with_other_library_versions_refuses_the_job():
+    other = {**cache.versions(), "numpy": "0.0"}
+    with pytest.raises(RuntimeError, match="libraries"):
+        jobs._perform(record, {"order": [], "i": 1}, cache.source_digest(), other, False)
+    assert jobs._perform(record, {"order": [], "i": 3}, cache.source_digest(),
+                         cache.versions(), False) == 9
+
+
+def test_jobs_that_json_would_name_alike_are_refused():
+    """{1: 2} and {"1": 2} have the same JSON: a job with a key that is not a text is
+    refused rather than read back as the other's result."""
+    with pytest.raises(TypeError, match="texts as keys"):
+        jobs.run("keys", identity_of, [{"x": {1: 2}}])
+    assert jobs.run("keys", identity_of, [{"x": {"1": 2}}]) == [{"1": 2}]
+
+
+def identity_of(x):
+    return x
+
+
+def test_a_corrupt_kept_job_is_computed_again_with_a_warning(tmp_path, monkeypatch):
+    monkeypatch.setenv("BALKING_CACHE", str(tmp_path / "runs"))
+    assert jobs.run("kept", identity_of, [{"x": 4}, {"x": 5}]) == [4, 5]
+    kept = sorted(jobs.jobs_folder().glob("kept-*.pkl.z"))
+    assert len(kept) == 2
+    kept[0].write_bytes(kept[0].read_bytes()[:7])  # truncated
+    with pytest.warns(cache.CorruptRunWarning, match="removed"):
+        assert jobs.run("kept", identity_of, [{"x": 4}, {"x": 5}]) == [4, 5]
+    assert all(cache.recall(path)[0] for path in kept)  # kept anew
 
 
 def test_progress_bar_counts_jobs(capfd, monkeypatch):

@@ -38,6 +38,8 @@ DENSE_LIMIT = 1 << 20
 """Tables with more states than this are stored sparsely (only the states visited)."""
 
 STATUS_NAMES = ("A", "W", "F")
+"""A boat's status as text: autonomy, waiting, failed (the kernel's AUTONOMY, WAITING,
+FAILED)."""
 
 TARGETS = {"q-learning": kernel.Q_LEARNING, "sarsa": kernel.SARSA,
            "expected-sarsa": kernel.EXPECTED_SARSA}

@@ -500,7 +500,6 @@ def exactly_solved(scenario: Scenario) -> bool:
             and state_count(s.n_boats, max(s.tasks)) <= MAX_STATES)
 
 
-@functools.lru_cache(maxsize=256)
 def bound(scenario: Scenario, objective: str = "team_reward") -> Bound:
     """The sharpest bound of `objective` available for `scenario`: the exact optimum of
     the full model where it is solved (`exactly_solved`), else the decision-wise bound.
@@ -526,7 +525,14 @@ def bound(scenario: Scenario, objective: str = "team_reward") -> Bound:
     ValueError
         For an unknown objective.
     """
+    check_scenario(scenario)
     check_choice("objective", objective, _METRICS)
+    return _bound(scenario, objective)
+
+
+@functools.lru_cache(maxsize=256)
+def _bound(scenario: Scenario, objective: str) -> Bound:
+    """`bound`, kept for its arguments (checked by `bound`, so hashable)."""
     if exactly_solved(scenario):
         return full_optimum(scenario, objective)
     return decision_bound(scenario, objective)

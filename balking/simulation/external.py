@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ..agents.learners import STATUS_NAMES
 from ..model import kernel
 from ..model.checks import check_choice, is_int
 from ..model.kernel import environment
@@ -27,8 +28,6 @@ from ..model.scenario import Scenario
 from ..model.streams import PHASES, streams
 from .arguments import COUNTS, episode_count, noise_half_width, seed_list
 
-STATUS_NAMES = ("A", "W", "F")
-"""How `Stepper.text` writes a boat's status (autonomy, waiting, failed)."""
 
 OUTCOMES = ("join", "balk", "fail")
 """What a decision led to: the boat joined, balked and carried on, or balked and failed."""

@@ -452,19 +452,62 @@ def remembered(call: Callable[[], tuple], compute: Callable[[], object],
         return compute()
     text = json.dumps([list(call()), versions()], default=repr)
     path = folder / f"{hashlib.sha256(text.encode()).hexdigest()}.pkl.z"
-    if path.is_file():
-        try:
-            return read_kept(path)["value"]
-        except CorruptCache as error:
-            warnings.warn(f"{error}; it was removed and the run is computed again",
-                          CorruptRunWarning, stacklevel=2)
-            path.unlink(missing_ok=True)
+    found, value = recall(path)
+    if found:
+        return value
     value = compute()
     if keep(value) and not _STUDIES[0]:
-        make_memo_folder()
-        # zlib's fastest level: about a third of the size, for little of the run's time.
-        write_file(path, zlib.compress(pickle.dumps({"spec": spec, "value": value}), 1))
+        keep_run(path, value, spec)
     return value
+
+
+def keep_run(path: Path, value, spec: dict | None = None) -> None:
+    """Keep `value` at `path` of `memo_folder()`, as `read_kept` reads it back.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        A `.pkl.z` file of `memo_folder()` (made if missing).
+    value : object
+        What is kept (pickled).
+    spec : dict, optional
+        How to run it again (`balking.studies.rerun.run_again`), kept beside it.
+    """
+    make_memo_folder()
+    # zlib's fastest level: about a third of the size, for little of the run's time.
+    write_file(path, zlib.compress(pickle.dumps({"spec": spec, "value": value}), 1))
+
+
+def recall(path: Path) -> tuple[bool, object]:
+    """The value kept at `path` by `keep_run`, if there is one that reads back.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        A `.pkl.z` file of `memo_folder()`.
+
+    Returns
+    -------
+    found : bool
+        Whether a value was read back.
+    value : object
+        It, or None.
+
+    Warns
+    -----
+    CorruptRunWarning
+        If the file does not read back (`read_kept` raises `CorruptCache`): it is removed,
+        and the caller computes the value again.
+    """
+    if not path.is_file():
+        return False, None
+    try:
+        return True, read_kept(path)["value"]
+    except CorruptCache as error:
+        warnings.warn(f"{error}; it was removed and the run is computed again",
+                      CorruptRunWarning, stacklevel=3)
+        path.unlink(missing_ok=True)
+        return False, None
 
 
 def read_kept(path: Path) -> dict:
@@ -500,5 +543,5 @@ def read_kept(path: Path) -> dict:
 
 
 __all__ = ["CorruptCache", "CorruptRunWarning", "source_files", "stored", "remembered",
-           "read_kept", "memo_folder", "digest", "source_digest", "versions", "studying",
+           "read_kept", "keep_run", "recall", "memo_folder", "digest", "source_digest", "versions", "studying",
            "in_study", "write_file", "make_memo_folder"]

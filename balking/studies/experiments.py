@@ -681,7 +681,11 @@ def _long_training(scenario, learner, checkpoints, seeds, test_episodes, block, 
     size = np.minimum(block, checkpoints[-1] - curve["block_start"])
     curve[["team_reward", "idle_time"]] = curve[["team_reward", "idle_time"]].div(size, axis=0)
     curve.insert(0, "model", learner)
-    return curve, pd.concat([t for _, tests in done for t in tests], ignore_index=True)
+    # In the order of the checkpoints, then the seeds: the same however the seeds are cut
+    # into jobs (a batch per core of the calling machine).
+    tests = pd.concat([t for _, tests in done for t in tests]).sort_values(
+        ["trained_episodes", "seed", "episode"], kind="stable", ignore_index=True)
+    return curve, tests
 
 
 def _long_batch(scenario, learner, checkpoints, seeds, test_episodes, block):

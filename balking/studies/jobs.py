@@ -37,9 +37,7 @@ import concurrent.futures
 import contextlib
 import dataclasses
 import os
-import pickle
 import threading
-import zlib
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
@@ -107,7 +105,9 @@ def _plain(name: str, value) -> None:
         return
     if isinstance(value, Mapping):
         for k, v in value.items():
-            _plain(f"{name}[{k!r}]", k)
+            if not isinstance(k, str):  # JSON would name 1 and "1" alike
+                raise TypeError(f"{name} must have texts as keys (a job is named by its "
+                                f"JSON), got the key {k!r}")
             _plain(f"{name}[{k!r}]", v)
         return
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
@@ -171,14 +171,19 @@ def _inside():
         _INSIDE.active = False
 
 
-def _perform(function: Callable, job: dict, source: str, studying: bool):
-    """`function(**job)` where it runs: refused under another source than the caller's,
-    inside a study (`cache.studying`) if the caller was in one."""
+def _perform(function: Callable, job: dict, source: str, versions: dict, studying: bool):
+    """`function(**job)` where it runs: refused under another source or other versions of
+    the computing libraries than the caller's (its results would be kept under the
+    caller's key), inside a study (`cache.studying`) if the caller was in one."""
     here = cache.source_digest()
     if here != source:
         raise RuntimeError(f"this worker's balking source ({here[:16]}) is not the "
                            f"caller's ({source[:16]}): start the workers from a checkout "
                            f"of the same commit")
+    if cache.versions() != versions:
+        raise RuntimeError(f"this worker's libraries {cache.versions()} are not the "
+                           f"caller's {versions}: build the workers' .venv from the same "
+                           f"environment.txt")
     with _inside(), cache.studying() if studying else contextlib.nullcontext():
         return function(**job)
 
@@ -284,16 +289,15 @@ def run(study: str, function: Callable, jobs: Sequence[Mapping],
         cache.digest(study, {"function": name})  # checks the study's name
     results, todo = [None] * len(jobs), []
     for i, path in enumerate(paths):
-        if path is not None and path.is_file():
-            results[i] = pickle.loads(zlib.decompress(path.read_bytes()))
+        found, value = cache.recall(path) if path is not None else (False, None)
+        if found:
+            results[i] = value
         else:
             todo.append(i)
 
     def done(i, value):
         if paths[i] is not None:
-            cache.make_memo_folder()
-            # zlib's fastest level, as for kept runs.
-            cache.write_file(paths[i], zlib.compress(pickle.dumps(value), 1))
+            cache.keep_run(paths[i], value)
         results[i] = value
         bar.update(1)
 
@@ -309,7 +313,7 @@ def run(study: str, function: Callable, jobs: Sequence[Mapping],
         else:
             source, studying = cache.source_digest(), cache.in_study()
             futures = {executor.submit(_perform, function, dict(jobs[i]), source,
-                                       studying): i for i in todo}
+                                       cache.versions(), studying): i for i in todo}
             try:
                 for future in concurrent.futures.as_completed(futures):
                     done(futures[future], future.result())
