@@ -10,10 +10,10 @@ from pettingzoo.utils import wrappers
 
 from ..model.scenario import Scenario
 from ..simulation.external import Stepper, as_action
-from .views import ACTION_MASK, as_observation, check_render_mode, observation_space
+from .views import BoatSpaces, ACTION_MASK, as_observation, check_render_mode, observation_space
 
 
-class raw_env(AECEnv):
+class raw_env(BoatSpaces, AECEnv):
     """The boats as agents of PettingZoo's agent-environment cycle.
 
     Parameters
@@ -88,37 +88,6 @@ class raw_env(AECEnv):
         self.observation_spaces = {a: space for a in self.possible_agents}
         self.action_spaces = {a: spaces.Discrete(2) for a in self.possible_agents}
         self.state_space = observation_space(self._episode.team_nvec(), observation)
-
-    def observation_space(self, agent):
-        """A boat's observation space.
-
-        Parameters
-        ----------
-        agent : str
-            The boat, "boat_0" ... "boat_{n-1}".
-
-        Returns
-        -------
-        gymnasium.spaces.Space
-            `MultiDiscrete([n_events + 1, max_tasks + 1, capacity + 1])`, or the same
-            values' float32 `Box`.
-        """
-        return self.observation_spaces[agent]
-
-    def action_space(self, agent):
-        """A boat's action space.
-
-        Parameters
-        ----------
-        agent : str
-            The boat, "boat_0" ... "boat_{n-1}".
-
-        Returns
-        -------
-        gymnasium.spaces.Discrete
-            `Discrete(2)`: 0 join, 1 balk.
-        """
-        return self.action_spaces[agent]
 
     def observe(self, agent):
         """What a boat observes now.

@@ -18,7 +18,7 @@ from pettingzoo import ParallelEnv
 from ..model.checks import check_choice
 from ..model.scenario import Scenario
 from ..simulation.external import Stepper, as_action
-from .views import (ACTION_MASK, IGNORED_MASK, as_observation, check_render_mode,
+from .views import (BoatSpaces, ACTION_MASK, IGNORED_MASK, as_observation, check_render_mode,
                     observation_space)
 
 REWARDS = ("own", "team")
@@ -26,7 +26,7 @@ REWARDS = ("own", "team")
 reward, as cooperative multi-agent learners take it)."""
 
 
-class parallel_env(ParallelEnv):
+class parallel_env(BoatSpaces, ParallelEnv):
     """The boats acting together at each decision, the deciding boat's action counting.
 
     Parameters
@@ -90,37 +90,6 @@ class parallel_env(ParallelEnv):
         self._masks = np.repeat(IGNORED_MASK[None, None], n, axis=0).repeat(n, axis=1)
         self._masks[np.arange(n), np.arange(n)] = ACTION_MASK
         self._masks.setflags(write=False)
-
-    def observation_space(self, agent):
-        """A boat's observation space.
-
-        Parameters
-        ----------
-        agent : str
-            The boat, "boat_0" ... "boat_{n-1}".
-
-        Returns
-        -------
-        gymnasium.spaces.Space
-            `MultiDiscrete([n_events + 1, max_tasks + 1, capacity + 1])`, or the same
-            values' float32 `Box`.
-        """
-        return self.observation_spaces[agent]
-
-    def action_space(self, agent):
-        """A boat's action space.
-
-        Parameters
-        ----------
-        agent : str
-            The boat, "boat_0" ... "boat_{n-1}".
-
-        Returns
-        -------
-        gymnasium.spaces.Discrete
-            `Discrete(2)`: 0 join, 1 balk.
-        """
-        return self.action_spaces[agent]
 
     def state(self):
         """The team's joint state, for centralised critics.

@@ -93,3 +93,38 @@ def check_render_mode(render_mode, modes) -> None:
         raise ValueError(f"render_mode must be None or one of {list(modes)}, got "
                          f"{render_mode!r}")
 
+
+class BoatSpaces:
+    """The boats' spaces as PettingZoo's AEC and parallel APIs ask for them, read from the
+    `observation_spaces` and `action_spaces` dicts an environment fills by agent."""
+
+    def observation_space(self, agent):
+        """A boat's observation space.
+
+        Parameters
+        ----------
+        agent : str
+            The boat, "boat_0" ... "boat_{n-1}".
+
+        Returns
+        -------
+        gymnasium.spaces.Space
+            `MultiDiscrete([n_events + 1, max_tasks + 1, capacity + 1])`, or the same
+            values' float32 `Box`.
+        """
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent):
+        """A boat's action space.
+
+        Parameters
+        ----------
+        agent : str
+            The boat, "boat_0" ... "boat_{n-1}".
+
+        Returns
+        -------
+        gymnasium.spaces.Discrete
+            `Discrete(2)`: 0 join, 1 balk.
+        """
+        return self.action_spaces[agent]
