@@ -3,17 +3,16 @@ the one an event struck, as in the model."""
 
 from __future__ import annotations
 
-import gymnasium
 from gymnasium import spaces
 from pettingzoo import AECEnv
 from pettingzoo.utils import wrappers
 
 from ..model.scenario import Scenario
 from ..simulation.external import Stepper, as_action
-from .views import BoatSpaces, ACTION_MASK, as_observation, check_render_mode, observation_space
+from .views import Boats, ACTION_MASK, as_observation, check_render_mode, observation_space
 
 
-class raw_env(BoatSpaces, AECEnv):
+class raw_env(Boats, AECEnv):
     """The boats as agents of PettingZoo's agent-environment cycle.
 
     Parameters
@@ -185,23 +184,6 @@ class raw_env(BoatSpaces, AECEnv):
         self._accumulate_rewards()
         if self.render_mode == "human":
             print(self.render())
-
-    def render(self):
-        """The state as text (and a warning if no `render_mode` was given).
-
-        Returns
-        -------
-        str or None
-            The time, the decisions, each boat's status and tasks left, the operator's
-            queue and the team reward; None without a `render_mode`.
-        """
-        if self.render_mode is None:
-            gymnasium.logger.warn("render() was called without a render_mode")
-            return None
-        return self._episode.text()
-
-    def close(self):
-        pass
 
 
 def env(scenario: Scenario = Scenario(), render_mode: str | None = None, **options):

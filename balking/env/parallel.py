@@ -10,7 +10,6 @@ set of agents (SuperSuit's `pettingzoo_env_to_vec_env_v1`) apply.
 
 from __future__ import annotations
 
-import gymnasium
 import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
@@ -18,7 +17,7 @@ from pettingzoo import ParallelEnv
 from ..model.checks import check_choice
 from ..model.scenario import Scenario
 from ..simulation.external import Stepper, as_action
-from .views import (BoatSpaces, ACTION_MASK, IGNORED_MASK, as_observation, check_render_mode,
+from .views import (Boats, ACTION_MASK, IGNORED_MASK, as_observation, check_render_mode,
                     observation_space)
 
 REWARDS = ("own", "team")
@@ -26,7 +25,7 @@ REWARDS = ("own", "team")
 reward, as cooperative multi-agent learners take it)."""
 
 
-class parallel_env(BoatSpaces, ParallelEnv):
+class parallel_env(Boats, ParallelEnv):
     """The boats acting together at each decision, the deciding boat's action counting.
 
     Parameters
@@ -199,20 +198,3 @@ class parallel_env(BoatSpaces, ParallelEnv):
         if self.render_mode == "human":
             print(self.render())
         return observations, rewards, terminations, truncations, infos
-
-    def render(self):
-        """The state as text (and a warning if no `render_mode` was given).
-
-        Returns
-        -------
-        str or None
-            The time, the decisions, each boat's status and tasks left, the operator's
-            queue and the team reward; None without a `render_mode`.
-        """
-        if self.render_mode is None:
-            gymnasium.logger.warn("render() was called without a render_mode")
-            return None
-        return self._episode.text()
-
-    def close(self):
-        pass

@@ -10,6 +10,7 @@ observations out of its own space."""
 from __future__ import annotations
 
 import numpy as np
+import gymnasium
 from gymnasium import spaces
 
 from ..model.checks import check_choice
@@ -94,9 +95,11 @@ def check_render_mode(render_mode, modes) -> None:
                          f"{render_mode!r}")
 
 
-class BoatSpaces:
-    """The boats' spaces as PettingZoo's AEC and parallel APIs ask for them, read from the
-    `observation_spaces` and `action_spaces` dicts an environment fills by agent."""
+class Boats:
+    """What the AEC and parallel environments of the boats share: their spaces as
+    PettingZoo's APIs ask for them (read from the `observation_spaces` and
+    `action_spaces` dicts an environment fills by agent), and their rendering as text (of
+    the episode's `Stepper`, `_episode`, under `render_mode`)."""
 
     def observation_space(self, agent):
         """A boat's observation space.
@@ -128,3 +131,20 @@ class BoatSpaces:
             `Discrete(2)`: 0 join, 1 balk.
         """
         return self.action_spaces[agent]
+
+    def render(self):
+        """The state as text (and a warning if no `render_mode` was given).
+
+        Returns
+        -------
+        str or None
+            The time, the decisions, each boat's status and tasks left, the operator's
+            queue and the team reward; None without a `render_mode`.
+        """
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() was called without a render_mode")
+            return None
+        return self._episode.text()
+
+    def close(self):
+        """Nothing to release: the episode's arrays go with the environment."""
