@@ -147,6 +147,30 @@ def test_the_episode_end_brings_the_metrics():
     assert info["decisions"] == info["joins"] == 20
 
 
+def test_rewards_go_to_the_acting_boat_alone_and_are_collected_at_its_next_turn():
+    """At every step the rewards dict gives the decision's reward to the boat that acted
+    and 0 to every other; each boat's cumulative reward is what it earned since its last
+    turn (its decision's reward); the team's rewards sum to the episode's team reward."""
+    e = raw_env(Scenario(), streams="test")
+    for seed in range(3):
+        e.reset(seed=seed)
+        earned = dict.fromkeys(e.agents, 0.0)
+        total = 0.0
+        for agent in e.agent_iter():
+            obs, reward, done, truncated, info = e.last()
+            assert reward == earned[agent]
+            earned[agent] = 0.0
+            if done:
+                e.step(None)
+                continue
+            e.step(seed % 2)
+            nonzero = {a: r for a, r in e.rewards.items() if r != 0.0}
+            assert set(nonzero) <= {agent}
+            earned[agent] = e.rewards[agent]
+            total += e.rewards[agent]
+        assert total == pytest.approx(info["team_reward"], abs=1e-9)
+
+
 def test_an_action_outside_join_and_balk_is_refused():
     bare = raw_env(Scenario())
     bare.reset(seed=0)

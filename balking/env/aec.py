@@ -139,6 +139,7 @@ class raw_env(Boats, AECEnv):
         self.truncations = {a: False for a in self.agents}
         self.infos = {a: {} for a in self.agents}
         self.agent_selection = self.agents[self._episode.boat]
+        self._rewarded = self.agent_selection
         if more:
             self.infos[self.agent_selection]["action_mask"] = ACTION_MASK
         else:
@@ -167,10 +168,14 @@ class raw_env(Boats, AECEnv):
         if self.terminations[agent] or self.truncations[agent]:
             self._was_dead_step(action)
             return
-        self._cumulative_rewards[agent] = 0.0
         reward, more, decided = self._episode.decide(as_action(action))
-        self.rewards = {a: 0.0 for a in self.agents}
-        self.rewards[agent] = reward
+        # The rewards dicts in place: only the acting boat's entries change (its
+        # cumulative reward was collected at this turn and is now this decision's).
+        rewards = self.rewards
+        rewards[self._rewarded] = 0.0
+        rewards[agent] = reward
+        self._rewarded = agent
+        self._cumulative_rewards[agent] = reward
         if more:
             infos = self.infos
             infos[agent] = decided  # in place of its action mask, until it decides again
@@ -181,7 +186,6 @@ class raw_env(Boats, AECEnv):
             self.terminations = {a: True for a in self.agents}
             self.infos = {a: dict(metrics) for a in self.agents}
             self.infos[agent].update(decided)
-        self._accumulate_rewards()
         if self.render_mode == "human":
             print(self.render())
 
