@@ -5,14 +5,17 @@ one process, side by side, each measurement repeated in turns and its best kept,
 warm-up that compiles or loads the cached kernel; on one core in the thread's CPU time
 (`CLOCK`), the step-by-step environments and the workload on every core in wall time:
 
-- one core: the minimal loop (below), the test phase of FIFO in a loop specialized to
-  it (`specialized.py`, checked equal to the kernel), IL-O, IL-U and TL training, FIFO
+- one core: the minimal loop (below), the test phase of FIFO and IL-O training in loops
+  specialized to them (`specialized.py`, checked equal to the kernel to the last bit:
+  the kernel's draws and heap, their scalars in local variables, IL-O's operator a ring
+  of release times), IL-O, IL-U and TL training, FIFO
   and IL-O test phase, in nanoseconds per decision and as a fraction of the minimal
   loop's speed; each of IL-O, IL-U, TL training and the FIFO test phase both through
   `train` or `evaluate` and as the compiled loop alone (`kernel_only`, `fixed_only`),
   and the share of the loop's speed that the call keeps;
 - IL-O training in a dedicated loop of the paper's scenario (`dedicated.py`, checked for
-  the kernel's statistics), and the kernel's speed as a share of it;
+  the kernel's statistics: it draws as it needs and keeps its working boats in a list),
+  and the kernel's speed as a share of it and of the specialized IL-O loop;
 - TL against its own limit (`team_limit.py`): the minimal loop finding its rows in TL's
   trained table;
 - scaling: IL-O and TL training and FIFO with 5, 20, 50 and 500 boats (6 tasks each), on
@@ -127,10 +130,12 @@ def one_core(episodes: int, repeat: int) -> None:
     trained = b.IndependentLearners(observe_queue=True)
     b.train(s, trained, 4000, seeds=[0])
     fifo = replace(s, discipline="fifo")
-    specialized.check(fifo, 1000, 0)
+    specialized.check(s, 1000, 0)
     print("the dedicated IL-O loop against train (means over 16 seeds x 2000 episodes):")
     print(dedicated.check().to_string(index=False))
     runs = {"FIFO specialized": lambda: specialized.run(fifo, episodes, 0),
+            "IL-O specialized": lambda: specialized.train(
+                s, b.IndependentLearners(observe_queue=True), episodes, 0),
             "dedicated IL-O": lambda: dedicated.run(episodes, 0)}
     for name, make in learners.items():
         runs[f"kernel {name}"] = kernel_only(s, make, episodes)
@@ -155,20 +160,22 @@ def one_core(episodes: int, repeat: int) -> None:
     print(f"one core, {episodes} episodes of the paper's scenario, best of {repeat} turns "
           f"(CPU time of the thread):")
     print(f"  {'run':16s} {'ns/decision':>12s} {'million/s':>10s} {'of the limit':>13s} "
-          f"{'of the kernel':>14s} {'of dedicated':>13s}")
+          f"{'of the kernel':>14s} {'of dedicated':>13s} {'of specialized':>15s}")
     alone = {f"train {name}": f"kernel {name}" for name in learners}
     alone["test FIFO"] = "kernel FIFO"
     for name, p in per.items():
         of_kernel = f"{per[alone[name]] / p:14.2f}" if name in alone else " " * 14
-        of_dedicated = (f"{per['dedicated IL-O'] / p:13.2f}" if name.endswith(" IL-O")
-                        and name != "test IL-O" else "")
+        training = name.endswith(" IL-O") and name != "test IL-O"
+        of_dedicated = f"{per['dedicated IL-O'] / p:13.2f}" if training else ""
+        of_specialized = f"{per['IL-O specialized'] / p:15.2f}" if training else ""
         print(f"  {name:16s} {p * 1e9:12.1f} {1e-6 / p:10.2f} {limit / p:13.2f} {of_kernel} "
-              f"{of_dedicated}")
+              f"{of_dedicated} {of_specialized}")
     print("  (kernel X: the compiled loop alone, in one call; train/test X: the same "
           "episodes through train or evaluate; FIFO specialized: the same metrics as test "
-          "FIFO, from a loop written for that one configuration, its scalars in local "
-          "variables; dedicated IL-O: IL-O training in a loop written for the paper's "
-          "scenario, its operator without events, checked for the same statistics above)")
+          "FIFO, and IL-O specialized the same metrics and table as train IL-O, from loops "
+          "written for them, their scalars in local variables; dedicated IL-O: IL-O "
+          "training in a loop written for the paper's scenario, drawing as it needs, its "
+          "working boats a list, checked for the same statistics above)")
 
 
 def team(episodes: int, repeat: int) -> None:
