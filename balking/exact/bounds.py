@@ -38,16 +38,13 @@ import numpy as np
 from numba import njit
 from scipy import integrate, stats
 
-from ..model.checks import as_floats, check_choice, check_memory
+from ..model.checks import as_floats, check_choice, check_memory, check_probabilities
 from ..model.scenario import Scenario, check_scenario
-from .optimal import OBJECTIVES
+from .optimal import OBJECTIVES, SOLVED_PROCESSES
 
 METHODS = ("exact optimum", "decision-wise")
 """The methods of a bound: the exact optimum of the full model, or the decision-wise
 relaxation (see the module's docstring)."""
-
-SOLVED_PROCESSES = ("autonomy", "per-boat")
-"""The event processes whose full model is solved exactly (FIFO operator)."""
 
 MAX_STATES = 3_000_000
 """Most states of the full model solved exactly (5 boats of 6 tasks have 457 446):
@@ -357,8 +354,7 @@ def full_policy_value(scenario: Scenario, join_prob) -> dict[str, float]:
     if table.shape != shape:
         raise ValueError(f"join_prob must have shape {shape} (n_events, max(tasks) + 1, "
                          f"n_boats + 1) or {(shape[0], shape[2])}, got {table.shape}")
-    if not np.all((table >= 0) & (table <= 1)):
-        raise ValueError("join_prob must hold probabilities in [0, 1]")
+    check_probabilities("join_prob", table)
     values, _ = _solve(scenario, None, table)
     return dict(zip(_METRICS, (float(v) for v in values)))
 

@@ -39,7 +39,7 @@ import numpy as np
 import pandas as pd
 
 from ..model.scenario import Scenario, check_scenario
-from ..model.checks import as_floats, check_choice, check_memory
+from ..model.checks import as_floats, check_choice, check_memory, check_probabilities
 
 OBJECTIVES = {"team_reward": 1.0, "idle_time": -1.0, "wait_time": -1.0}
 """The objectives and their sense: +1 maximised, -1 minimised."""
@@ -50,7 +50,8 @@ MAX_BOATS = 12
 KINDS = "SR"
 
 SOLVED_PROCESSES = ("autonomy", "per-boat")
-"""The event processes solved exactly."""
+"""The event processes solved exactly, with a FIFO operator: the queue-only problem
+here, the full model in `balking.exact.bounds`."""
 
 
 def queue_only(scenario: Scenario) -> Scenario:
@@ -349,8 +350,7 @@ def policy_value(scenario: Scenario, join_prob,
     if table.shape != shape:
         raise ValueError(f"join_prob must have shape {shape} (n_events, n_boats + 1), "
                          f"got {table.shape}")
-    if not np.all((table >= 0) & (table <= 1)):
-        raise ValueError("join_prob must hold probabilities in [0, 1]")
+    check_probabilities("join_prob", table)
     values = _Queue(scenario).fixed(scenario.episode_events, table[None])[0]
     return tuple(float(values[c]) for c in columns)
 
@@ -393,8 +393,7 @@ def policies_value(scenario: Scenario, join_probs,
     if tables.ndim != 3 or tables.shape[1:] != shape or len(tables) == 0:
         raise ValueError(f"join_probs must be {allowed} with n_policies >= 1, got shape "
                          f"{tables.shape}")
-    if not np.all((tables >= 0) & (tables <= 1)):
-        raise ValueError("join_probs must hold probabilities in [0, 1]")
+    check_probabilities("join_probs", tables)
     queue = _Queue(scenario)
     # Per policy: W and its three gathers, and Q_join, Q_balk, V of (M, E, 3) floats.
     per_policy = 8 * 3 * (4 * queue.n_contents + 3 * queue.n_decision * scenario.n_events)

@@ -240,6 +240,25 @@ def as_floats(name: str, value, allowed: str) -> np.ndarray:
         raise ValueError(f"{name} must be {allowed}, got {value!r}") from None
 
 
+
+def check_probabilities(name: str, table: np.ndarray) -> None:
+    """Refuse an array that holds anything but probabilities.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    table : numpy.ndarray
+        Floats (`as_floats`).
+
+    Raises
+    ------
+    ValueError
+        If some entry is outside [0, 1] or NaN.
+    """
+    if not np.all((table >= 0) & (table <= 1)):
+        raise ValueError(f"{name} must hold probabilities in [0, 1]")
+
 _UNITS = ("bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB")
 
 

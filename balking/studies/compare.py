@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping
 
-import numpy as np
 import pandas as pd
 
 from ..agents.policies import AlwaysJoin, NaorPolicy
@@ -25,6 +24,7 @@ from ..simulation.arguments import seed_list
 from ..simulation.runners import evaluate, train
 from .ceilings import SEARCH_SEEDS, best_rules
 from .experiments import LEARNERS
+from .stats import standard_error
 
 REFERENCES = ("FIFO", "Naor", "IL-O", "TL", "best threshold rule", "exact optimum")
 """The references of `comparison`, in its rows' order."""
@@ -136,7 +136,7 @@ def comparison(scenario, policies: Mapping, episodes: int = 30, seeds=30,
     for name, table in per_seed.items():
         for metric in metrics:
             x = table[metric].to_numpy(float)
-            mean, sem = x.mean(), x.std(ddof=1) / np.sqrt(len(x))
+            mean, sem = x.mean(), standard_error(x)
             for reference in REFERENCES:
                 if reference == name:
                     continue
@@ -148,6 +148,6 @@ def comparison(scenario, policies: Mapping, episodes: int = 30, seeds=30,
                     continue
                 d = x - per_seed[reference][metric].to_numpy(float)
                 rows.append((name, metric, mean, sem, reference, d.mean(),
-                             d.std(ddof=1) / np.sqrt(len(d))))
+                             standard_error(d)))
     return pd.DataFrame(rows, columns=["policy", "metric", "mean", "sem", "reference",
                                        "difference", "difference_sem"])

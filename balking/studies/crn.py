@@ -13,13 +13,10 @@ from ..model.checks import check_int
 from ..model.scenario import Scenario, check_scenario
 from ..simulation.runners import evaluate, train
 from .experiments import per_seed
+from .stats import standard_error
 
 OTHER_FIRST = 1000
 """FIFO's independent seeds start here, none of them a training seed."""
-
-
-def _sem(x: np.ndarray) -> float:
-    return x.std(ddof=1) / np.sqrt(len(x))
 
 
 def common_random_numbers(scenario: Scenario, seeds: int = 30, episodes: int = 4000,
@@ -74,12 +71,12 @@ def common_random_numbers(scenario: Scenario, seeds: int = 30, episodes: int = 4
             a = tests["IL-O"][metric].to_numpy()
             with_crn = a - tests[other_name][metric].to_numpy()
             b = tests[f"{other_name} other seeds"][metric].to_numpy()
-            without = np.hypot(_sem(a), _sem(b))
+            without = np.hypot(standard_error(a), standard_error(b))
             rows.append({"comparison": f"IL-O - {other_name}", "metric": metric,
-                         "difference": with_crn.mean(), "se_common": _sem(with_crn),
+                         "difference": with_crn.mean(), "se_common": standard_error(with_crn),
                          "difference_independent": a.mean() - b.mean(),
                          "se_independent": without,
-                         "variance_ratio": (without / _sem(with_crn)) ** 2})
+                         "variance_ratio": (without / standard_error(with_crn)) ** 2})
     return pd.DataFrame(rows)
 
 

@@ -44,7 +44,7 @@ from ..simulation.arguments import seed_list
 from ..simulation.runners import evaluate, train
 from ..model.scenario import Scenario, check_scenario
 from .search import coordinate_ascent, exhaustive, score, validate
-from .stats import check_frame
+from .stats import check_frame, standard_error, t_half_width
 from ..model.checks import check_choice, check_int, check_real, require
 
 RULE_FIELDS = ("target", "alpha", "step", "omega", "epsilon", "epsilon_decay", "gamma",
@@ -587,7 +587,7 @@ def _names(names) -> list[str]:
 
 def _mean_sem(x: pd.Series) -> tuple[float, float]:
     x = x.to_numpy(float)
-    return x.mean(), (x.std(ddof=1) / np.sqrt(len(x)) if len(x) > 1 else np.nan)
+    return x.mean(), standard_error(x)
 
 
 def fraction(reward, optimum: float):
@@ -1120,7 +1120,7 @@ def _validated(scenario, label, policy, searched, seeds, episodes) -> dict:
     return {"policy": label, "rule": str(getattr(policy, "thresholds", policy.name)),
             "reward": reward, "reward_low": low, "reward_high": high,
             "reward_sem": (high - low) / 2 / half, "idle_time": idle.mean(),
-            "idle_sem": idle.std(ddof=1) / np.sqrt(len(idle)), "rules": searched}
+            "idle_sem": standard_error(idle), "rules": searched}
 
 
 # --- comparisons ---
@@ -1163,7 +1163,7 @@ def difference(tests: pd.DataFrame, a: tuple, b: tuple, metric: str = "team_rewa
     x, y = pick(a), pick(b)
     d = (x - y).dropna().to_numpy(float)
     require(len(d) >= 2, "tests", f"at least two seeds shared by {a} and {b}", len(d))
-    half = stats.t.ppf(0.5 + LEVEL / 2, len(d) - 1) * d.std(ddof=1) / np.sqrt(len(d))
+    half = t_half_width(d, LEVEL)
     return float(d.mean()), float(d.mean() - half), float(d.mean() + half)
 
 

@@ -22,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from ..exact.optimal import OBJECTIVES
 from ..model import kernel
@@ -35,6 +34,7 @@ from ..simulation.runners import policy_array, run_fixed
 from ..model.scenario import Scenario, check_scenario
 from ..model.streams import streams
 from ..model.checks import check_choice, check_int, is_int
+from .stats import standard_error, t_half_width
 
 
 @dataclass(frozen=True)
@@ -163,8 +163,7 @@ def _levels(scenario, levels) -> list[int]:
 
 def _record(rows, rule, per_seed):
     rows.append({"rule": str(rule), "value": per_seed.mean(),
-                 "sem": per_seed.std(ddof=1) / np.sqrt(len(per_seed))
-                 if len(per_seed) > 1 else np.nan})
+                 "sem": standard_error(per_seed)})
 
 
 def _remembered(function: str, arguments: dict, search) -> Found:
@@ -349,8 +348,7 @@ def validate(scenario: Scenario, policy: Policy, objective: str = "team_reward",
     """
     episodes, seeds = _check(scenario, objective, episodes), seed_list(seeds)
     per_seed = score(scenario, policy, objective, seeds, episodes)
-    half = (stats.t.ppf(0.975, len(per_seed) - 1) * per_seed.std(ddof=1)
-            / np.sqrt(len(per_seed)))
+    half = t_half_width(per_seed, 0.95)
     return float(per_seed.mean()), float(per_seed.mean() - half), float(per_seed.mean() + half)
 
 

@@ -83,6 +83,51 @@ def _numeric(frame: pd.DataFrame, metrics: list[str], name: str = "metrics") -> 
              name, "a non-empty sequence of numeric columns of frame", metrics)
 
 
+def standard_error(x) -> float:
+    """The standard error of the mean of `x`.
+
+    Parameters
+    ----------
+    x : numpy.ndarray or pandas.Series
+        The values (a Series skips its missing ones, as its `std` does).
+
+    Returns
+    -------
+    float
+        Their sample standard deviation (ddof 1) over the square root of their count; NaN
+        for fewer than two values.
+
+    Examples
+    --------
+    >>> float(standard_error(np.array([1.0, 2.0, 3.0, 4.0])))
+    0.6454972243679028
+    """
+    return x.std(ddof=1) / np.sqrt(len(x)) if len(x) > 1 else np.nan
+
+
+def t_half_width(x, level: float) -> float:
+    """The half-width of Student's t interval of coverage `level` around the mean of `x`.
+
+    Parameters
+    ----------
+    x : numpy.ndarray or pandas.Series
+        At least two values.
+    level : float
+        The coverage, in (0, 1).
+
+    Returns
+    -------
+    float
+        t_{(1 + level) / 2, n - 1} times the sample standard deviation over sqrt(n).
+
+    Examples
+    --------
+    >>> round(float(t_half_width(np.array([1.0, 2.0, 3.0, 4.0]), 0.95)), 4)
+    2.0543
+    """
+    return stats.t.ppf(0.5 + level / 2, len(x) - 1) * x.std(ddof=1) / np.sqrt(len(x))
+
+
 def summary(frame: pd.DataFrame, by: str | list[str], metrics=("team_reward", "idle_time"),
             level: float = 0.95) -> pd.DataFrame:
     """Per group of `by` and per metric: n, mean, standard error of the mean, t interval.
@@ -134,7 +179,7 @@ def summary(frame: pd.DataFrame, by: str | list[str], metrics=("team_reward", "i
             x = group[m].to_numpy(float)
             n = len(x)
             mean = x.mean()
-            sem = x.std(ddof=1) / np.sqrt(n) if n > 1 else np.nan
+            sem = standard_error(x)
             half = stats.t.ppf(0.5 + level / 2, n - 1) * sem if n > 1 else np.nan
             rows.append((*key, m, n, mean, sem, mean - half, mean + half))
     return pd.DataFrame(rows, columns=[*columns, "metric", "n", "mean", "sem", "ci_low", "ci_high"])
