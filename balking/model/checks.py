@@ -240,7 +240,6 @@ def as_floats(name: str, value, allowed: str) -> np.ndarray:
         raise ValueError(f"{name} must be {allowed}, got {value!r}") from None
 
 
-
 def check_probabilities(name: str, table: np.ndarray) -> None:
     """Refuse an array that holds anything but probabilities.
 
@@ -258,6 +257,7 @@ def check_probabilities(name: str, table: np.ndarray) -> None:
     """
     if not np.all((table >= 0) & (table <= 1)):
         raise ValueError(f"{name} must hold probabilities in [0, 1]")
+
 
 _UNITS = ("bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB")
 
