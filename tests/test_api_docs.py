@@ -44,7 +44,7 @@ NOT_YET_CONVERTED = ()
 COMPILED_STEPS = {
     "balking.model.kernel": (
         "start", "advance", "act", "reset", "step", "resume", "metrics", "tasks_left",
-        "every_tasks_left", "event_rate", "page_done", "turn_page", "borrow", "observe",
+        "event_rate", "page_done", "turn_page", "borrow", "observe",
         "find", "insert", "choose", "joining", "successor_value", "update"),
 }
 """The compiled functions, by module, that need a docstring but no sections: the kernel's

@@ -180,7 +180,7 @@ class raw_env(Boats, AECEnv):
             infos = self.infos
             infos[agent] = decided  # in place of its action mask, until it decides again
             self.agent_selection = selected = self.agents[self._episode.boat]
-            infos[selected] = {**infos[selected], "action_mask": ACTION_MASK}
+            infos[selected]["action_mask"] = ACTION_MASK  # its own dict, made at its turn
         else:
             metrics = self._episode.summary()
             self.terminations = {a: True for a in self.agents}

@@ -51,8 +51,9 @@ Arrays
     every array handed from one compiled function to another, with atomic operations
     that cost more than the model itself; the loop and the steps therefore hand on
     `borrow(env, sim)`: the same structures of `borrowed` views, which hold no reference.
-    The step-by-step entry points (`reset`, `step`, `resume`) take the arrays one by one,
-    which numba's dispatcher checks faster than a tuple of them.
+    The step-by-step entry points (`reset`, `step`, `resume`) take the state packed in
+    two buffers (`step_buffers`, whose parts `unpack` gives as views): numba's dispatcher
+    unboxes each array it is given, which costs more than a step of the model.
 
 Q-tables
     A table (`Table`) holds Q(s, a) and the update counts n(s, a), one row per state. A
@@ -655,46 +656,126 @@ def metrics(cfg, boats, clocks, ints, floats, out):
     out[11] = tasks_done
 
 
+def step_buffers(env: Env) -> tuple[np.ndarray, np.ndarray]:
+    """Room for an episode of `env` in two buffers, as the step-by-step entry points
+    (`reset`, `step`, `resume`) take it.
+
+    Parameters
+    ----------
+    env : Env
+        The packed model (`environment`).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        An int64 and a float64 buffer, zeroed; `unpack` gives their parts.
+    """
+    n, c, w, d = _sizes(env.cfg)
+    return (np.zeros(8 * n + 2 * c + 19 + n + 3, np.int64),
+            np.zeros(n * w + 2 * c + 5 * d + 10))
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _sizes(cfg):
+    """Boats, queue places, columns of `Sim.clocks` and rows of `Sim.draws`."""
+    return (cfg[N_BOATS], cfg[CAPACITY], CUM0 + 1 + cfg[MAX_TASKS],
+            min(cfg[EPISODE_EVENTS], PAGE))
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def unpack(cfg, ints_buffer, floats_buffer):
+    """The parts of `step_buffers`' two buffers, as views of them.
+
+    Parameters
+    ----------
+    cfg : numpy.ndarray
+        `Env.cfg`.
+    ints_buffer, floats_buffer : numpy.ndarray
+        The buffers of `step_buffers`.
+
+    Returns
+    -------
+    sim : Sim
+        The episode's state (as `new_sim` makes it, but in the buffers).
+    tasks : numpy.ndarray
+        int64, each boat's tasks left, as of the entry points' last return.
+    view : numpy.ndarray
+        int64 [event, tasks left, N_q] of the deciding boat (event n_events once the
+        episode is over), as of the entry points' last return.
+    """
+    n, c, w, d = _sizes(cfg)
+    i, f = ints_buffer, floats_buffer
+    a, b, e = 8 * n, 8 * n + 2 * c, 8 * n + 2 * c + 19
+    x, y, z = n * w, n * w + 2 * c, n * w + 2 * c + 5 * d
+    sim = Sim(i[:a].reshape((n, 8)), f[:x].reshape((n, w)), i[a:b].reshape((c, 2)),
+              f[x:y].reshape((c, 2)), f[y:z].reshape((d, 5)), i[b:e], f[z:z + 10])
+    return sim, i[e:e + n], i[e + n:e + n + 3]
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _observed(cfg, sim, tasks, view, more):
+    """Each boat's tasks left and the deciding boat's view, into `tasks` and `view`."""
+    for b in range(tasks.shape[0]):
+        tasks[b] = tasks_left(cfg, sim.boats, sim.clocks, sim.floats, b)
+    ints = sim.ints
+    view[0] = ints[I_EVENT] if more else cfg[N_EVENTS]
+    view[1] = tasks[ints[I_BOAT]]
+    view[2] = ints[I_QUEUED] + (ints[I_BUSY] if cfg[NQ_SYSTEM] else 0)
+
+
 @njit(cache=True, error_model="numpy")
-def reset(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng, phase, lam_factor,
-          mu_factor):
-    """`start` then `advance`, for a step-by-step driver (`balking.env`): False if the
-    episode has no decision."""
-    env, sim = borrow(Env(cfg, par), Sim(boats, clocks, queue, qtimes, draws, ints, floats))
+def reset(cfg, par, ints_buffer, floats_buffer, rng, phase, lam_factor, mu_factor):
+    """`start` then `advance`, for a step-by-step driver (`balking.env`) on the buffers of
+    `step_buffers`: False if the episode has no decision. Writes the tasks and view of
+    `unpack`."""
+    sim, tasks, view = unpack(cfg, ints_buffer, floats_buffer)
+    env, sim = borrow(Env(cfg, par), sim)
     start(env, sim, rng, phase, lam_factor, mu_factor)
-    return advance(env, sim)
-
-
-@njit(cache=True, error_model="numpy")
-def every_tasks_left(cfg, boats, clocks, floats, out):
-    """Each boat's tasks left now, into `out`, for a step-by-step driver."""
-    for b in range(boats.shape[0]):
-        out[b] = tasks_left(cfg, boats, clocks, floats, b)
+    more = advance(env, sim)
+    _observed(cfg, sim, borrowed(tasks), borrowed(view), more)
+    return more
 
 
 NEW_PAGE = -1
 """What `step` returns instead of advancing when the next decision needs a new page."""
 
+OUTCOME_JOIN, OUTCOME_BALK, OUTCOME_FAIL = range(3)
+"""What a decision led to, as `step` returns it: the boat joined, balked and carried on,
+or balked and failed."""
+
 
 @njit(cache=True, error_model="numpy")
-def step(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, action):
-    """`act` then `advance`, for a step-by-step driver: the reward and 1 if another
-    decision follows, 0 if the episode is over, or NEW_PAGE: call `resume` with the
-    overflow stream. (The arrays come one by one and the generator only when needed:
-    numba's dispatcher checks arrays fast, tuples and generators slowly.)"""
-    env, sim = borrow(Env(cfg, par), Sim(boats, clocks, queue, qtimes, draws, ints, floats))
+def step(cfg, par, ints_buffer, floats_buffer, action):
+    """`act` then `advance`, for a step-by-step driver on the buffers of `step_buffers`:
+    the reward; 1 if another decision follows, 0 if the episode is over, or NEW_PAGE
+    (call `resume` with the overflow stream); the decided event type and N_q; the
+    outcome (OUTCOME_*). Writes the tasks and view of `unpack` unless NEW_PAGE. (The
+    state comes in two buffers and the generator only when needed: numba's dispatcher
+    unboxes each array it is given, and a generator slowly.)"""
+    sim, tasks, view = unpack(cfg, ints_buffer, floats_buffer)
+    env, sim = borrow(Env(cfg, par), sim)
+    ints = sim.ints
+    event, nq, failures = ints[I_EVENT], ints[I_NQ], ints[I_FAILURES]
     reward = act(env, sim, action)
+    outcome = (OUTCOME_JOIN if action == JOIN else
+               OUTCOME_FAIL if ints[I_FAILURES] != failures else OUTCOME_BALK)
     if page_done(env, sim):
-        return reward, NEW_PAGE
-    return reward, int(advance(env, sim))
+        return reward, NEW_PAGE, event, nq, outcome
+    more = advance(env, sim)
+    _observed(cfg, sim, borrowed(tasks), borrowed(view), more)
+    return reward, int(more), event, nq, outcome
 
 
 @njit(cache=True, error_model="numpy")
-def resume(cfg, par, boats, clocks, queue, qtimes, draws, ints, floats, rng_overflow):
-    """After `step` said NEW_PAGE: `turn_page`, then `advance`."""
-    env, sim = borrow(Env(cfg, par), Sim(boats, clocks, queue, qtimes, draws, ints, floats))
+def resume(cfg, par, ints_buffer, floats_buffer, rng_overflow):
+    """After `step` said NEW_PAGE: `turn_page`, then `advance`; writes the tasks and view
+    of `unpack`."""
+    sim, tasks, view = unpack(cfg, ints_buffer, floats_buffer)
+    env, sim = borrow(Env(cfg, par), sim)
     turn_page(sim, rng_overflow)
-    return advance(env, sim)
+    more = advance(env, sim)
+    _observed(cfg, sim, borrowed(tasks), borrowed(view), more)
+    return more
 
 
 # --- Q-tables ---

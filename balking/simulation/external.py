@@ -124,18 +124,31 @@ class Stepper:
         self.features = features
         self.scenario = scenario
         self.model = environment(scenario)
-        self.sim = kernel.new_sim(self.model)
+        self.buffers = kernel.step_buffers(self.model)
         self.rngs = None
         self.factors = (1.0, 1.0)
         self.over = True
-        n = scenario.n_boats
-        self._tasks = np.zeros(n, np.int64)
-        self._tasks_now = False
-        self._team = np.zeros(2 + 2 * n + len(self.features), np.int64)
-        self._arrays = (*self.model, *self.sim)
-        self._ints = self.sim.ints
+        self._team = np.zeros(2 + 2 * scenario.n_boats + len(self.features), np.int64)
         self._n_events = scenario.n_events
-        self._nq_system = scenario.nq_counts == "system"
+        self._parts()
+        self._view[0] = self._n_events  # no boat decides before the first episode
+
+    def _parts(self) -> None:
+        """The views of `buffers`: the episode's state `sim`, the tasks left and the
+        deciding boat's view (`balking.model.kernel.unpack`)."""
+        self.sim, self._tasks, self._view = kernel.unpack(self.model.cfg, *self.buffers)
+        self._ints = self.sim.ints
+        self._arguments = (*self.model, *self.buffers)
+
+    def __getstate__(self) -> dict:
+        # The views are rebuilt from the buffers: a pickled or copied view would no
+        # longer share their memory.
+        return {k: v for k, v in self.__dict__.items()
+                if k not in ("sim", "_tasks", "_view", "_ints", "_arguments")}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._parts()
 
     def start(self, seed: int | None) -> bool:
         """Begin the next episode.
@@ -164,9 +177,8 @@ class Stepper:
         if self.half_width > 0:
             u = self.rngs.noise.random(2)
             self.factors = tuple((1.0 + self.half_width * (2.0 * u - 1.0)).tolist())
-        more = kernel.reset(*self._arrays, self.rngs.environment, 0, *self.factors)
+        more = kernel.reset(*self._arguments, self.rngs.environment, 0, *self.factors)
         self.over = not more
-        self._tasks_now = False
         return more
 
     def act(self, action: int) -> tuple[float, bool]:
@@ -205,18 +217,12 @@ class Stepper:
             "event" (the type of the event the decision answered), "n_q" (the N_q the
             boat saw) and "outcome" (one of `OUTCOMES`).
         """
-        ints = self._ints
-        event, n_q = ints.item(kernel.I_EVENT), ints.item(kernel.I_NQ)
-        failures = ints.item(kernel.I_FAILURES)
-        reward, more = kernel.step(*self._arrays, action)
+        reward, more, event, n_q, outcome = kernel.step(*self._arguments, action)
         if more == kernel.NEW_PAGE:
-            more = kernel.resume(*self._arrays, self.rngs.overflow)
+            more = kernel.resume(*self._arguments, self.rngs.overflow)
         more = more == 1
         self.over = not more
-        self._tasks_now = False
-        outcome = (OUTCOMES[0] if action == 0 else
-                   OUTCOMES[2] if ints.item(kernel.I_FAILURES) != failures else OUTCOMES[1])
-        return reward, more, {"event": event, "n_q": n_q, "outcome": outcome}
+        return reward, more, {"event": event, "n_q": n_q, "outcome": OUTCOMES[outcome]}
 
     @property
     def boat(self) -> int:
@@ -246,10 +252,6 @@ class Stepper:
         numpy.ndarray
             int64, one entry per boat: a buffer, rewritten once the episode moves on.
         """
-        if not self._tasks_now:
-            model, sim = self.model, self.sim
-            kernel.every_tasks_left(model.cfg, sim.boats, sim.clocks, sim.floats, self._tasks)
-            self._tasks_now = True
         return self._tasks
 
     def n_q(self) -> int:
@@ -261,8 +263,7 @@ class Stepper:
             N_q: the boats waiting, and the one served if `Scenario.nq_counts` is
             "system".
         """
-        i = self._ints
-        return i.item(kernel.I_QUEUED) + (i.item(kernel.I_BUSY) if self._nq_system else 0)
+        return self._view.item(2)
 
     def boat_nvec(self) -> list[int]:
         """The number of values of each entry of `boat_view`.
@@ -289,12 +290,10 @@ class Stepper:
             int64 `[event, tasks left, N_q]`: the type of the event striking the boat
             (n_events if it is not deciding), its tasks left and N_q.
         """
-        i = self._ints
-        event = (i.item(kernel.I_EVENT) if not self.over and b == i.item(kernel.I_BOAT)
-                 else self._n_events)
-        n_q = i.item(kernel.I_QUEUED) + (i.item(kernel.I_BUSY) if self._nq_system else 0)
-        tasks = self._tasks if self._tasks_now else self.tasks()
-        return np.array((event, tasks.item(b), n_q), dtype=np.int64)
+        view = self._view
+        if b == self._ints.item(kernel.I_BOAT):  # its view, written by the kernel's step
+            return view.copy()
+        return np.array((self._n_events, self._tasks.item(b), view.item(2)), dtype=np.int64)
 
     def boat_views(self) -> np.ndarray:
         """Every boat's `boat_view`.
