@@ -226,3 +226,41 @@ def test_a_damaged_kept_run_is_dropped_with_a_warning_and_computed_again(runs, d
     assert cache.read_kept(path)["value"] == {"value": 2}
     assert cache.remembered(call, compute, keep=lambda v: True) == {"value": 2}
     assert len(calls) == 2
+
+
+@pytest.mark.parametrize("change", ["edited", "added", "removed"])
+def test_a_source_changed_since_import_stops_both_caches(output, monkeypatch, tmp_path,
+                                                         change):
+    """A computing module edited, added or removed on disk after `balking` was imported
+    (the code running is not the code on disk) raises SourceChanged naming it: no table is
+    computed, read or written under a digest of code that did not make it, and no run is
+    kept or read."""
+    package, stamps = cache._IMPORTED
+    stamps = dict(stamps)
+    name = "model/scenario.py"
+    if change == "edited":
+        stamps[name] = (0, 0)
+    elif change == "added":
+        del stamps[name]
+    else:
+        stamps["model/gone.py"] = (0, 0)
+        name = "model/gone.py"
+    monkeypatch.setattr(cache, "_IMPORTED", (package, stamps))
+    with pytest.raises(cache.SourceChanged, match=f"{name}.*restart the Python process"):
+        cache.source_digest()
+    calls = []
+    with pytest.raises(cache.SourceChanged):
+        cache.stored("study", {"seeds": 3}, lambda: calls.append(1) or tables())
+    assert calls == [] and not any(output.rglob("*"))
+    monkeypatch.setenv("BALKING_CACHE", str(tmp_path / "runs"))
+    with pytest.raises(cache.SourceChanged):
+        cache.remembered(lambda: ("run", 1), lambda: calls.append(1) or 1, lambda v: True)
+    assert calls == [] and not (tmp_path / "runs").exists()
+
+
+def test_the_source_as_imported_is_the_source_on_disk():
+    """In a process that changed nothing, the stamps taken at import are those on disk."""
+    package, stamps = cache._IMPORTED
+    assert package == cache.PACKAGE
+    assert stamps == {p.relative_to(package).as_posix(): cache._stamp(p)
+                      for p in cache.source_files()}

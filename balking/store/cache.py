@@ -92,10 +92,20 @@ def source_digest() -> str:
     a docstring keeps the kept results. A constant's or a field's docstring counts. The
     digest is computed again only when a file's modification time or size changes.
 
+    A process computes with the code it imported, so the digest of files changed since
+    then would key its results by code that did not make them: such a change (of a file's
+    modification time or size, or a file added or removed, since `balking` was imported)
+    raises `SourceChanged` instead.
+
     Returns
     -------
     str
         A sha256, 64 hexadecimal digits.
+
+    Raises
+    ------
+    SourceChanged
+        If a computing module changed on disk since this process imported `balking`.
 
     Examples
     --------
@@ -103,13 +113,33 @@ def source_digest() -> str:
     64
     """
     files = tuple((p.relative_to(PACKAGE).as_posix(), p, *_stamp(p)) for p in source_files())
+    if PACKAGE == _IMPORTED[0]:
+        now = {name: (mtime, size) for name, _, mtime, size in files}
+        if now != _IMPORTED[1]:
+            changed = sorted(n for n in now.keys() | _IMPORTED[1].keys()
+                             if now.get(n) != _IMPORTED[1].get(n))
+            raise SourceChanged(
+                f"balking's source changed on disk since this process imported it "
+                f"({', '.join(changed)} in {PACKAGE}): restart the Python process (in "
+                f"Jupyter, the kernel), so that the code that runs is the code its results "
+                f"are kept under")
     with _PARSING:
         return _digest_of(files)
+
+
+class SourceChanged(RuntimeError):
+    """The package's computing modules on disk are not those this process imported (see
+    `source_digest`): nothing is read from or kept in the caches until it restarts."""
 
 
 def _stamp(path: Path) -> tuple[int, int]:
     status = path.stat()
     return status.st_mtime_ns, status.st_size
+
+
+_IMPORTED = (PACKAGE, {p.relative_to(PACKAGE).as_posix(): _stamp(p) for p in source_files()})
+"""The package's folder and each computing module's (modification time, size) when this
+module was imported, with `balking`: the code this process runs."""
 
 
 _PARSING = threading.Lock()
