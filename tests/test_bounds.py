@@ -317,3 +317,15 @@ def test_state_count_and_refusals():
 def test_bound_names_a_bad_argument_before_keeping_anything(scenario, objective, error, match):
     with pytest.raises(error, match=match):
         bound(scenario, objective)
+
+
+def test_decisions_reached_is_lowered_by_the_integrals_estimated_error(monkeypatch):
+    """Each entry is a lower bound although its integral is only computed to within its
+    estimated error: it is lowered by that error when it exceeds the 1e-9 margin (here a
+    stand-in integral of 0.5 with an error of 0.1), by the margin otherwise."""
+    from balking.exact import bounds
+    s = Scenario(episode_events=3)
+    monkeypatch.setattr(bounds.integrate, "quad", lambda *args, **kwargs: (0.5, 0.1))
+    assert decisions_reached(s) == pytest.approx([0.4] * 3, abs=1e-15)
+    monkeypatch.setattr(bounds.integrate, "quad", lambda *args, **kwargs: (0.5, 1e-13))
+    assert decisions_reached(s) == pytest.approx([0.5 - 1e-9] * 3, abs=1e-15)

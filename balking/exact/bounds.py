@@ -367,8 +367,9 @@ def decisions_reached(scenario: Scenario) -> np.ndarray:
     the i-th event and S the least time the clock runs before the last task ends: max_b
     W_b ("autonomy", "any-boat") or sum_b W_b / n_boats ("per-boat"), W_b ~
     Gamma(tasks_b, task_time) the total work of boat b (docs/model.md, section "The
-    decision-wise bound"). Each entry is one numerical integral (`scipy.integrate.quad`),
-    lowered by 1e-9 and clipped to [0, 1].
+    decision-wise bound"). Each entry is one numerical integral (`scipy.integrate.quad`,
+    over the middle of A_i's distribution, which leaves out at most 2e-12 of it), lowered
+    by its estimated error or 1e-9, whichever is larger, and clipped to [0, 1].
 
     Parameters
     ----------
@@ -408,9 +409,9 @@ def decisions_reached(scenario: Scenario) -> np.ndarray:
     for i in range(1, D + 1):
         arrival = stats.gamma(i, scale=1 / s.lam)
         low, high = arrival.ppf(1e-12), arrival.isf(1e-12)
-        value, _ = integrate.quad(lambda a: arrival.pdf(a) * survival(a), low, high,
-                                  limit=200, epsabs=1e-12)
-        out[i - 1] = min(1.0, max(0.0, value - 1e-9))
+        value, error = integrate.quad(lambda a: arrival.pdf(a) * survival(a), low, high,
+                                      limit=200, epsabs=1e-12)
+        out[i - 1] = min(1.0, max(0.0, value - max(error, 1e-9)))
     return out
 
 
