@@ -7,7 +7,7 @@ import pytest
 
 from balking import AlwaysJoin, NaorPolicy, Scenario, evaluate
 from balking.exact.optimal import policy_value, solve
-from balking.studies.compare import REFERENCES, comparison, exactly_solved
+from balking.studies.compare import comparison, exactly_solved, references
 
 QUEUE_ONLY = Scenario(task_time=math.inf)
 
@@ -52,8 +52,8 @@ def test_the_exact_optimum_is_a_reference_where_it_is_solved(table):
     idle = row(table, "join always", "idle_time", "exact optimum")
     assert idle.difference == pytest.approx(idle.mean - solve(QUEUE_ONLY, "idle_time").idle_time)
     assert idle.difference >= -4 * idle.sem  # nothing beats the optimum, but by chance
-    assert set(table.reference) == set(REFERENCES)
-    assert set(table.policy) == {"join always", "balk always", *REFERENCES[:-1]}
+    assert set(table.reference) == set(references())
+    assert set(table.policy) == {"join always", "balk always", *references()[:-1]}
     assert exactly_solved(QUEUE_ONLY) and not exactly_solved(Scenario())
 
 

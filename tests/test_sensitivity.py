@@ -9,9 +9,13 @@ import pytest
 from balking import Scenario
 from balking.exact.optimal import policy_value, queue_only, solve
 from balking.studies.experiments import Runs, per_seed, test_phase
-from balking.studies.sensitivity import (FIXED, OPTIMAL_COLUMNS, fixed_agreement, long_runs,
+from balking.agents import registry
+from balking.studies.sensitivity import (OPTIMAL_COLUMNS, fixed_agreement, long_runs,
                                          model_summary, optimal_gap, trend)
 from balking.studies.stats import summary
+
+
+FIXED = registry.fixed_policies(registry.OPTIMAL_GAP)
 
 
 @pytest.fixture(scope="module")

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -33,12 +33,45 @@ except ImportError as missing:
                       f"'figures' extra ({missing}): pip install \"balking[figures]\"",
                       name=missing.name) from missing
 
+from ..agents import registry
 from ..store.paths import output_root
 
-PALETTE = {"TL": "#0072B2", "IL-U": "#E69F00", "IL-O": "#009E73", "FIFO": "#D55E00",
-           "SJF": "#CC79A7", "Naor": "#56B4E9", "always-balk": "#999999",
-           "optimal": "#000000"}
-"""Colour of each model (Okabe-Ito, colour-blind safe)."""
+OPTIMUM_COLOUR = "#000000"
+"""The colour of the exact optimum ("optimal"), drawn beside the models."""
+
+
+def palette() -> dict[str, str]:
+    """The colour of each model and of the optimum, as the figures draw them now.
+
+    Returns
+    -------
+    dict of str to str
+        Each registered model's colour (`balking.agents.registry.colours`; the built-in
+        ones Okabe-Ito, colour-blind safe), in the order they were registered, then
+        "optimal": `OPTIMUM_COLOUR`.
+    """
+    return registry.colours() | {"optimal": OPTIMUM_COLOUR}
+
+
+class _Palette(Mapping):
+    """`palette()` as a read-only mapping read afresh at every access."""
+
+    def __getitem__(self, name: str) -> str:
+        return palette()[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(palette())
+
+    def __len__(self) -> int:
+        return len(palette())
+
+    def __repr__(self) -> str:
+        return f"PALETTE({palette()!r})"
+
+
+PALETTE = _Palette()
+"""Colour of each model by name, and of the optimum: `palette()` as a mapping, so that a
+model registered after this module was imported has its colour too."""
 
 _METADATA = {"png": {"Software": None}, "pdf": {"CreationDate": None, "Producer": None},
              "svg": {"Date": None}}
@@ -52,7 +85,7 @@ def style() -> None:
         "font.size": 11, "axes.titlesize": 12, "axes.labelsize": 11, "legend.fontsize": 9,
         "axes.grid": True, "grid.alpha": 0.3, "axes.spines.top": False,
         "axes.spines.right": False, "svg.hashsalt": "balking",
-        "axes.prop_cycle": mpl.cycler(color=list(PALETTE.values())),
+        "axes.prop_cycle": mpl.cycler(color=list(palette().values())),
     })
 
 
@@ -84,7 +117,7 @@ def bars(ax, data: pd.DataFrame, y: str, order, *, x: str = "model", apart=(),
     drawn = len(ax.containers)
     sns.barplot(data=shown.assign(position=shown[x].map(dict(zip(order, positions)))),
                 x="position", y=y, hue=x, hue_order=order, native_scale=True, dodge=False,
-                palette=PALETTE, saturation=1, errorbar="se", capsize=0.25, edgecolor="black",
+                palette=palette(), saturation=1, errorbar="se", capsize=0.25, edgecolor="black",
                 linewidth=0.6, err_kws={"color": "black", "linewidth": 1.2}, legend=False,
                 ax=ax)
     for name, container in zip(order, ax.containers[drawn:]):

@@ -1,11 +1,12 @@
 """An outside policy against the package's own, on the same test episodes.
 
 `comparison` runs each policy given (a callable, an `ExternalPolicy`, a fixed policy or a
-trained learner) and the references (FIFO, Naor, IL-O and TL trained as in the paper, the
-best threshold rule by team reward found by search, and the exact optimum of each metric
-where the queue-only problem is solved) on the test streams of the same seeds, and returns each policy's mean and
-standard error over seeds, and its paired difference from each reference (common random
-numbers: the same seed's episodes).
+trained learner) and the references (`references()`: the registry's models of the study
+"comparison", FIFO, Naor, and IL-O and TL trained as in the paper; the best threshold
+rule by team reward found by search; and the exact optimum of each metric where the
+queue-only problem is solved) on the test streams of the same seeds, and returns each
+policy's mean and standard error over seeds, and its paired difference from each
+reference (common random numbers: the same seed's episodes).
 """
 
 from __future__ import annotations
@@ -15,19 +16,41 @@ from collections.abc import Iterable, Mapping
 
 import pandas as pd
 
-from ..agents.policies import AlwaysJoin, NaorPolicy
+from ..agents import registry
 from ..exact.optimal import SOLVED_PROCESSES, MAX_BOATS, solve
 from ..model.checks import check_choice, check_int, require
+from ..model.deprecation import deprecated
 from ..model.kernel import METRICS as ALL_METRICS
 from ..model.scenario import check_scenario
 from ..simulation.arguments import seed_list
 from ..simulation.runners import evaluate, train
 from .ceilings import SEARCH_SEEDS, best_rules
-from .experiments import LEARNERS
 from .stats import standard_error
 
-REFERENCES = ("FIFO", "Naor", "IL-O", "TL", "best threshold rule", "exact optimum")
-"""The references of `comparison`, in its rows' order."""
+SEARCHED, EXACT = "best threshold rule", "exact optimum"
+"""The references of `comparison` beside the registry's models: the best threshold rule
+found by search and the exact optimum."""
+
+
+def references() -> tuple[str, ...]:
+    """The references of `comparison`, in its rows' order.
+
+    Returns
+    -------
+    tuple of str
+        The registry's models of the study "comparison" (`balking.agents.registry`),
+        then `SEARCHED` and `EXACT`.
+
+    Examples
+    --------
+    >>> references()
+    ('FIFO', 'Naor', 'IL-O', 'TL', 'best threshold rule', 'exact optimum')
+    """
+    return registry.names(registry.COMPARISON) + (SEARCHED, EXACT)
+
+
+__getattr__ = deprecated(__name__, {"REFERENCES": ("balking.studies.compare.references()",
+                                                   references)})
 
 METRICS = ("team_reward", "idle_time")
 """The metrics compared by default."""
@@ -90,7 +113,8 @@ def comparison(scenario, policies: Mapping, episodes: int = 30, seeds=30,
         the per-seed means, `reference`, `difference` (the policy's mean minus the
         reference's) and `difference_sem` (of the paired per-seed differences; for the
         exact optimum, an expectation, the policy's own sem). The references run are rows
-        too (`policy` one of `REFERENCES`); the exact optimum is a reference only, where
+        too (`policy` one of `references()`, each built for `scenario` by its registry
+        entry); the exact optimum is a reference only, where
         `exactly_solved`.
 
     Raises
@@ -106,8 +130,9 @@ def comparison(scenario, policies: Mapping, episodes: int = 30, seeds=30,
     require(isinstance(policies, Mapping) and len(policies) > 0
             and all(isinstance(k, str) for k in policies), "policies",
             "a non-empty mapping of names to policies", policies)
-    clash = sorted(set(policies) & set(REFERENCES))
-    require(not clash, "policies", f"names other than the references {REFERENCES}", clash)
+    named = references()
+    clash = sorted(set(policies) & set(named))
+    require(not clash, "policies", f"names other than the references {named}", clash)
     episodes = check_int("episodes", episodes, 1)
     train_episodes = check_int("train_episodes", train_episodes, 1)
     seeds = seed_list(seeds)
@@ -118,14 +143,14 @@ def comparison(scenario, policies: Mapping, episodes: int = 30, seeds=30,
     metrics = [check_choice("metrics", m, ALL_METRICS) for m in metrics]
     require(len(metrics) > 0, "metrics", "a non-empty sequence of metrics", metrics)
     per_seed = {}
-    runs = {**policies, "FIFO": AlwaysJoin(), "Naor": NaorPolicy()}
-    for name in ("IL-O", "TL"):
-        learner = LEARNERS[name]()
-        train(scenario, learner, train_episodes, seeds=seeds)
-        runs[name] = learner
-    runs["best threshold rule"] = best_rules(scenario, "team_reward")[0]
-    for name, policy in runs.items():
-        frame = evaluate(scenario, policy, episodes, seeds=seeds)
+    runs = {name: (scenario, policy) for name, policy in policies.items()}
+    for name in registry.names(registry.COMPARISON):
+        runs[name] = registry.model(name).build(scenario)
+        if registry.model(name).learns:
+            train(*runs[name], train_episodes, seeds=seeds)
+    runs[SEARCHED] = scenario, best_rules(scenario, "team_reward")[0]
+    for name, (run_in, policy) in runs.items():
+        frame = evaluate(run_in, policy, episodes, seeds=seeds)
         per_seed[name] = frame.groupby("seed")[metrics].mean().loc[seeds]
     exact = None
     if exactly_solved(scenario):  # each objective's optimum, by the policy optimal for it
@@ -137,10 +162,10 @@ def comparison(scenario, policies: Mapping, episodes: int = 30, seeds=30,
         for metric in metrics:
             x = table[metric].to_numpy(float)
             mean, sem = x.mean(), standard_error(x)
-            for reference in REFERENCES:
+            for reference in named:
                 if reference == name:
                     continue
-                if reference == "exact optimum":
+                if reference == EXACT:
                     if exact is None or metric not in exact:
                         continue
                     rows.append((name, metric, mean, sem, reference, mean - exact[metric],

@@ -2,7 +2,7 @@
 noise, and the longer or varied runs of the sensitivity study.
 
 Every function calls `train` and `evaluate` and returns tidy frames with a `model` column
-(TL, IL-U, IL-O, FIFO, SJF, Naor, always-balk: the names of `balking.report.figures.PALETTE`).
+(TL, IL-U, IL-O, FIFO, SJF, Naor, always-balk: the names of `balking.agents.registry`).
 The seeds are the independent replications: `per_seed` averages the episodes within each
 seed, and the claims' intervals resample those per-seed means.
 """
@@ -18,20 +18,18 @@ import pandas as pd
 
 from ..store import cache
 from .jobs import run
-from ..agents.learners import IndependentLearners, QLearner, TeamLearner
-from ..agents.policies import AlwaysBalk, AlwaysJoin, NaorPolicy
+from ..agents import registry
+from ..agents.learners import QLearner
 from ..simulation.arguments import NOISE_SCALES, seed_list
 from ..simulation.runners import evaluate, train
 from ..model.scenario import RATE_RANGE, Scenario, check_scenario, as_schedule
 from .stats import check_frame, column_list
 from ..model.checks import check_choice, check_int, check_real, require
+from ..model.deprecation import deprecated
 
-LEARNERS: dict[str, Callable[[], QLearner]] = {
-    "TL": TeamLearner,
-    "IL-U": lambda: IndependentLearners(observe_queue=False),
-    "IL-O": lambda: IndependentLearners(observe_queue=True),
-}
-"""The paper's three learners, by name, as factories of untrained learners."""
+__getattr__ = deprecated(__name__, {"LEARNERS": (
+    "balking.agents.registry (names(learns=True), model(name).factory)",
+    lambda: {n: registry.model(n).factory for n in registry.names(learns=True)})})
 
 
 def items_of(name: str, values, check: Callable) -> list:
@@ -97,7 +95,8 @@ def _change_at(at, episodes: int) -> int:
 
 
 def _learner_names(learners) -> list[str]:
-    names = items_of("learners", learners, lambda n, v: check_choice(n, v, tuple(LEARNERS)))
+    allowed = registry.names(registry.TEST_PHASE, learns=True)
+    names = items_of("learners", learners, lambda n, v: check_choice(n, v, allowed))
     require(len(set(names)) == len(names), "learners", "distinct names", learners)
     return names
 
@@ -164,12 +163,15 @@ class Runs:
 
 def test_phase(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[int] = 30,
                test_episodes: int = 30, extras: bool = True,
-               learners: Iterable[str] = tuple(LEARNERS)) -> Runs:
-    """Train `learners` (default TL, IL-U, IL-O) and test them beside FIFO and SJF without
-    balking and, if `extras`, Naor's threshold policy and always-balk.
+               learners: Iterable[str] | None = None) -> Runs:
+    """Train `learners` (default TL, IL-U, IL-O) and test them beside the fixed policies
+    of the test phase: FIFO and SJF without balking and, if `extras`, those the paper does
+    not test (Naor's threshold policy and always-balk).
 
-    FIFO and SJF are `AlwaysJoin` under the scenario with the operator's discipline set
-    to "fifo" and "sjf"; the learners and the other policies run under `scenario` as is.
+    The models and their order are the registry's (`balking.agents.registry`, study
+    "test phase"), each built for `scenario` by its entry: FIFO and SJF are `AlwaysJoin`
+    under the scenario with the operator's discipline set to "fifo" and "sjf"; the
+    learners and the other policies run under `scenario` as is.
 
     Parameters
     ----------
@@ -182,9 +184,10 @@ def test_phase(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[i
     test_episodes : int, default 30
         Test episodes per seed, >= 1.
     extras : bool, default True
-        Whether to test Naor's policy and always-balk too.
-    learners : iterable of str, default all of `LEARNERS`
-        Distinct names of `LEARNERS`.
+        Whether to test the fixed policies the paper does not (Naor's, always-balk).
+    learners : iterable of str, optional
+        Distinct names of the learners the registry gives the test phase
+        (`balking.agents.registry`), default all of them.
 
     Returns
     -------
@@ -202,18 +205,16 @@ def test_phase(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[i
     episodes, test_episodes = _count("episodes", episodes), _count("test_episodes", test_episodes)
     seeds = seed_list(seeds)
     require(isinstance(extras, bool), "extras", "True or False", extras)
-    learners = _learner_names(learners)
+    learners = _learner_names(registry.names(registry.TEST_PHASE, learns=True)
+                              if learners is None else learners)
     trained, training, test = {}, [], []
     for name in learners:
-        learner = LEARNERS[name]()
-        training.append(tagged(train(scenario, learner, episodes, seeds), name))
-        test.append(tagged(evaluate(scenario, learner, test_episodes), name))
+        s, learner = registry.model(name).build(scenario)
+        training.append(tagged(train(s, learner, episodes, seeds), name))
+        test.append(tagged(evaluate(s, learner, test_episodes), name))
         trained[name] = learner
-    fixed = {"FIFO": (replace(scenario, discipline="fifo"), AlwaysJoin()),
-             "SJF": (replace(scenario, discipline="sjf"), AlwaysJoin())}
-    if extras:
-        fixed |= {"Naor": (scenario, NaorPolicy()), "always-balk": (scenario, AlwaysBalk())}
-    for name, (s, policy) in fixed.items():
+    for name in registry.names(registry.TEST_PHASE, learns=False, paper=None if extras else True):
+        s, policy = registry.model(name).build(scenario)
         test.append(tagged(evaluate(s, policy, test_episodes, seeds), name))
     return Runs(scenario, pd.concat(training, ignore_index=True),
                 pd.concat(test, ignore_index=True), trained)
@@ -255,7 +256,7 @@ def rate_change(scenario: Scenario, values: Iterable[float] = (0.37, 0.17), at: 
     episodes, seeds = _count("episodes", episodes), seed_list(seeds)
     at = _change_at(at, episodes)
     schedules = [(mu, scenario.changed(at, mu=mu)) for mu in items_of("values", values, _rate)]
-    return pd.concat([tagged(train(schedule, LEARNERS["IL-O"](), episodes, seeds),
+    return pd.concat([tagged(train(schedule, registry.model("IL-O").factory(), episodes, seeds),
                               "IL-O", mu_after=mu) for mu, schedule in schedules],
                      ignore_index=True)
 
@@ -334,7 +335,7 @@ def mix_change(scenario: Scenario, shares: Iterable[float] = (1.0, 0.8, 0.5, 0.1
     at = _change_at(at, episodes)
     schedules = [(p, scenario.changed(at, event_mix=e1_mix(scenario, p)))
                  for p in items_of("shares", shares, _share)]
-    return pd.concat([tagged(train(schedule, LEARNERS["IL-O"](), episodes, seeds),
+    return pd.concat([tagged(train(schedule, registry.model("IL-O").factory(), episodes, seeds),
                               "IL-O", e1_share=p) for p, schedule in schedules],
                      ignore_index=True)
 
@@ -379,12 +380,12 @@ def noise_test(scenario: Scenario, learner: QLearner,
     levels = _noise_levels("levels", levels, noise_scale)
     test_episodes = _count("test_episodes", test_episodes)
     seeds = sorted(learner.tables)
-    fifo = replace(scenario, discipline="fifo")
+    fifo, join = registry.model("FIFO").build(scenario)
     frames = []
     for a in levels:
         frames.append(tagged(evaluate(scenario, learner, test_episodes, noise=a,
                                        noise_scale=noise_scale), learner.name, noise=float(a)))
-        frames.append(tagged(evaluate(fifo, AlwaysJoin(), test_episodes, seeds, noise=a,
+        frames.append(tagged(evaluate(fifo, join, test_episodes, seeds, noise=a,
                                        noise_scale=noise_scale), "FIFO", noise=float(a)))
     return pd.concat(frames, ignore_index=True)
 
@@ -629,7 +630,7 @@ def long_training(scenario: Scenario, learner: str = "TL",
     scenario : Scenario or Schedule
         What the learner is trained and tested on.
     learner : str, default "TL"
-        A name of `LEARNERS`.
+        The name of a registered learner (`balking.agents.registry`).
     checkpoints : iterable of int, default (4000, 20000, 100000)
         Training lengths at which it is tested, each >= 1.
     seeds : int or iterable of int, default 30
@@ -657,7 +658,7 @@ def long_training(scenario: Scenario, learner: str = "TL",
         If another argument is out of its range.
     """
     as_schedule(scenario)  # a Scenario or a Schedule, else TypeError
-    check_choice("learner", learner, tuple(LEARNERS))
+    check_choice("learner", learner, registry.names(learns=True))
     checkpoints = sorted(set(items_of("checkpoints", checkpoints, _count)))
     seeds, block = seed_list(seeds), _count("block", block)
     test_episodes = _count("test_episodes", test_episodes)
@@ -691,7 +692,7 @@ def _long_training(scenario, learner, checkpoints, seeds, test_episodes, block, 
 def _long_batch(scenario, learner, checkpoints, seeds, test_episodes, block):
     """A job of `long_training`: a batch of seeds trained to every checkpoint, tested at
     each: (the blocks' sums per checkpoint, the tests per checkpoint)."""
-    trained, done = LEARNERS[learner](), 0
+    trained, done = registry.model(learner).factory(), 0
     curves, tests = [], []
     for n in checkpoints:
         frame = train(scenario, trained, n - done, seeds)
@@ -704,6 +705,6 @@ def _long_batch(scenario, learner, checkpoints, seeds, test_episodes, block):
     return curves, tests
 
 
-__all__ = ["LEARNERS", "Runs", "test_phase", "rate_change", "e1_mix", "mix_change",
+__all__ = ["Runs", "test_phase", "rate_change", "e1_mix", "mix_change",
            "noise_test", "paper_runs", "per_seed", "one_at_a_time", "one_at_a_time_settings",
            "long_training"]

@@ -35,7 +35,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from .experiments import LEARNERS
+from ..agents import registry
 from .jobs import run
 from ..agents.learners import IndependentLearners, QLearner
 from ..exact.optimal import policies_value, queue_only, solve
@@ -210,7 +210,7 @@ def learner(name: str, setting: dict) -> QLearner:
     Parameters
     ----------
     name : str
-        A name of `balking.studies.experiments.LEARNERS`.
+        The name of a registered learner (`balking.agents.registry`).
     setting : dict
         `RULE_FIELDS` to values ({}: the paper's rule).
 
@@ -226,8 +226,8 @@ def learner(name: str, setting: dict) -> QLearner:
         If `name` is not a learner's name, or `setting` names a field outside
         `RULE_FIELDS` or a value a `QLearner` refuses.
     """
-    check_choice("learner", name, tuple(LEARNERS))
-    return replace(LEARNERS[name](), **_settings({"setting": setting})["setting"])
+    check_choice("learner", name, registry.names(learns=True))
+    return replace(registry.model(name).factory(), **_settings({"setting": setting})["setting"])
 
 
 def _checkpoints(checkpoints) -> list[int]:
@@ -309,7 +309,7 @@ def train_to(scenario: Scenario, name: str, setting: dict, checkpoints: Iterable
     scenario : Scenario
         The problem trained on.
     name : str
-        A name of `balking.studies.experiments.LEARNERS`.
+        The name of a registered learner (`balking.agents.registry`).
     setting : dict
         The learning rule (see `rule`).
     checkpoints : iterable of int
@@ -373,7 +373,7 @@ class Job:
     problem : str
         One of `PROBLEMS`.
     learner : str
-        A name of `balking.studies.experiments.LEARNERS`.
+        The name of a registered learner (`balking.agents.registry`).
     setting : str
         The name of a setting (a key of the settings `run_jobs` is given).
     checkpoints : tuple of int
@@ -527,7 +527,7 @@ def run_jobs(scenario: Scenario, jobs: Iterable[Job], settings: dict[str, dict],
              "a non-empty sequence of Job", jobs)
     for j in jobs:
         check_choice("job.problem", j.problem, PROBLEMS)
-        check_choice("job.learner", j.learner, tuple(LEARNERS))
+        check_choice("job.learner", j.learner, registry.names(learns=True))
         check_choice("job.setting", j.setting, tuple(settings))
         bin_edges(_checkpoints(j.checkpoints)[-1], per_decade)
     seeds, test_episodes = seed_list(seeds), check_int("test_episodes", test_episodes, 1)
@@ -582,7 +582,7 @@ def merged(first: pd.DataFrame, then: pd.DataFrame) -> pd.DataFrame:
 
 
 def _names(names) -> list[str]:
-    return _labels("names", names, LEARNERS)
+    return _labels("names", names, registry.names(learns=True))
 
 
 def _mean_sem(x: pd.Series) -> tuple[float, float]:

@@ -18,8 +18,10 @@ from dataclasses import asdict, dataclass
 
 import pandas as pd
 
-from ..agents.policies import AlwaysJoin, NaorPolicy, Policy
+from ..agents import registry
+from ..agents.policies import Policy
 from ..model.checks import check_int, require
+from ..model.deprecation import deprecated
 from ..model.scenario import Scenario, check_scenario
 from ..simulation.arguments import seed_list
 from ..store import cache
@@ -29,11 +31,11 @@ VALIDATION_FIRST = 1000
 """The first of the validation seeds of the full problem's best known policy: seeds from
 1000 on are none of the training seeds (0 .. seeds - 1) nor the search's."""
 
-FIXED = {"Naor": NaorPolicy(), "FIFO": AlwaysJoin()}
-"""The fixed policies evaluated beside the references, by name."""
-
-LEARNERS = ("TL", "IL-U", "IL-O")
-"""The learners of the study, in the order the tables show them."""
+__getattr__ = deprecated(__name__, {
+    "FIXED": ('balking.agents.registry.fixed_policies("learning study")',
+              lambda: registry.fixed_policies(registry.LEARNING_STUDY)),
+    "LEARNERS": ('balking.agents.registry.names("learning study", learns=True)',
+                 lambda: registry.names(registry.LEARNING_STUDY, learns=True))})
 
 
 def references(scenario: Scenario, search_seeds: int | Iterable[int] = 20,
@@ -49,7 +51,8 @@ def references(scenario: Scenario, search_seeds: int | Iterable[int] = 20,
     search_seeds, search_episodes, validation_seeds, validation_episodes
         As in `balking.studies.learning.best_known`.
     fixed : dict of str to Policy, optional
-        Policies evaluated beside (default `FIXED`).
+        Policies evaluated beside (default the registry's fixed policies of the study
+        "learning study": Naor, FIFO).
 
     Returns
     -------
@@ -62,7 +65,8 @@ def references(scenario: Scenario, search_seeds: int | Iterable[int] = 20,
         If an argument is not one `exact_references` or `best_known` accepts.
     """
     check_scenario(scenario)
-    fixed = dict(FIXED if fixed is None else fixed)
+    fixed = dict(registry.fixed_policies(registry.LEARNING_STUDY) if fixed is None
+                 else fixed)
     search_seeds, validation_seeds = seed_list(search_seeds), seed_list(validation_seeds)
     inputs = {"scenario": asdict(scenario), "search_seeds": search_seeds,
               "search_episodes": search_episodes, "validation_seeds": validation_seeds,
@@ -250,7 +254,7 @@ def learning_study(scenario: Scenario, settings: Iterable[str],
                    test_episodes: int = 100, per_decade: int = 10, search_seeds: int = 20,
                    search_episodes: int = 50, validation_seeds: int = 30,
                    validation_episodes: int = 100,
-                   learners: Iterable[str] = LEARNERS) -> LearningStudy:
+                   learners: Iterable[str] | None = None) -> LearningStudy:
     """The learning study: every learner under every setting of the grid to
     `checkpoints`, then the paper's and the best setting of each (problem, learner) to
     `long_checkpoints` (TL on the full problem only to `tl_full_max`), against the
@@ -273,8 +277,9 @@ def learning_study(scenario: Scenario, settings: Iterable[str],
         As in `best_known`.
     validation_seeds : int
         How many validation seeds, from `VALIDATION_FIRST` on.
-    learners : iterable of str
-        The learners (default TL, IL-U, IL-O).
+    learners : iterable of str, optional
+        The learners (default the registry's learners of the study "learning study": TL,
+        IL-U, IL-O).
 
     Returns
     -------
@@ -300,12 +305,13 @@ def learning_study(scenario: Scenario, settings: Iterable[str],
             f"checkpoints above {max(checkpoints)}", long_checkpoints)
     tl_full_max = check_int("tl_full_max", tl_full_max, max(checkpoints))
     validation_seeds = check_int("validation_seeds", validation_seeds, 2)
-    learners = list(learners)
+    learners = list(registry.names(registry.LEARNING_STUDY, learns=True)
+                    if learners is None else learners)
     grid_settings = {name: study.SETTINGS[name] for name in names}
 
     refs = references(scenario, search_seeds, search_episodes,
                       range(VALIDATION_FIRST, VALIDATION_FIRST + validation_seeds),
-                      validation_episodes, FIXED)
+                      validation_episodes)
     exact, search = refs["exact"], refs["search"]
     exact_rows, searched = exact.set_index("policy"), search.set_index("policy")
     best_known = searched.loc["best task-threshold rule"]
@@ -336,5 +342,5 @@ def learning_study(scenario: Scenario, settings: Iterable[str],
     return out
 
 
-__all__ = ["VALIDATION_FIRST", "FIXED", "LEARNERS", "references", "stored_jobs",
+__all__ = ["VALIDATION_FIRST", "references", "stored_jobs",
            "LearningStudy", "learning_study"]

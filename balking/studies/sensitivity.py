@@ -16,19 +16,22 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..agents.policies import AlwaysBalk, AlwaysJoin, NaorPolicy, Policy
+from ..agents import registry
+from ..agents.policies import Policy
 from ..exact.optimal import policy_value, queue_only, solve
 from ..model.checks import check_choice, check_real, require
+from ..model.deprecation import deprecated
 from ..model.scenario import Scenario, check_scenario
-from .experiments import LEARNERS, Runs, long_training, per_seed, test_phase
+from .experiments import Runs, long_training, per_seed, test_phase
 from .stats import check_frame, summary
 
 PAPER = {"idle IL-O vs FIFO": 68.0, "reward IL-O vs IL-U": 56.0, "idle IL-O vs IL-U": 40.0}
 """The paper's figures (in %) for the headline ratios it quantifies
 (`balking.studies.claims.HEADLINES`): C1, C2 and C3."""
 
-FIXED = {"FIFO": AlwaysJoin(), "Naor": NaorPolicy(), "always-balk": AlwaysBalk()}
-"""The fixed policies whose exact value `optimal_gap` computes, by model name."""
+__getattr__ = deprecated(__name__, {"FIXED": (
+    'balking.agents.registry.fixed_policies("optimal gap")',
+    lambda: registry.fixed_policies(registry.OPTIMAL_GAP))})
 
 OPTIMAL_COLUMNS = ["reading", "model", "reward", "reward_sem", "reward_exact", "idle",
                    "idle_sem", "idle_exact", "gap"]
@@ -81,8 +84,8 @@ def optimal_gap(scenarios: Mapping[str, Scenario], episodes: int = 4000,
 
     For each reading, the queue-only problem of its scenario (`queue_only`: tasks never
     end, FIFO operator) is solved exactly (`solve`), each of `fixed` is evaluated exactly
-    (`policy_value`), and TL, IL-U, IL-O, FIFO, SJF, Naor and always-balk are trained and
-    tested on it (`test_phase`).
+    (`policy_value`), and the models of the test phase (TL, IL-U, IL-O, FIFO, SJF, Naor
+    and always-balk) are trained and tested on it (`test_phase`).
 
     Parameters
     ----------
@@ -91,7 +94,8 @@ def optimal_gap(scenarios: Mapping[str, Scenario], episodes: int = 4000,
     episodes, seeds, test_episodes
         As in `test_phase`.
     fixed : dict of str to Policy, optional
-        The policies evaluated exactly, by model name (default `FIXED`).
+        The policies evaluated exactly, by model name (default the registry's fixed
+        policies of the study "optimal gap": FIFO, Naor, always-balk).
 
     Returns
     -------
@@ -116,7 +120,7 @@ def optimal_gap(scenarios: Mapping[str, Scenario], episodes: int = 4000,
     ...                        test_episodes=2)  # doctest: +SKIP
     """
     scenarios = _by_reading("scenarios", scenarios, Scenario)
-    fixed = dict(FIXED if fixed is None else fixed)
+    fixed = dict(registry.fixed_policies(registry.OPTIMAL_GAP) if fixed is None else fixed)
     require(all(isinstance(k, str) and isinstance(p, Policy) for k, p in fixed.items()),
             "fixed", "a dict of Policy by model name", fixed)
     rows, seed_means = [], {}
@@ -140,7 +144,7 @@ def optimal_gap(scenarios: Mapping[str, Scenario], episodes: int = 4000,
     return table, seed_means
 
 
-def fixed_agreement(table: pd.DataFrame, models: Iterable[str] = tuple(FIXED)
+def fixed_agreement(table: pd.DataFrame, models: Iterable[str] | None = None
                     ) -> tuple[float, float]:
     """How far the simulated values of the fixed policies lie from their exact values.
 
@@ -149,7 +153,8 @@ def fixed_agreement(table: pd.DataFrame, models: Iterable[str] = tuple(FIXED)
     table : pandas.DataFrame
         The table of `optimal_gap`.
     models : iterable of str
-        The fixed policies compared (default those of `FIXED`).
+        The fixed policies compared (default those `optimal_gap` evaluates exactly by
+        default, the registry's of the study "optimal gap").
 
     Returns
     -------
@@ -163,6 +168,8 @@ def fixed_agreement(table: pd.DataFrame, models: Iterable[str] = tuple(FIXED)
         If `table` lacks a column of `OPTIMAL_COLUMNS` or holds none of `models`.
     """
     check_frame(table, OPTIMAL_COLUMNS, "table")
+    if models is None:
+        models = registry.names(registry.OPTIMAL_GAP, learns=False)
     rows = table[table.model.isin(list(models))]
     require(len(rows) > 0, "models", "models of table", models)
     z_reward = ((rows.reward - rows.reward_exact) / rows.reward_sem).abs().max()
@@ -230,7 +237,7 @@ def long_runs(scenarios: Mapping[str, Scenario], runs: Mapping[str, Runs],
     """
     scenarios = _by_reading("scenarios", scenarios, Scenario)
     runs = _by_reading("runs", runs, Runs)
-    check_choice("beside", beside, tuple(LEARNERS))
+    check_choice("beside", beside, registry.names(learns=True))
     missing = [r for r in scenarios if r not in runs]
     require(not missing, "runs", f"the runs of every reading of scenarios {missing}", runs)
     curves, tests = [], []
@@ -296,5 +303,5 @@ def trend(blocks: pd.DataFrame, reading: str, model: str = "TL", tail: float = 0
     return slopes.mean(), slopes.sem()
 
 
-__all__ = ["PAPER", "FIXED", "OPTIMAL_COLUMNS", "model_summary", "optimal_gap",
+__all__ = ["PAPER", "OPTIMAL_COLUMNS", "model_summary", "optimal_gap",
            "fixed_agreement", "LongRuns", "long_runs", "trend"]
