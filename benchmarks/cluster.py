@@ -40,7 +40,7 @@ os.environ.pop("BALKING_SCHEDULER", None)
 os.environ["TQDM_DISABLE"] = "1"  # no progress bar among the figures
 
 from balking import Scenario  # noqa: E402
-from balking.studies import ceilings, claims, experiments, landscape, learning  # noqa: E402
+from balking.studies import ceilings, experiments, landscape, learning, sensitivity  # noqa: E402
 
 
 def study(episodes: int, seeds: int, executor=None) -> dict[str, pd.DataFrame]:
@@ -101,7 +101,7 @@ def job_times() -> None:
         print(f"landscape, {process}: two rule-search jobs {searched:.1f} s, one cell "
               f"{cell:.1f} s")
     start = time.perf_counter()
-    claims.headline(experiments.test_phase(Scenario(), 16000, seeds, 30))
+    sensitivity.headline(experiments.test_phase(Scenario(), 16000, seeds, 30))
     print(f"sensitivity, 16 000 episodes: {time.perf_counter() - start:.1f} s; load average "
           f"{os.getloadavg()[0]:.1f}")
 

@@ -294,6 +294,35 @@ def test_api_md_has_a_section_per_module():
     assert not missing, f"docs/api.md has no heading for {missing}"
 
 
+def module_sections(text: str) -> dict[str, str]:
+    """The text under each module's heading of docs/api.md, up to the next heading."""
+    heads = list(re.finditer(r"^#+ .*?`(balking[\w.]*)`.*$", text, re.MULTILINE))
+    ends = [h.start() for h in heads[1:]] + [len(text)]
+    return {h.group(1): text[h.end():end] for h, end in zip(heads, ends)}
+
+
+def unlisted(module, section: str) -> list[str]:
+    """The public names of `module` that `section` does not write in backticks (alone or
+    as the last part of a dotted name)."""
+    spans = re.findall(r"`([^`\n]+)`", section)
+    written = {s.rsplit(".", 1)[-1].split("(")[0] for s in spans}
+    return [n for n in public_names(module) if n not in written]
+
+
+@pytest.mark.parametrize("module_name", MODULES)
+def test_api_md_lists_every_public_name_of_a_module_in_its_section(module_name):
+    section = module_sections(API.read_text(encoding="utf-8")).get(module_name, "")
+    missing = unlisted(importlib.import_module(module_name), section)
+    assert not missing, f"docs/api.md's section on {module_name} does not list {missing}"
+
+
+def test_the_section_check_finds_a_name_left_out():
+    import balking.agents.registry as registry
+    text = "## `balking.agents.registry`\n\n- `Model`, `names`: x.\n\n## `balking.x`\n- `register`"
+    section = module_sections(text)["balking.agents.registry"]
+    assert "register" in unlisted(registry, section) and "Model" not in unlisted(registry, section)
+
+
 def test_the_check_finds_what_is_missing():
     def bare(x, y):
         return x + y

@@ -7,10 +7,11 @@ import pandas as pd
 import pytest
 
 from balking import AlwaysJoin, Scenario
-from balking.studies.claims import (CLAIMS, COLUMNS, HEADLINES, VERDICTS, bootstrap, c1, c2, c3, c4,
-                            c5, c6, c7, c8, c9, c10, c11, claims_table, convergence_episode,
-                            exact_reference, headline, headline_sensitivity, pooled,
-                            size_verdict)
+from balking.studies.claims import (CLAIMS, COLUMNS, VERDICTS, c1, c2, c3, c4, c5, c6, c7,
+                                    c8, c9, c10, c11, claims_table, size_verdict)
+from balking.studies.sensitivity import HEADLINES, headline, headline_sensitivity
+from balking.studies.size_limits import exact_reference, pooled
+from balking.studies.stats import bootstrap, convergence_episode
 from balking.exact.bounds import bound, full_policy_value
 from balking.store.paths import ROOT
 from balking.studies.experiments import Runs, e1_mix, one_at_a_time, per_seed
@@ -404,7 +405,8 @@ def test_bootstrap_resamples_seeds_jointly():
 
 BOOTSTRAP_BITS = """
 import numpy as np
-from balking.studies.claims import _slope, bootstrap
+from balking.studies.claims import _slope
+from balking.studies.stats import bootstrap
 values = np.random.default_rng(1).normal(size=(30, 2)) * 37.3
 print(bootstrap(values, lambda m: m[:, 0] / m[:, 1]))
 print(bootstrap(values.T.copy(), _slope))
@@ -540,3 +542,31 @@ def test_the_committed_claims_respect_their_ceilings(name, rows):
     assert ((sizes.verdict == "out of reach") == out).all()
     assert ((sizes.verdict == "beyond best found") == beyond).all()
     assert set(table.verdict) <= set(VERDICTS)
+
+
+@pytest.mark.parametrize("name, home", [
+    ("LEVEL", "balking.studies.stats"), ("CEILING_EXCLUDED", "balking.studies.size_limits"),
+    ("HEADLINES", "balking.studies.sensitivity"), ("headline", "balking.studies.sensitivity"),
+    ("factor_label", "balking.studies.sensitivity"),
+    ("headline_sensitivity", "balking.studies.sensitivity")])
+def test_the_names_that_left_the_claims_warn_and_give_their_new_homes(name, home):
+    import importlib
+
+    import balking.studies.claims as claims
+    with pytest.warns(DeprecationWarning, match=f"claims.{name} is deprecated.*use {home}.{name}"):
+        found = getattr(claims, name)
+    assert found is getattr(importlib.import_module(home), name)
+
+
+def test_the_names_the_claims_still_use_import_from_them_without_a_warning():
+    import warnings
+
+    from balking.studies import size_limits, stats
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        from balking.studies.claims import (bootstrap, ceiling, convergence_episode,
+                                            exact_reference, percent_gain, pooled)
+    assert (bootstrap, convergence_episode, percent_gain) == (
+        stats.bootstrap, stats.convergence_episode, stats.percent_gain)
+    assert (ceiling, exact_reference, pooled) == (
+        size_limits.ceiling, size_limits.exact_reference, size_limits.pooled)

@@ -22,7 +22,9 @@ from balking import (AlwaysBalk, AlwaysJoin, IndependentLearners, NaorPolicy, Po
                      ThresholdPolicy, evaluate, mm1k, naor_threshold, naor_thresholds,
                      revenue_threshold, social_threshold, train)
 from balking.exact.naor import MM1K, REAL_RANGE, revenue, welfare
-from balking.studies.claims import bootstrap, claims_table, convergence_episode, headline
+from balking.studies.claims import claims_table
+from balking.studies.sensitivity import headline
+from balking.studies.stats import bootstrap, convergence_episode
 from balking.studies.experiments import (e1_mix, long_training, mix_change, noise_test,
                                  one_at_a_time, paper_runs, per_seed, rate_change,
                                  test_phase)

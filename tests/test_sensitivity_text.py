@@ -7,7 +7,7 @@ import pytest
 
 from balking.report.notebook import readings_text
 from balking.report.sensitivity_text import fixed_text, headlines_text, long_text, optimal_text
-from balking.studies.claims import HEADLINES
+from balking.studies.sensitivity import HEADLINES
 from balking.studies.sensitivity import LongRuns
 
 SETTINGS = [("reading", "literal"), ("repair_factor", "1"), ("repair_factor", "4"),

@@ -1,6 +1,6 @@
 """The commentary of the sensitivity study, worded from its tables.
 
-Each function takes the tables of `balking.studies.claims.headline_sensitivity` and
+Each function takes the tables of `balking.studies.sensitivity.headline_sensitivity` and
 `balking.studies.sensitivity`, and `run`, the words that name the run
 (`balking.report.notebook.run_parameters`), and returns the Markdown that
 `balking.report.notebook.prose` renders: what this run's numbers say, computed from them.
@@ -13,7 +13,8 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from ..studies.claims import LEVEL, factor_label
+from ..studies.sensitivity import factor_label
+from ..studies.stats import LEVEL
 from ..studies.sensitivity import PAPER, LongRuns, fixed_agreement, trend
 from ..studies.stats import check_frame
 from .notebook import differs, interval, number, percent, pm, readings_text, versus

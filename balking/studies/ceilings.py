@@ -1,6 +1,6 @@
 """How far the model lets the size claims C1-C3 go: the best rules found, and exact bounds.
 
-A size claim's ceiling (`balking.studies.claims.ceiling`) is the best value of its statistic over
+A size claim's ceiling (`balking.studies.size_limits.ceiling`) is the best value of its statistic over
 the policies of a test phase. `with_best_rules` adds to a test phase the best rules of two
 classes for each objective (team reward for C2, idle or waiting time for C1 and C3):
 
@@ -32,7 +32,7 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
-from .claims import SIZE_METRICS, percent_decrease, percent_gain, bootstrap, c1, c2, c3
+from .claims import SIZE_METRICS, c1, c2, c3
 from .experiments import Runs, tagged, per_seed
 from .jobs import run
 from ..exact.optimal import policy_value, queue_only, solve
@@ -41,6 +41,7 @@ from ..simulation.arguments import seed_list
 from ..simulation.runners import evaluate
 from ..model.scenario import Scenario, check_scenario
 from .search import OBJECTIVES, coordinate_ascent, exhaustive
+from .stats import bootstrap, percent_decrease, percent_gain
 from ..model.checks import check_choice
 
 SEARCH_SEEDS = range(1000, 1010)

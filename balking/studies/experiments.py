@@ -498,6 +498,41 @@ def per_seed(frame: pd.DataFrame, by: str | Iterable[str] = "model",
     return frame.groupby([*by, "seed"], sort=False)[metrics].mean().reset_index()
 
 
+def seed_columns(frame: pd.DataFrame, models, metric: str, by: str = "model") -> np.ndarray:
+    """Per-seed means of `metric`, one column per entry of `models`, seeds aligned.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A runner's table with columns `by`, seed and `metric`.
+    models : iterable
+        The values of `by` whose columns are taken, in order.
+    metric : str
+        The column averaged within each seed (`per_seed`).
+    by : str, default "model"
+        The column naming the models.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (seeds, len(models)), the seeds in increasing order.
+
+    Raises
+    ------
+    ValueError
+        If `frame` lacks one of `models`, or they are not run on the same seeds.
+    """
+    table = per_seed(frame, by).pivot(index="seed", columns=by, values=metric)
+    missing = [m for m in models if m not in table.columns]
+    if missing:
+        raise ValueError(f"the runs lack {missing} (have {sorted(table.columns)})")
+    table = table[list(models)]
+    if table.isna().any().any():
+        raise ValueError(f"{list(models)} must be run on the same seeds")
+    return table.to_numpy()
+
+
+
 def one_at_a_time(base: Scenario, factors: dict[str, Iterable], episodes: int = 4000,
                   seeds: int | Iterable[int] = 30, test_episodes: int = 30
                   ) -> Iterator[tuple[str, object, Runs]]:
@@ -706,5 +741,5 @@ def _long_batch(scenario, learner, checkpoints, seeds, test_episodes, block):
 
 
 __all__ = ["Runs", "test_phase", "rate_change", "e1_mix", "mix_change",
-           "noise_test", "paper_runs", "per_seed", "one_at_a_time", "one_at_a_time_settings",
+           "noise_test", "paper_runs", "per_seed", "seed_columns", "one_at_a_time", "one_at_a_time_settings",
            "long_training"]

@@ -6,7 +6,7 @@ at each combination it trains IL-U and IL-O, runs them beside FIFO and the best 
 found for each objective (`balking.studies.ceilings.with_best_rules`), and measures C1-C3 with
 their ceilings, upper bounds and verdicts (`balking.studies.claims`). C1's and C3's
 ceilings take the policies of every reading's runs of the same combination
-(`balking.studies.claims.pooled`): a time does not depend on the reward's reading, so C1's
+(`balking.studies.size_limits.pooled`): a time does not depend on the reward's reading, so C1's
 ceiling is one number per combination of the other choices. On each scenario's queue-only
 version (where the event process allows it) it also solves each objective exactly
 (`balking.studies.ceilings.exact`): how far the best threshold rule stays below the
@@ -29,7 +29,8 @@ import numpy as np
 import pandas as pd
 
 from .ceilings import SEARCH_EPISODES, SEARCH_SEEDS, SIZE_CLAIMS, best_rules, exact, with_best_rules
-from .claims import SIZE_METRICS, c1, c2, c3, c10, pooled
+from .claims import SIZE_METRICS, c1, c2, c3, c10
+from .size_limits import pooled
 from .experiments import Runs, items_of, tagged, noise_test, per_seed
 from .jobs import run
 from ..agents.learners import IndependentLearners

@@ -12,8 +12,7 @@ from __future__ import annotations
 import pandas as pd
 
 from ..model.checks import check_int, require
-from .claims import convergence_episode
-from .stats import check_frame, summary
+from .stats import check_frame, convergence_episode, summary
 
 
 def final_levels(final: pd.DataFrame, by: str) -> pd.DataFrame:

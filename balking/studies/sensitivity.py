@@ -1,11 +1,11 @@
-"""The tables of the sensitivity study beyond the paper's headline ratios: the fixed
-policies beside the learners, the gap of every model to the exact optimum of the
-queue-only problem, and TL trained much longer than the paper, with the trend of its
-learning curve.
+"""The sensitivity study: the paper's headline ratios of a test phase (`headline`) as one
+factor changes at a time (`headline_sensitivity`), the fixed policies beside the
+learners, the gap of every model to the exact optimum of the queue-only problem, and TL
+trained much longer than the paper, with the trend of its learning curve.
 
-Every function takes the runs of one scenario per reward reading (a dict keyed by the
-reading's name) and returns tidy frames with a `reading` column; the seeds are the
-replications (`per_seed`), summarised by `balking.studies.stats.summary`.
+The tables beyond the headline ratios take the runs of one scenario per reward reading
+(a dict keyed by the reading's name) and return tidy frames with a `reading` column; the
+seeds are the replications (`per_seed`), summarised by `balking.studies.stats.summary`.
 """
 
 from __future__ import annotations
@@ -19,15 +19,19 @@ import pandas as pd
 from ..agents import registry
 from ..agents.policies import Policy
 from ..exact.optimal import policy_value, queue_only, solve
-from ..model.checks import check_choice, check_real, require
+from ..model.checks import check_choice, check_int, check_real, require
 from ..model.deprecation import deprecated
-from ..model.scenario import Scenario, check_scenario
-from .experiments import Runs, long_training, per_seed, test_phase
-from .stats import check_frame, summary
+from ..model.scenario import READINGS, Scenario, check_scenario
+from ..simulation.arguments import seed_list
+from ..store import cache
+from .experiments import (Runs, long_training, one_at_a_time_settings, per_seed,
+                          seed_columns, test_phase)
+from .jobs import run
+from .stats import bootstrap, check_frame, percent_decrease, percent_gain, summary
 
 PAPER = {"idle IL-O vs FIFO": 68.0, "reward IL-O vs IL-U": 56.0, "idle IL-O vs IL-U": 40.0}
 """The paper's figures (in %) for the headline ratios it quantifies
-(`balking.studies.claims.HEADLINES`): C1, C2 and C3."""
+(`HEADLINES`): C1, C2 and C3."""
 
 __getattr__ = deprecated(__name__, {"FIXED": (
     'balking.agents.registry.fixed_policies("optimal gap")',
@@ -44,6 +48,135 @@ def _by_reading(name: str, value, kind: type) -> dict:
           and all(isinstance(k, str) and isinstance(v, kind) for k, v in value.items()))
     require(ok, name, f"a non-empty dict of {kind.__name__} by reading", value)
     return dict(value)
+
+
+HEADLINES = {
+    "idle IL-O vs FIFO": (["IL-O", "FIFO"], "idle_time", percent_decrease),
+    "reward IL-O vs IL-U": (["IL-O", "IL-U"], "team_reward", percent_gain),
+    "idle IL-O vs IL-U": (["IL-O", "IL-U"], "idle_time", percent_decrease),
+    "reward IL-O vs TL": (["IL-O", "TL"], "team_reward", percent_gain),
+    "idle IL-O vs TL": (["IL-O", "TL"], "idle_time", percent_decrease),
+}
+"""The headline ratios, in %, positive when IL-O is better: an idle time's decrease
+100 (1 - I_ILO / I_other), a reward's gain 100 (R_ILO - R_other) / |R_other|."""
+
+
+def headline(runs: Runs) -> pd.DataFrame:
+    """The headline ratios (`HEADLINES`) of a test phase.
+
+    Parameters
+    ----------
+    runs : Runs
+        Runs whose test phase holds IL-O, IL-U, TL and FIFO.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per ratio: ratio, mean, ci_low, ci_high (%).
+
+    Raises
+    ------
+    TypeError
+        If `runs` is not `Runs`.
+    ValueError
+        If the test phase lacks a model.
+    """
+    if not isinstance(runs, Runs):
+        raise TypeError(f"runs must be Runs (see balking.studies.experiments), got {type(runs).__name__}")
+    rows = []
+    for name, (models, metric, statistic) in HEADLINES.items():
+        point, low, high = bootstrap(seed_columns(runs.test, models, metric), statistic)
+        rows.append((name, point, low, high))
+    return pd.DataFrame(rows, columns=["ratio", "mean", "ci_low", "ci_high"])
+
+
+def factor_label(value) -> str:
+    """A factor's value as `headline_sensitivity` writes it (a float to 4 digits).
+
+    Parameters
+    ----------
+    value : object
+        A factor's value.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> factor_label(0.123456), factor_label(30), factor_label("rates")
+    ('0.1235', '30', 'rates')
+    """
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def headline_sensitivity(readings: Iterable[str], factors: dict[str, Iterable],
+                         episodes: int = 4000, seeds: int = 30,
+                         test_episodes: int = 30, executor=None) -> pd.DataFrame:
+    """The headline ratios (`headline`) of `one_at_a_time` from the default scenario of
+    each reading, the reading itself a factor. A study (its table kept by
+    `cache.stored`); each distinct setting is a job (`balking.studies.jobs.run`, through
+    `executor`: by default here, one after another), the table the same whatever runs
+    them.
+
+    Parameters
+    ----------
+    readings : iterable of str
+        A non-empty list of `balking.model.scenario.READINGS`.
+    factors : dict
+        Values by Scenario field or "episodes", as `one_at_a_time_settings` takes them.
+    episodes : int, default 4000
+        Training episodes of the default setting.
+    seeds : int or iterable of int, default 30
+        Seeds (an int n: seeds 0 .. n - 1).
+    test_episodes : int, default 30
+        Test episodes per seed.
+    executor : optional
+        What runs the jobs (see `balking.studies.jobs.run`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns factor, value (`factor_label`), reading, ratio, mean, ci_low, ci_high.
+
+    Raises
+    ------
+    TypeError
+        If `factors` is not a dict.
+    ValueError
+        If an argument is out of its range (a factor's value checked as a Scenario's).
+    """
+    listed = isinstance(readings, Iterable) and not isinstance(readings, str)
+    require(listed, "readings", f"a non-empty list of {READINGS}", readings)
+    readings = [check_choice(f"readings[{i}]", r, READINGS) for i, r in enumerate(readings)]
+    require(len(readings) > 0, "readings", f"a non-empty list of {READINGS}", readings)
+    seed_values, test_count = seed_list(seeds), check_int("test_episodes", test_episodes, 1)
+    settings = {r: one_at_a_time_settings(Scenario(reading=r), {"reading": [r], **factors}
+                                          if isinstance(factors, Mapping) else factors,
+                                          episodes) for r in readings}
+
+    def compute():
+        distinct = list(dict.fromkeys((scenario, n) for listed in settings.values()
+                                      for _, _, scenario, n in listed))
+        found = run("sensitivity", _headline_of, [
+            dict(scenario=scenario, episodes=n, seeds=seed_values, test_episodes=test_count)
+            for scenario, n in distinct], executor)
+        of = dict(zip(distinct, found))
+        rows = [of[(scenario, n)].assign(reading=reading, factor=factor,
+                                         value=factor_label(value))
+                for reading, listed in settings.items() for factor, value, scenario, n in listed]
+        columns = ["factor", "value", "reading", "ratio", "mean", "ci_low", "ci_high"]
+        return {"headlines": pd.concat(rows, ignore_index=True)[columns]}
+
+    inputs = dict(readings=readings, factors={f: list(v) for f, v in factors.items()},
+                  episodes=episodes, seeds=seeds, test_episodes=test_episodes)
+    return cache.stored("sensitivity", inputs, compute)["headlines"]
+
+
+def _headline_of(scenario: Scenario, episodes: int, seeds: list[int],
+                 test_episodes: int) -> pd.DataFrame:
+    """A job of `headline_sensitivity`: the headline ratios of one setting's test phase."""
+    return headline(test_phase(scenario, episodes, seeds, test_episodes))
 
 
 def model_summary(runs: Mapping[str, Runs], metrics: Iterable[str] = ("team_reward", "idle_time")
@@ -303,5 +436,5 @@ def trend(blocks: pd.DataFrame, reading: str, model: str = "TL", tail: float = 0
     return slopes.mean(), slopes.sem()
 
 
-__all__ = ["PAPER", "OPTIMAL_COLUMNS", "model_summary", "optimal_gap",
+__all__ = ["PAPER", "HEADLINES", "headline", "factor_label", "headline_sensitivity", "OPTIMAL_COLUMNS", "model_summary", "optimal_gap",
            "fixed_agreement", "LongRuns", "long_runs", "trend"]

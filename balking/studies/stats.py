@@ -1,15 +1,20 @@
 """Summaries of the runners' tables: means with standard errors and t intervals, paired
-changes from a baseline, and smoothed learning curves."""
+changes from a baseline, smoothed learning curves and when they converge, and the
+percentile bootstrap over seeds of the claims' ratios.
+
+The seeds are the independent replications. `bootstrap` resamples them with replacement,
+the same resample for every column (the models share the seeds), and computes a ratio
+(`percent_decrease`, `percent_gain`) within each resample."""
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
 import numpy as np
 import pandas as pd
 from scipy import stats
 
-from ..model.checks import check_int, check_real, require
+from ..model.checks import as_floats, check_int, check_memory, check_real, require
 
 
 def column_list(name: str, value, *, empty: bool = True) -> list[str]:
@@ -360,3 +365,223 @@ def learning_curve(frame: pd.DataFrame, metric: str = "team_reward", window: int
     curve = (smooth.groupby([*by, "episode"], sort=False)["smoothed"]
              .agg(mean="mean", sem="sem", seeds="count").reset_index())
     return curve
+
+
+LEVEL = 0.95
+"""Coverage of every interval."""
+
+
+def apply_statistic(statistic, means: np.ndarray) -> np.ndarray:
+    """`statistic(means)` as floats, checked to give one value per row.
+
+    Parameters
+    ----------
+    statistic : callable
+        Maps an array of column means, shape (B, k), to B values.
+    means : numpy.ndarray
+        Shape (B, k).
+
+    Returns
+    -------
+    numpy.ndarray
+        B floats.
+
+    Raises
+    ------
+    ValueError
+        Unless `statistic` gives one value per row of `means`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> apply_statistic(percent_decrease, np.array([[1.0, 4.0], [3.0, 4.0]]))
+    array([75., 25.])
+    """
+    out = np.asarray(statistic(means), dtype=float)
+    if out.shape != means.shape[:1]:
+        raise ValueError(f"statistic must return one value per row of its (B, k) argument, "
+                         f"got shape {out.shape} for B = {means.shape[0]}")
+    return out
+
+
+def bootstrap(values, statistic: Callable[[np.ndarray], np.ndarray],
+              n_resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """Point estimate and percentile interval of `statistic` of the means over seeds.
+
+    The seeds (rows) are resampled with replacement, the same resample for every column.
+
+    Parameters
+    ----------
+    values : array_like
+        One row per seed (the per-seed values, aligned across columns), 1-D or 2-D,
+        finite, at least 2 rows.
+    statistic : callable
+        Maps an array of column means, shape (B, k), to B values.
+    n_resamples : int, default 2000
+        Resamples, >= 100.
+    seed : int, default 0
+        Seed of the resampling's generator, >= 0.
+
+    Returns
+    -------
+    tuple of float
+        (statistic of the sample means, low, high), the interval at the level `LEVEL`.
+
+    Raises
+    ------
+    TypeError
+        If `statistic` is not callable.
+    ValueError
+        If `values` is not a finite 1-D or 2-D array of at least 2 rows, `n_resamples` or
+        `seed` is out of range, the resamples would need too much memory, or `statistic`
+        does not give one value per row.
+
+    Examples
+    --------
+    >>> point, low, high = bootstrap([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]], percent_decrease)
+    >>> round(point, 6)
+    25.0
+    >>> bool(low <= point <= high)
+    True
+    """
+    values = as_floats("values", values, "an array of numbers")
+    require(values.ndim in (1, 2) and np.isfinite(values).all(), "values",
+             "a finite 1-D or 2-D array (a row per seed)", values)
+    values = values[:, None] if values.ndim == 1 else values
+    n = values.shape[0]
+    if n < 2:
+        raise ValueError(f"values must hold at least 2 seeds (rows), got {n}")
+    if not callable(statistic):
+        raise TypeError(f"statistic must be a function, got {type(statistic).__name__}")
+    check_int("n_resamples", n_resamples, 100)
+    check_int("seed", seed, 0)
+    check_memory(8 * n_resamples * (n + 2 * values.shape[1]),
+                  f"n_resamples = {n_resamples} resamples of {n} seeds")
+    rng = np.random.default_rng(seed)
+    rows = rng.integers(0, n, size=(n_resamples, n))
+    point = float(apply_statistic(statistic, values.mean(axis=0, keepdims=True))[0])
+    # Each resample's sums added up draw by draw, not as a matrix product: the BLAS kernel
+    # a CPU selects rounds a product its own way, and this gives every machine the same bits.
+    sums = np.zeros((n_resamples, values.shape[1]))
+    for j in range(n):
+        sums += values[rows[:, j]]
+    sums /= n
+    with np.errstate(divide="ignore", invalid="ignore"):
+        boot = apply_statistic(statistic, sums)
+    tail = 50 * (1 - LEVEL)
+    low, high = np.nanpercentile(boot, [tail, 100 - tail])
+    return point, float(low), float(high)
+
+
+def percent_decrease(m):
+    """100 (1 - a / b): how much lower, in %, the first column is than the second.
+
+    Parameters
+    ----------
+    m : numpy.ndarray
+        Shape (B, 2): columns a, b.
+
+    Returns
+    -------
+    numpy.ndarray
+        B values.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> percent_decrease(np.array([[1.0, 4.0]]))
+    array([75.])
+    """
+    return 100 * (1 - m[:, 0] / m[:, 1])
+
+
+def percent_gain(m):
+    """100 (a - b) / |b|: how much higher, in %, the first column is than the second.
+
+    Parameters
+    ----------
+    m : numpy.ndarray
+        Shape (B, 2): columns a, b.
+
+    Returns
+    -------
+    numpy.ndarray
+        B values.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> percent_gain(np.array([[3.0, -2.0]]))
+    array([250.])
+    """
+    return 100 * (m[:, 0] - m[:, 1]) / np.abs(m[:, 1])
+
+
+def first_crossing(ma: np.ndarray, start: np.ndarray, end: np.ndarray,
+                   share: float) -> np.ndarray:
+    """First index at which each row of `ma` has made `share` of the way from `start` to
+    `end` (in the direction of end - start); the row's length if it never does.
+
+    Parameters
+    ----------
+    ma : numpy.ndarray
+        Shape (n, T): one curve per row (a smoothed learning curve).
+    start, end : numpy.ndarray
+        Shape (n,): where each curve's rise starts and ends.
+    share : float
+        The share of the rise, in (0, 1].
+
+    Returns
+    -------
+    numpy.ndarray
+        n indices in 0 .. T.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> first_crossing(np.array([[0.0, 5.0, 9.0, 10.0]]), np.array([0.0]), np.array([10.0]), 0.9)
+    array([2])
+    """
+    rise = end - start
+    target = (start + share * rise)[:, None]
+    reached = np.where((rise >= 0)[:, None], ma >= target, ma <= target)
+    return np.where(reached.any(axis=1), reached.argmax(axis=1), ma.shape[1])
+
+
+def convergence_episode(curves: np.ndarray, window: int = 100, head: int = 100,
+                        tail: int = 500, share: float = 0.95) -> np.ndarray:
+    """First episode at which the moving average of each curve (last axis) has made
+    `share` of its total rise, from the mean of the first `head` episodes to the mean of
+    the last `tail` (a fall for a falling curve); the curve's length if it never does.
+
+    Parameters
+    ----------
+    curves : array_like
+        A learning curve, or one per row (episodes on the last axis).
+    window : int, default 100
+        Width of the centred moving average (`moving_average`).
+    head : int, default 100
+        Episodes of the start's mean, >= 1.
+    tail : int, default 500
+        Episodes of the end's mean, >= 1.
+    share : float, default 0.95
+        Share of the rise, in (0, 1].
+
+    Returns
+    -------
+    numpy.ndarray
+        One episode index per curve.
+
+    Raises
+    ------
+    ValueError
+        If `curves` is not a 1-D or 2-D array of numbers, or another argument is out of
+        its range.
+    """
+    curves = np.atleast_2d(as_floats("curves", curves, "an array of learning curves"))
+    require(curves.ndim == 2 and curves.shape[1] >= 1, "curves",
+             "a 1-D or 2-D array of learning curves (episodes on the last axis)", curves)
+    head, tail = check_int("head", head, 1), check_int("tail", tail, 1)
+    check_real("share", share, 0.0, 1.0, what="a share of the rise", open_low=True)
+    return first_crossing(moving_average(curves, window), curves[:, :head].mean(axis=1),
+                     curves[:, -tail:].mean(axis=1), share)
