@@ -96,7 +96,8 @@ def job_times() -> None:
             ceilings.best_rules(base, metric, **search)
         searched = time.perf_counter() - start
         start = time.perf_counter()
-        landscape.landscape(["literal"], [process], [4.0], ["system"])  # the 3 jobs
+        # the 3 jobs
+        landscape.landscape(landscape.Grid(["literal"], [process], [4.0], ["system"]))
         cell = time.perf_counter() - start - searched
         print(f"landscape, {process}: two rule-search jobs {searched:.1f} s, one cell "
               f"{cell:.1f} s")

@@ -15,13 +15,14 @@ from balking import Scenario
 from balking.store import cache
 from balking.studies import jobs, learning
 from balking.studies.experiments import long_training
-from balking.studies.landscape import landscape
+from balking.studies.landscape import Grid, landscape
 
 TINY = dict(seeds=2, test_episodes=3)
 GRID = dict(names=["IL-U", "TL"], settings=["paper", "sarsa"], checkpoints=[20, 40])
-LANDSCAPE = dict(readings=["literal"], event_processes=["autonomy"], repair_factors=[2.0],
-                 nq_counts=["queue"], metrics=["idle_time"], episodes=30, seeds=2,
-                 test_episodes=3, search_seeds=[1000, 1001], search_episodes=3)
+LANDSCAPE = dict(grid=Grid(readings=["literal"], event_processes=["autonomy"],
+                           repair_factors=[2.0], nq_counts=["queue"], metrics=["idle_time"]),
+                 episodes=30, seeds=2, test_episodes=3, search_seeds=[1000, 1001],
+                 search_episodes=3)
 
 
 @pytest.fixture(autouse=True)

@@ -5,15 +5,15 @@ import pytest
 
 from balking import Scenario
 from balking.studies.claims import VERDICTS
-from balking.studies.landscape import learner_choices, learner_runs, landscape
+from balking.studies.landscape import Grid, learner_choices, learner_runs, landscape
 
 SMALL = dict(episodes=100, seeds=3, test_episodes=4, search_seeds=[50, 51], search_episodes=4)
 
 
 @pytest.fixture(scope="module")
 def small():
-    return landscape(readings=["literal", "times"], event_processes=["autonomy", "any-boat"],
-                     repair_factors=[1.0], nq_counts=["queue"], **SMALL)
+    return landscape(Grid(readings=["literal", "times"], event_processes=["autonomy", "any-boat"],
+                          repair_factors=[1.0], nq_counts=["queue"]), **SMALL)
 
 
 @pytest.mark.slow
@@ -92,8 +92,10 @@ def test_learner_choices_rows():
     (dict(search_episodes=0), "search_episodes must be"),
 ])
 def test_bad_input_is_named(kwargs, match):
+    fields = {"readings", "event_processes", "repair_factors", "metrics"}
+    grid = Grid(**{k: v for k, v in kwargs.items() if k in fields})
     with pytest.raises(ValueError, match=match):
-        landscape(**kwargs)
+        landscape(grid, **{k: v for k, v in kwargs.items() if k not in fields})
     if "readings" in kwargs:
         with pytest.raises(ValueError, match=match):
             learner_choices(**kwargs)

@@ -5,6 +5,7 @@ import pandas as pd
 import pytest
 
 from balking.studies import landscape_tables
+from balking.studies.landscape import Grid
 from balking.studies.landscape_tables import landscape_study
 
 ARGUMENTS = dict(readings=["literal"], event_processes=["autonomy"], repair_factors=[2.0],
@@ -15,6 +16,19 @@ CHANGED = dict(readings=["rates"], event_processes=["per-boat"], repair_factors=
                nq_counts_values=["queue"], metrics=["wait_time"], seeds=3, episodes=60,
                test_episodes=3, search_seeds=2, search_episodes=3, choice_readings=["rates"],
                noise=0.4)
+
+
+GRID_FIELDS = {"readings": "readings", "event_processes": "event_processes",
+               "repair_factors": "repair_factors", "nq_counts_values": "nq_counts",
+               "metrics": "metrics"}
+"""The arguments of the kept tables' inputs that `landscape_study` takes in its Grid, and
+the Grid's names of them."""
+
+
+def study(arguments: dict):
+    """`landscape_study` of `arguments` (the names of its kept inputs)."""
+    grid = Grid(**{GRID_FIELDS[k]: v for k, v in arguments.items() if k in GRID_FIELDS})
+    return landscape_study(grid, **{k: v for k, v in arguments.items() if k not in GRID_FIELDS})
 
 
 @pytest.fixture
@@ -33,9 +47,9 @@ def kept(monkeypatch):
 
 def test_every_argument_is_an_input_of_the_kept_tables(kept):
     assert set(CHANGED) == set(ARGUMENTS)
-    landscape_study(**ARGUMENTS)
+    study(ARGUMENTS)
     for name, value in CHANGED.items():
-        landscape_study(**(ARGUMENTS | {name: value}))
+        study(ARGUMENTS | {name: value})
     names = {name for name, _ in kept}
     assert names == {"landscape"}
     inputs = [i for _, i in kept]
@@ -44,11 +58,11 @@ def test_every_argument_is_an_input_of_the_kept_tables(kept):
 
 
 def test_the_claims_panels_name_the_claim_and_its_time_metric(kept):
-    claims = landscape_study(**ARGUMENTS)["claims"]
+    claims = study(ARGUMENTS)["claims"]
     assert claims.panel.tolist() == ["C1 idle", "C2", "C3 wait"]
 
 
 @pytest.mark.parametrize("search_seeds", [0, 1.5, "2"])
 def test_a_bad_search_seeds_is_refused(kept, search_seeds):
     with pytest.raises(ValueError, match="search_seeds"):
-        landscape_study(**(ARGUMENTS | {"search_seeds": search_seeds}))
+        study(ARGUMENTS | {"search_seeds": search_seeds})

@@ -107,6 +107,74 @@ def test_the_checks_above_are_able_to_fail():
     assert GRAPH["balking.store.paths"] == []
 
 
+MOST_PARAMETERS = 8
+"""The most parameters a function of the package takes (`self` and `cls` not counted);
+more are bundled into a named structure."""
+
+FLAT_ENTRY_POINTS = {
+    "balking.model.kernel.run": "the compiled episode loop: numba takes its arrays and "
+                                "rule flat, each a typed argument of one compiled signature",
+    "balking.model.kernel._request": "compiled and inlined into the loop: the event's state "
+                                     "passed as scalars that stay in registers",
+    "balking.exact.bounds._backward": "the compiled backward induction of the full model: "
+                                      "its state arrays and rates passed flat to numba",
+}
+"""The compiled functions allowed more than `MOST_PARAMETERS` parameters, each with why."""
+
+
+def parameter_counts(tree: ast.AST, module: str) -> dict[str, int]:
+    """Each function of `tree` (methods and nested functions too) by qualified name: how
+    many parameters it takes, `self` and `cls` aside."""
+    counts = {}
+
+    def visit(node, prefix):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                a = child.args
+                named = [x.arg for x in a.posonlyargs + a.args]
+                n = (len(named) + len(a.kwonlyargs) + (a.vararg is not None)
+                     + (a.kwarg is not None) - (named[:1] in (["self"], ["cls"])))
+                counts[f"{prefix}.{child.name}"] = n
+                visit(child, f"{prefix}.{child.name}")
+            elif isinstance(child, ast.ClassDef):
+                visit(child, f"{prefix}.{child.name}")
+            else:
+                visit(child, prefix)
+
+    visit(tree, module)
+    return counts
+
+
+PARAMETERS = {name: n for m, path in MODULES.items()
+              for name, n in parameter_counts(ast.parse(path.read_text(encoding="utf-8")),
+                                              m).items()}
+
+
+def test_no_function_takes_more_than_eight_parameters():
+    long = {f: n for f, n in PARAMETERS.items()
+            if n > MOST_PARAMETERS and f not in FLAT_ENTRY_POINTS}
+    assert not long, f"functions of more than {MOST_PARAMETERS} parameters: {long}"
+
+
+def test_every_flat_entry_point_exists_and_is_still_long():
+    """An entry point bundled since, or gone, leaves the list."""
+    short = {f: PARAMETERS.get(f) for f in FLAT_ENTRY_POINTS
+             if PARAMETERS.get(f, 0) <= MOST_PARAMETERS}
+    assert not short, f"entry points no longer over {MOST_PARAMETERS} parameters: {short}"
+
+
+def test_the_parameter_count_sees_methods_nested_functions_and_stars():
+    tree = ast.parse(textwrap.dedent("""
+        def f(a, b, /, c, *d, e, **g):
+            def inner(x): pass
+        class C:
+            def m(self, a): pass
+            @classmethod
+            def k(cls): pass
+    """))
+    assert parameter_counts(tree, "m") == {"m.f": 6, "m.f.inner": 1, "m.C.m": 1, "m.C.k": 0}
+
+
 BLOCKED = textwrap.dedent("""
     import importlib.abc, sys
     class Blocker(importlib.abc.MetaPathFinder):

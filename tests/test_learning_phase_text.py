@@ -29,8 +29,8 @@ def curve(ilo, ilu, tl):
 
 def convergence_words(converged, final):
     return text(convergence_text(levels(final), curve([1, 3, 4], [2, 2, 2], [0, 1, 2]),
-                                 {"IL-O": 10, "IL-U": 20, "TL": 30}, converged, 2, 300, 20, 50,
-                                 run="r"))
+                                 ({"IL-O": 10, "IL-U": 20, "TL": 30}, converged), 2, 300, 20,
+                                 50, run="r"))
 
 
 def test_convergence_text_applies_c5s_rules():

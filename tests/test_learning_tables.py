@@ -5,13 +5,13 @@ small enough to run (`tiny_study`)."""
 import numpy as np
 import pandas as pd
 import pytest
-from tiny_study import ARGUMENTS, tiny_study
+from tiny_study import ARGUMENTS, study_of, tiny_study
 
 from balking import AlwaysBalk, Scenario
 from balking.exact.optimal import queue_only, solve
 from balking.studies import learning as study
 from balking.studies import learning_tables
-from balking.studies.learning_tables import learning_study, references, stored_jobs
+from balking.studies.learning_tables import references, stored_jobs
 
 
 @pytest.fixture
@@ -104,10 +104,10 @@ def test_the_gaps_split_the_chosen_rows():
     ({"validation_seeds": 1}, "validation_seeds")])
 def test_learning_study_refuses_bad_arguments_before_running(kept, changes, match):
     with pytest.raises(ValueError, match=match):
-        learning_study(Scenario(), **(ARGUMENTS | changes))
+        study_of(Scenario(), ARGUMENTS | changes)
     assert kept == []
 
 
 def test_learning_study_refuses_a_schedule():
     with pytest.raises(TypeError, match="scenario"):
-        learning_study(Scenario().changed(10, mu=0.2), **ARGUMENTS)
+        study_of(Scenario().changed(10, mu=0.2), ARGUMENTS)

@@ -414,9 +414,10 @@ def test_a_policy_blind_to_the_tasks_gives_what_its_table_by_tasks_gives():
     table = _kernel.dense_table(by_tasks.size, 1, 0.0)
     table.Q[:, _kernel.JOIN] = by_tasks.reshape(-1)
     spec = _kernel.Spec(np.array([0, 7 * 6, 6, 1], np.int64), 0, 7, 0)
-    out, _ = runners._run(_kernel.environment(s), table, spec,
-                          _kernel.FIXED, np.zeros(200, np.int64), np.ones((200, 2)),
-                          streams(4, "test"), False, 0, lambda n: None)
+    out, _ = runners._run(_kernel.environment(s), runners._Decider(table, spec, _kernel.FIXED,
+                                                                   False, 0),
+                          np.zeros(200, np.int64), np.ones((200, 2)), streams(4, "test"),
+                          lambda n: None)
     assert np.array_equal(got[list(METRICS)].to_numpy(float), out)
 
 

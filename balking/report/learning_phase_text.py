@@ -39,9 +39,9 @@ def change_pm(table: pd.DataFrame, name: str, metric: str) -> str:
     return pm(table.loc[name, ("mean", metric)], table.loc[name, ("sem", metric)])
 
 
-def convergence_text(levels: pd.DataFrame, curve: pd.DataFrame, half: dict[str, int],
-                     converged: dict[str, int], seeds: int, episodes: int, window: int,
-                     last: int, run: str) -> str:
+def convergence_text(levels: pd.DataFrame, curve: pd.DataFrame,
+                     reached: tuple[dict[str, int], dict[str, int]], seeds: int, episodes: int,
+                     window: int, last: int, run: str) -> str:
     """The learners' final levels, their convergence episodes (C5's "much faster": IL-O's
     at most half TL's), IL-O against IL-U, and C5's "similar team reward" (within 5 %).
 
@@ -51,8 +51,9 @@ def convergence_text(levels: pd.DataFrame, curve: pd.DataFrame, half: dict[str, 
         `final_levels` indexed by model.
     curve : pandas.DataFrame
         `learning_curve` by policy (policy, episode, mean).
-    half, converged : dict of str to int
-        `convergence` at shares 0.5 and 0.95.
+    reached : tuple of two dicts of str to int
+        `convergence` at shares 0.5 and 0.95: the episode by which each learner's curve
+        makes half, and 95 %, of its rise.
     seeds, episodes, window, last : int
         The run's seeds, learning episodes, smoothing window and final episodes.
     run : str
@@ -66,8 +67,9 @@ def convergence_text(levels: pd.DataFrame, curve: pd.DataFrame, half: dict[str, 
     Raises
     ------
     KeyError
-        If `levels`, `curve`, `half` or `converged` lacks a learner (TL, IL-U, IL-O).
+        If `levels`, `curve` or `reached` lacks a learner (TL, IL-U, IL-O).
     """
+    half, converged = reached
     speed = converged["IL-O"] / max(converged["TL"], 1)
     smooth = curve.pivot(index="episode", columns="policy", values="mean")
     behind = smooth.index[smooth["IL-O"] <= smooth["IL-U"]]

@@ -13,6 +13,7 @@ import hashlib
 import os
 from collections.abc import Iterable
 from dataclasses import fields
+from typing import NamedTuple
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -112,9 +113,22 @@ def _chunks(n: int, env, tick):
             tick(stop - start)
 
 
-def _run(env, table, spec, rule, phase, factors, rngs, learn: bool, first: int, tick):
+class _Decider(NamedTuple):
+    """What decides in `_run`: a table of `kernel.run`, the spec of its states, the rule,
+    whether it learns, and the learner's number of the first episode (0 for a fixed
+    policy)."""
+
+    table: object
+    spec: object
+    rule: object
+    learn: bool
+    first: int
+
+
+def _run(env, decider: _Decider, phase, factors, rngs, tick):
     """Episodes of a policy (see `kernel.run`), in chunks; returns their metrics and the
     table (a new one if a sparse table grew)."""
+    table, spec, rule, learn, first = decider
     sim = kernel.new_sim(env)
     out = np.empty((len(phase), len(kernel.METRICS)))
     key = np.zeros(table.keys.shape[1], np.int64)
@@ -126,8 +140,8 @@ def _run(env, table, spec, rule, phase, factors, rngs, learn: bool, first: int, 
 
 def _run_learner(env, learner: QLearner, table, phase, factors, rngs, learn: bool, tick):
     """A learner's episodes; the table grows in place of the old one."""
-    out, table.arrays = _run(env, table.arrays, table.spec, learner.rule, phase, factors, rngs,
-                             learn, table.episodes, tick)
+    decider = _Decider(table.arrays, table.spec, learner.rule, learn, table.episodes)
+    out, table.arrays = _run(env, decider, phase, factors, rngs, tick)
     return out
 
 
@@ -165,7 +179,8 @@ def run_fixed(env, join, phase, factors, rngs, tick=None):
     table = kernel.dense_table(join.size, 1, 0.0)
     table.Q[:, kernel.JOIN] = join.reshape(-1)
     spec = kernel.Spec(np.array([0, join.shape[1] * K, K * by_tasks, 1], np.int64), 0, T, 0)
-    return _run(env, table, spec, kernel.FIXED, phase, factors, rngs, False, 0, tick)[0]
+    return _run(env, _Decider(table, spec, kernel.FIXED, False, 0), phase, factors, rngs,
+                tick)[0]
 
 
 def train(scenario: Scenario | Schedule, learner: QLearner, episodes: int,

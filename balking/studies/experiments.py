@@ -124,6 +124,44 @@ def tagged(frame: pd.DataFrame, model: str, **columns) -> pd.DataFrame:
     return frame
 
 
+@dataclass(frozen=True)
+class Budget:
+    """What a study spends on each model: training episodes, the seeds (the replications)
+    and test episodes per seed, each checked when the budget is made.
+
+    Parameters
+    ----------
+    episodes : int, default 4000
+        Training episodes per seed, >= 1 (the paper's 4000).
+    seeds : int or iterable of int, default 30
+        Seeds (an int n: seeds 0 .. n - 1), kept as a tuple.
+    test_episodes : int, default 30
+        Test episodes per seed, >= 1 (the paper's 30).
+
+    Raises
+    ------
+    ValueError
+        If a field is out of its range.
+
+    Examples
+    --------
+    >>> Budget(100, 3, 5)
+    Budget(episodes=100, seeds=(0, 1, 2), test_episodes=5)
+    """
+
+    episodes: int = 4000
+    """Training episodes per seed."""
+    seeds: int | Iterable[int] = 30
+    """The seeds, a tuple once checked."""
+    test_episodes: int = 30
+    """Test episodes per seed."""
+
+    def __post_init__(self):
+        object.__setattr__(self, "episodes", _count("episodes", self.episodes))
+        object.__setattr__(self, "seeds", tuple(seed_list(self.seeds)))
+        object.__setattr__(self, "test_episodes", _count("test_episodes", self.test_episodes))
+
+
 @dataclass
 class Runs:
     """What `paper_runs` (or `test_phase` alone) produced for one scenario.
@@ -390,8 +428,7 @@ def noise_test(scenario: Scenario, learner: QLearner,
     return pd.concat(frames, ignore_index=True)
 
 
-def paper_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[int] = 30,
-               test_episodes: int = 30, at: int = 2150,
+def paper_runs(scenario: Scenario, budget: Budget = Budget(), at: int = 2150,
                mu_values: Iterable[float] = (0.37, 0.17),
                e1_shares: Iterable[float] = (1.0, 0.8, 0.5, 0.1, 0.0),
                noise_levels: Iterable[float] = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
@@ -404,14 +441,10 @@ def paper_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[i
     ----------
     scenario : Scenario
         The scenario.
-    episodes : int, default 4000
-        Training episodes, >= 1.
-    seeds : int or iterable of int, default 30
-        Seeds (an int n: seeds 0 .. n - 1), the replications.
-    test_episodes : int, default 30
-        Test episodes per seed, >= 1.
+    budget : Budget, default Budget()
+        Training episodes, seeds and test episodes per seed (the paper's 4000, 30, 30).
     at : int, default 2150
-        Episode of the rate and event-mix changes, in 1 .. episodes - 1.
+        Episode of the rate and event-mix changes, in 1 .. budget.episodes - 1.
     mu_values : iterable of float, default (0.37, 0.17)
         The new mu of `rate_change`.
     e1_shares : iterable of float, default (1.0, 0.8, 0.5, 0.1, 0.0)
@@ -434,8 +467,9 @@ def paper_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[i
         If another argument is out of its range, or the scenario has a single event type.
     """
     check_scenario(scenario)
-    episodes, test_episodes = _count("episodes", episodes), _count("test_episodes", test_episodes)
-    seeds, at = seed_list(seeds), _change_at(at, episodes)
+    require(isinstance(budget, Budget), "budget", "a Budget", budget)
+    episodes, seeds, test_episodes = budget.episodes, list(budget.seeds), budget.test_episodes
+    at = _change_at(at, episodes)
     mu_values = items_of("mu_values", mu_values, _rate)
     e1_shares = items_of("e1_shares", e1_shares, _share)
     e1_mix(scenario, e1_shares[0])  # refuses a scenario with a single event type
@@ -740,6 +774,6 @@ def _long_batch(scenario, learner, checkpoints, seeds, test_episodes, block):
     return curves, tests
 
 
-__all__ = ["Runs", "test_phase", "rate_change", "e1_mix", "mix_change",
+__all__ = ["Budget", "Runs", "test_phase", "rate_change", "e1_mix", "mix_change",
            "noise_test", "paper_runs", "per_seed", "seed_columns", "one_at_a_time", "one_at_a_time_settings",
            "long_training"]

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable
-from dataclasses import asdict, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -39,7 +39,7 @@ from ..agents.policies import AlwaysJoin
 from ..simulation.arguments import NOISE_SCALES, seed_list
 from ..simulation.runners import evaluate, train
 from ..model.scenario import EVENT_PROCESSES, NQ_CONVENTIONS, RATE_RANGE, READING_TERMS, Scenario
-from ..model.checks import check_choice, check_int, check_real
+from ..model.checks import check_choice, check_int, check_real, require
 
 REPAIR_FACTORS = (1.0, 2.0, 4.0)
 """The repair factors of the landscape: no longer than a service, the default, twice it."""
@@ -49,6 +49,36 @@ CHOICES = ("reading", "event_process", "repair_factor", "nq_counts", "metric")
 
 LEARNER_CHOICES = {"ties": ("random", "join", "balk"), "successor": ("own", "after-action")}
 """The learners' settings `learner_choices` varies, default first."""
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The values of each open choice `landscape` crosses (checked by `landscape`).
+
+    Parameters
+    ----------
+    readings : iterable of str, default every reading of `READING_TERMS`
+        The reward's readings.
+    event_processes : iterable of str, default `EVENT_PROCESSES`
+        The event processes.
+    repair_factors : iterable of float, default `REPAIR_FACTORS`
+        The repair factors, each a finite rate.
+    nq_counts : iterable of str, default `NQ_CONVENTIONS`
+        What N_q counts.
+    metrics : iterable of str, default `SIZE_METRICS`
+        The times C1 and C3 compare.
+    """
+
+    readings: Iterable[str] = tuple(READING_TERMS)
+    """The reward's readings."""
+    event_processes: Iterable[str] = EVENT_PROCESSES
+    """The event processes."""
+    repair_factors: Iterable[float] = REPAIR_FACTORS
+    """The repair factors."""
+    nq_counts: Iterable[str] = NQ_CONVENTIONS
+    """What N_q counts."""
+    metrics: Iterable[str] = SIZE_METRICS
+    """The times C1 and C3 compare."""
 
 
 def learner_runs(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[int] = 30,
@@ -131,33 +161,21 @@ def _choices(name, values, allowed) -> list:
     return items_of(name, values, lambda n, v: check_choice(n, v, allowed))
 
 
-def landscape(readings: Iterable[str] = tuple(READING_TERMS),
-              event_processes: Iterable[str] = EVENT_PROCESSES,
-              repair_factors: Iterable[float] = REPAIR_FACTORS,
-              nq_counts: Iterable[str] = NQ_CONVENTIONS,
-              metrics: Iterable[str] = SIZE_METRICS, episodes: int = 4000,
+def landscape(grid: Grid = Grid(), episodes: int = 4000,
               seeds: int | Iterable[int] = 30, test_episodes: int = 30,
               search_seeds: int | Iterable[int] = SEARCH_SEEDS,
               search_episodes: int = SEARCH_EPISODES, executor=None
               ) -> dict[str, pd.DataFrame]:
-    """C1-C3 at every combination of the choices (`CHOICES`). C1's and C3's ceilings are
-    taken over the policies of every reading's runs (`pooled`). Jobs
+    """C1-C3 at every combination of the choices of `grid` (`CHOICES`). C1's and C3's
+    ceilings are taken over the policies of every reading's runs (`pooled`). Jobs
     (`balking.studies.jobs.run`, through `executor`: by default here, in order): the
     best rules of each (event process, repair factor, N_q convention) and metric, then
     each such combination with every reading (one job, for the pooled ceilings).
 
     Parameters
     ----------
-    readings : iterable of str, default every reading of `READING_TERMS`
-        The reward's readings.
-    event_processes : iterable of str, default `EVENT_PROCESSES`
-        The event processes.
-    repair_factors : iterable of float, default `REPAIR_FACTORS`
-        The repair factors, each a finite rate.
-    nq_counts : iterable of str, default `NQ_CONVENTIONS`
-        What N_q counts.
-    metrics : iterable of str, default `SIZE_METRICS`
-        The times C1 and C3 compare.
+    grid : Grid, default Grid()
+        The values of each choice (its fields' names are those of the error messages).
     episodes : int, default 4000
         Training episodes, >= 1.
     seeds : int or iterable of int, default 30
@@ -185,12 +203,13 @@ def landscape(readings: Iterable[str] = tuple(READING_TERMS),
     ValueError
         If an argument is out of its range, or `search_seeds` share a seed with `seeds`.
     """
-    readings = _choices("readings", readings, tuple(READING_TERMS))
-    processes = _choices("event_processes", event_processes, EVENT_PROCESSES)
-    repairs = items_of("repair_factors", repair_factors, lambda n, v: check_real(
+    require(isinstance(grid, Grid), "grid", "a Grid", grid)
+    readings = _choices("readings", grid.readings, tuple(READING_TERMS))
+    processes = _choices("event_processes", grid.event_processes, EVENT_PROCESSES)
+    repairs = items_of("repair_factors", grid.repair_factors, lambda n, v: check_real(
         n, v, *RATE_RANGE, what="a repair factor"))
-    counts = _choices("nq_counts", nq_counts, NQ_CONVENTIONS)
-    metrics = _choices("metrics", metrics, SIZE_METRICS)
+    counts = _choices("nq_counts", grid.nq_counts, NQ_CONVENTIONS)
+    metrics = _choices("metrics", grid.metrics, SIZE_METRICS)
     for name, value in (("episodes", episodes), ("test_episodes", test_episodes),
                         ("search_episodes", search_episodes)):
         check_int(name, value, 1)
@@ -209,8 +228,7 @@ def landscape(readings: Iterable[str] = tuple(READING_TERMS),
     cells = run("landscape", _landscape_cell, [
         dict(base=base, readings=list(readings), rules=rules, metrics=metrics,
              where={"event_process": process, "repair_factor": repair, "nq_counts": count},
-             episodes=episodes, seeds=seeds, test_episodes=test_episodes,
-             search_seeds=search_seeds, search_episodes=search_episodes)
+             budget=(episodes, seeds, test_episodes), search=(search_seeds, search_episodes))
         for base, rules, (process, repair, count) in zip(bases, timed, choices)], executor)
     claims = [row for rows, _ in cells for row in rows]
     exacts = [table for _, tables in cells for table in tables]
@@ -218,11 +236,13 @@ def landscape(readings: Iterable[str] = tuple(READING_TERMS),
             "exact": pd.concat(exacts, ignore_index=True) if exacts else pd.DataFrame()}
 
 
-def _landscape_cell(base, readings, rules, metrics, where, episodes, seeds, test_episodes,
-                    search_seeds, search_episodes):
+def _landscape_cell(base, readings, rules, metrics, where, budget, search):
     """A job of `landscape`: the size claims at one combination of the event process,
     repair factor and N_q convention (`where`), under every reading, beside the best
-    `rules` of that combination: (the claims' rows, the exact tables with the choices)."""
+    `rules` of that combination, the learners trained and tested on `budget` (episodes,
+    seeds, test episodes), the rules tested on `search` (seeds, episodes): (the claims'
+    rows, the exact tables with the choices)."""
+    (episodes, seeds, test_episodes), (search_seeds, search_episodes) = budget, search
     cell = {}
     for reading in readings:
         s = replace(base, reading=reading)
@@ -305,5 +325,5 @@ def learner_choices(readings: Iterable[str] = ("literal", "rates"), episodes: in
     return pd.DataFrame(rows)
 
 
-__all__ = ["REPAIR_FACTORS", "CHOICES", "LEARNER_CHOICES", "learner_runs", "landscape",
+__all__ = ["REPAIR_FACTORS", "CHOICES", "LEARNER_CHOICES", "Grid", "learner_runs", "landscape",
            "learner_choices"]

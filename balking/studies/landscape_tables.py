@@ -11,18 +11,16 @@ from collections.abc import Iterable
 import numpy as np
 import pandas as pd
 
-from ..model.checks import check_int
+from ..model.checks import check_int, require
 from ..store import cache
-from .landscape import landscape, learner_choices
+from .landscape import Grid, landscape, learner_choices
 
 SEARCH_FIRST = 1000
 """The first of the search seeds: seeds from 1000 on are none of the training seeds
 (0 .. seeds - 1)."""
 
 
-def landscape_study(readings: Iterable[str], event_processes: Iterable[str],
-                    repair_factors: Iterable[float], nq_counts_values: Iterable[str],
-                    metrics: Iterable[str], seeds: int = 30, episodes: int = 4000,
+def landscape_study(grid: Grid, seeds: int = 30, episodes: int = 4000,
                     test_episodes: int = 30, search_seeds: int = 10, search_episodes: int = 40,
                     choice_readings: Iterable[str] = ("literal", "rates"), noise: float = 0.5
                     ) -> dict[str, pd.DataFrame]:
@@ -31,9 +29,8 @@ def landscape_study(readings: Iterable[str], event_processes: Iterable[str],
 
     Parameters
     ----------
-    readings, event_processes, repair_factors, nq_counts_values, metrics
-        The values of each choice (`landscape`'s readings, event_processes,
-        repair_factors, nq_counts and metrics).
+    grid : Grid
+        The values of each choice, as `landscape` takes them.
     seeds, episodes, test_episodes
         Training seeds (0 .. seeds - 1), learning episodes per seed and greedy test
         episodes per seed.
@@ -58,10 +55,12 @@ def landscape_study(readings: Iterable[str], event_processes: Iterable[str],
     ValueError
         If an argument is not one `landscape` or `learner_choices` accepts.
     """
+    require(isinstance(grid, Grid), "grid", "a Grid", grid)
     search_seeds = check_int("search_seeds", search_seeds, 1)
-    inputs = {"readings": list(readings), "event_processes": list(event_processes),
-              "repair_factors": list(repair_factors), "nq_counts_values": list(nq_counts_values),
-              "metrics": list(metrics), "seeds": seeds, "episodes": episodes,
+    inputs = {"readings": list(grid.readings), "event_processes": list(grid.event_processes),
+              "repair_factors": list(grid.repair_factors),
+              "nq_counts_values": list(grid.nq_counts), "metrics": list(grid.metrics),
+              "seeds": seeds, "episodes": episodes,
               "test_episodes": test_episodes, "search_seeds": search_seeds,
               "search_episodes": search_episodes, "choice_readings": list(choice_readings),
               "noise": noise}
@@ -69,9 +68,9 @@ def landscape_study(readings: Iterable[str], event_processes: Iterable[str],
                   search_episodes=search_episodes)
 
     def compute():
-        tables = landscape(inputs["readings"], inputs["event_processes"],
-                           inputs["repair_factors"], inputs["nq_counts_values"],
-                           inputs["metrics"], episodes, seeds, test_episodes, **search)
+        tables = landscape(Grid(inputs["readings"], inputs["event_processes"],
+                                inputs["repair_factors"], inputs["nq_counts_values"],
+                                inputs["metrics"]), episodes, seeds, test_episodes, **search)
         tables["choices"] = learner_choices(inputs["choice_readings"], episodes, seeds,
                                             test_episodes, noise, **search)
         return tables

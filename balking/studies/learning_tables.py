@@ -14,7 +14,7 @@ never read as current. It returns a `LearningStudy` with the tables the notebook
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 
 import pandas as pd
 
@@ -247,18 +247,59 @@ class LearningStudy:
         return (problem, learner, row["setting"], row["episodes"])
 
 
+@dataclass(frozen=True)
+class StudyPlan:
+    """How long the learning study trains, on how many seeds, and how it finds its
+    references (checked by `learning_study`).
+
+    Parameters
+    ----------
+    checkpoints, long_checkpoints : iterable of int
+        Increasing training lengths of the grid and of the long runs; `checkpoints` must
+        hold `PAPER_EPISODES`, every long checkpoint exceed the grid's last.
+    tl_full_max : int, default 100000
+        Most training episodes of TL on the full problem (at least the grid's last).
+    seeds, test_episodes, per_decade : int, default 20, 100, 10
+        As in `balking.studies.learning.run_jobs`.
+    search_seeds, search_episodes, validation_episodes : int, default 20, 50, 100
+        As in `balking.studies.learning.best_known`.
+    validation_seeds : int, default 30
+        How many validation seeds, from `VALIDATION_FIRST` on.
+    learners : iterable of str, optional
+        The learners (default the registry's learners of the study "learning study": TL,
+        IL-U, IL-O).
+    """
+
+    checkpoints: Iterable[int] = (1000, 4000, 10000, 40000)
+    """The grid's training lengths."""
+    long_checkpoints: Iterable[int] = (100000, 400000)
+    """The long runs' training lengths beyond the grid's."""
+    tl_full_max: int = 100000
+    """Most training episodes of TL on the full problem."""
+    seeds: int | Iterable[int] = 20
+    """The training seeds."""
+    test_episodes: int = 100
+    """Test episodes per seed at each checkpoint."""
+    per_decade: int = 10
+    """Bins of the learning curve per decade of episodes."""
+    search_seeds: int = 20
+    """Seeds of the search for the full problem's best known fixed policy."""
+    search_episodes: int = 50
+    """Test episodes per search seed."""
+    validation_seeds: int = 30
+    """How many validation seeds of the best known policy."""
+    validation_episodes: int = 100
+    """Test episodes per validation seed."""
+    learners: Iterable[str] | None = None
+    """The learners; None: the registry's of the study."""
+
+
 def learning_study(scenario: Scenario, settings: Iterable[str],
-                   checkpoints: Iterable[int] = (1000, 4000, 10000, 40000),
-                   long_checkpoints: Iterable[int] = (100000, 400000),
-                   tl_full_max: int = 100000, seeds: int | Iterable[int] = 20,
-                   test_episodes: int = 100, per_decade: int = 10, search_seeds: int = 20,
-                   search_episodes: int = 50, validation_seeds: int = 30,
-                   validation_episodes: int = 100,
-                   learners: Iterable[str] | None = None) -> LearningStudy:
+                   plan: StudyPlan = StudyPlan()) -> LearningStudy:
     """The learning study: every learner under every setting of the grid to
-    `checkpoints`, then the paper's and the best setting of each (problem, learner) to
-    `long_checkpoints` (TL on the full problem only to `tl_full_max`), against the
-    references.
+    `plan.checkpoints`, then the paper's and the best setting of each (problem, learner)
+    to `plan.long_checkpoints` (TL on the full problem only to `plan.tl_full_max`),
+    against the references.
 
     Parameters
     ----------
@@ -266,20 +307,9 @@ def learning_study(scenario: Scenario, settings: Iterable[str],
         The full problem.
     settings : iterable of str
         Names of `balking.studies.learning.SETTINGS`; must hold "paper".
-    checkpoints, long_checkpoints : iterable of int
-        Increasing training lengths of the grid and of the long runs; `checkpoints` must
-        hold `PAPER_EPISODES`, every long checkpoint exceed the grid's last.
-    tl_full_max : int
-        Most training episodes of TL on the full problem (at least the grid's last).
-    seeds, test_episodes, per_decade
-        As in `run_jobs`.
-    search_seeds, search_episodes, validation_episodes
-        As in `best_known`.
-    validation_seeds : int
-        How many validation seeds, from `VALIDATION_FIRST` on.
-    learners : iterable of str, optional
-        The learners (default the registry's learners of the study "learning study": TL,
-        IL-U, IL-O).
+    plan : StudyPlan, default StudyPlan()
+        The lengths, seeds and references' budget (its fields' names are those of the
+        error messages).
 
     Returns
     -------
@@ -291,6 +321,10 @@ def learning_study(scenario: Scenario, settings: Iterable[str],
         If a setting is unknown or "paper" missing, the checkpoints break their rules, or
         an argument is out of range.
     """
+    require(isinstance(plan, StudyPlan), "plan", "a StudyPlan", plan)
+    (checkpoints, long_checkpoints, tl_full_max, seeds, test_episodes, per_decade,
+     search_seeds, search_episodes, validation_seeds, validation_episodes,
+     learners) = (getattr(plan, f.name) for f in fields(plan))
     check_scenario(scenario)
     names = list(settings)
     for i, s in enumerate(names):
@@ -342,5 +376,5 @@ def learning_study(scenario: Scenario, settings: Iterable[str],
     return out
 
 
-__all__ = ["VALIDATION_FIRST", "references", "stored_jobs",
+__all__ = ["VALIDATION_FIRST", "StudyPlan", "references", "stored_jobs",
            "LearningStudy", "learning_study"]
