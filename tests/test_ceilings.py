@@ -14,7 +14,7 @@ from balking import (AlwaysJoin, NaorPolicy, Scenario, TaskThresholdPolicy, Thre
 from balking.studies.ceilings import (best_rules, exact, exact_claims, rule_name, search_levels,
                               with_best_rules)
 from balking.studies.claims import c1
-from balking.studies.experiments import Runs, tagged
+from balking.studies.experiments import Runs, tag
 from balking.exact.optimal import policy_value, queue_only, solve
 
 
@@ -42,7 +42,7 @@ def test_free_balks_are_the_least_idle_rules():
 
 
 def fifo_runs(s, seeds=(0, 1, 2), episodes=8):
-    test = tagged(evaluate(s, AlwaysJoin(), episodes, list(seeds)), "FIFO")
+    test = tag(evaluate(s, AlwaysJoin(), episodes, list(seeds)), "FIFO")
     return Runs(s, None, test)
 
 

@@ -10,7 +10,7 @@ from balking import AlwaysJoin, Scenario
 from balking.studies.claims import (CLAIMS, COLUMNS, VERDICTS, c1, c2, c3, c4, c5, c6, c7,
                                     c8, c9, c10, c11, claims_table, size_verdict)
 from balking.studies.sensitivity import HEADLINES, headline, headline_sensitivity
-from balking.studies.size_limits import exact_reference, pooled
+from balking.studies.size_limits import exact_reference, pool
 from balking.studies.stats import bootstrap, convergence_episode
 from balking.exact.bounds import bound, full_policy_value
 from balking.store.paths import ROOT
@@ -205,21 +205,21 @@ def test_c1_upper_bound_against_fifo_valued_exactly():
 
 
 def test_time_ceilings_take_every_readings_policies():
-    """`pooled`: a policy of the other reading's runs of the same dynamics is a candidate of
+    """`pool`: a policy of the other reading's runs of the same dynamics is a candidate of
     C1's ceiling (named with its reading), SJF is not; C2 keeps its own runs."""
     literal = runs_of(episodes_frame({**BASE, "IL-O": (-90.0, 60.0)}))
     rates = runs_of(episodes_frame({**BASE, "IL-O": (-95.0, 40.0)}, seed=1),
                     scenario=replace(FREE, reading="rates"))
     by_reading = {"literal": literal, "rates": rates}
-    c1s = {r: c1(pooled(by_reading, r)) for r in by_reading}
+    c1s = {r: c1(pool(by_reading, r)) for r in by_reading}
     assert c1s["literal"].ceiling_policy == "IL-O [rates]"
     assert c1s["rates"].ceiling_policy == "IL-O"
     assert c1s["literal"].ceiling == pytest.approx(60.0) == c1s["rates"].ceiling
     assert c1(literal).ceiling == pytest.approx(40.0) and c2(literal).ceiling_policy == "IL-O"
-    models = set(pooled({"literal": literal, "rates": rates}, "literal").test.model)
+    models = set(pool({"literal": literal, "rates": rates}, "literal").test.model)
     assert "SJF [rates]" not in models and "FIFO [rates]" in models
     other = runs_of(literal.test, scenario=replace(FREE, repair_factor=4.0))
-    assert set(pooled({"literal": literal, "rates": other}, "literal").test.model) == set(
+    assert set(pool({"literal": literal, "rates": other}, "literal").test.model) == set(
         literal.test.model)
 
 
@@ -565,8 +565,23 @@ def test_the_names_the_claims_still_use_import_from_them_without_a_warning():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         from balking.studies.claims import (bootstrap, ceiling, convergence_episode,
-                                            exact_reference, percent_gain, pooled)
+                                            exact_reference, percent_gain)
     assert (bootstrap, convergence_episode, percent_gain) == (
         stats.bootstrap, stats.convergence_episode, stats.percent_gain)
-    assert (ceiling, exact_reference, pooled) == (
-        size_limits.ceiling, size_limits.exact_reference, size_limits.pooled)
+    assert (ceiling, exact_reference) == (size_limits.ceiling, size_limits.exact_reference)
+
+
+@pytest.mark.parametrize("module, old, new", [
+    ("balking.studies.size_limits", "pooled", "pool"),
+    ("balking.studies.claims", "pooled", "pool"),
+    ("balking.studies.experiments", "tagged", "tag"),
+    ("balking.studies.learning", "merged", "merge"),
+    ("balking.report.learning_text", "described", "describe")])
+def test_the_renamed_actions_keep_their_old_names_for_a_release(module, old, new):
+    import importlib
+
+    found = importlib.import_module(module)
+    with pytest.warns(DeprecationWarning, match=f"{module}.{old} is deprecated.*use .*{new}"):
+        alias = getattr(found, old)
+    home = {"balking.studies.claims": "balking.studies.size_limits"}.get(module, module)
+    assert alias is getattr(importlib.import_module(home), new)

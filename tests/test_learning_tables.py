@@ -68,7 +68,7 @@ def test_the_references_are_the_exact_optimum_and_the_best_known_policy():
 
 def test_the_table_summarises_the_grid_and_the_long_runs():
     s = tiny_study()
-    tests = study.merged(s.grid["tests"], s.long["tests"])
+    tests = study.merge(s.grid["tests"], s.long["tests"])
     pd.testing.assert_frame_equal(s.tests, tests)
     grid_settings = {n: study.SETTINGS[n] for n in ARGUMENTS["settings"]}
     pd.testing.assert_frame_equal(s.table, study.summary(tests, s.reference, grid_settings))

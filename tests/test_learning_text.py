@@ -5,14 +5,14 @@ import re
 
 from tiny_study import ARGUMENTS, tiny_study
 
-from balking.report.learning_text import (conclusion_text, described, gaps_text, ordering_text,
+from balking.report.learning_text import (conclusion_text, describe, gaps_text, ordering_text,
                                           r, settings_text, setup_text)
 from balking.studies import learning as study
 
 
-def test_described_and_r_write_settings_and_numbers():
-    assert described("paper") == "the paper's rule"
-    assert described("visits-0.8") == "step = visits, omega = 0.8"
+def test_describe_and_r_write_settings_and_numbers():
+    assert describe("paper") == "the paper's rule"
+    assert describe("visits-0.8") == "step = visits, omega = 0.8"
     assert r(-0.04) == "-0.0" and r(2.345, 2) == "2.35" and r(7.0, 0) == "7"
 
 

@@ -172,7 +172,7 @@ def test_merged_keeps_the_first_run_of_a_checkpoint():
     first = pd.DataFrame([key | {"episodes": 1000, "seed": 0, "x": 1.0}])
     then = pd.DataFrame([key | {"episodes": 1000, "seed": 0, "x": 2.0},
                          key | {"episodes": 5000, "seed": 0, "x": 3.0}])
-    assert list(study.merged(first, then).x) == [1.0, 3.0]
+    assert list(study.merge(first, then).x) == [1.0, 3.0]
 
 
 def seed_tests():

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import pandas as pd
 
+from ..model.deprecation import deprecated
 from ..studies import learning as study
 from ..studies.learning_tables import LearningStudy
 
@@ -42,7 +43,7 @@ def r(x: float, digits: int = 1) -> str:
     return f"{x:.{digits}f}"
 
 
-def described(setting: str) -> str:
+def describe(setting: str) -> str:
     """A setting's changes to the paper's rule, as the text shows them.
 
     Parameters
@@ -63,7 +64,7 @@ def described(setting: str) -> str:
 
     Example
     -------
-    >>> described("paper")
+    >>> describe("paper")
     "the paper's rule"
     """
     return ", ".join(f"{k} = {v}" for k, v in study.SETTINGS[setting].items()) or "the paper's rule"
@@ -106,7 +107,7 @@ def setup_text(settings: list[str], checkpoints: list[int], long_checkpoints: li
         Markdown, with a table of the settings.
     """
     paper_rule = study.rule({})
-    grid_lines = "\n".join(f"| `{name}` | {described(name)} |" for name in settings)
+    grid_lines = "\n".join(f"| `{name}` | {describe(name)} |" for name in settings)
     return f'''
 **What runs.** {seeds} training seeds per learner, setting and problem; after each of
 {checkpoints} training episodes every learner is tested greedily (no exploration, no
@@ -417,5 +418,8 @@ parameters give other numbers. The claims table (`05_claims`) stays on the paper
 """
 
 
-__all__ = ["PROBLEM_NAMES", "REFERENCE_NAMES", "r", "described", "setup_text",
+__getattr__ = deprecated(__name__, {"described": ("balking.report.learning_text.describe",
+                                                   lambda: describe)})
+
+__all__ = ["PROBLEM_NAMES", "REFERENCE_NAMES", "r", "describe", "setup_text",
            "settings_text", "gaps_text", "ordering_text", "conclusion_text"]

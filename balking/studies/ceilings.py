@@ -33,7 +33,7 @@ import numpy as np
 import pandas as pd
 
 from .claims import SIZE_METRICS, c1, c2, c3
-from .experiments import Runs, tagged, per_seed
+from .experiments import Runs, tag, per_seed
 from .jobs import run
 from ..exact.optimal import policy_value, queue_only, solve
 from ..agents.policies import AlwaysJoin, Policy, TaskThresholdPolicy, ThresholdPolicy
@@ -224,7 +224,7 @@ def with_best_rules(runs: Runs, objectives: Iterable[str] = ("team_reward", "idl
 
 def _rule_test(scenario, policy, name, episodes, seeds) -> pd.DataFrame:
     """A job of `with_best_rules`: a rule's test phase, as model `name`."""
-    return tagged(evaluate(scenario, policy, episodes, seeds), name)
+    return tag(evaluate(scenario, policy, episodes, seeds), name)
 
 
 def exact(scenario: Scenario) -> pd.DataFrame:

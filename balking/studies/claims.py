@@ -20,7 +20,7 @@ Ceilings and upper bounds. A size claim (C1-C3) is read against the best value o
 statistic that a policy of its runs reaches (`balking.studies.size_limits.ceiling`) and
 the best that any policy can reach in expectation
 (`balking.studies.size_limits.upper_bound`); C1's and C3's ceilings take the policies of
-every reading's runs of the same dynamics (`balking.studies.size_limits.pooled`), since
+every reading's runs of the same dynamics (`balking.studies.size_limits.pool`), since
 no reading changes a time.
 
 Statistics: the seeds are the independent replications. Each seed's episodes are averaged
@@ -42,7 +42,7 @@ from ..model.checks import check_choice
 from ..model.deprecation import deprecated
 from . import sensitivity, size_limits, stats
 from .experiments import Runs, seed_columns
-from .size_limits import ceiling, exact_reference, pooled, upper_bound
+from .size_limits import ceiling, exact_reference, pool, upper_bound
 from .stats import (apply_statistic, bootstrap, convergence_episode, first_crossing,
                     moving_average, percent_decrease, percent_gain)
 
@@ -614,12 +614,12 @@ COLUMNS = ["claim", "statement", "reading", "paper", "measured", "ci_low", "ci_h
            "upper_bound_low", "upper_bound_high", "bound_method", "verdict", "note"]
 
 TIME_CLAIMS = ("C1", "C3")
-"""The size claims on a time, whose ceilings take the policies of every reading (`pooled`)."""
+"""The size claims on a time, whose ceilings take the policies of every reading (`pool`)."""
 
 
 def claims_table(runs_by_reading: dict[str, Runs]) -> pd.DataFrame:
     """Every claim for every reading's runs: one row per (claim, reading); C1's and C3's
-    ceilings over the policies of every reading (`pooled`).
+    ceilings over the policies of every reading (`pool`).
 
     Parameters
     ----------
@@ -646,18 +646,19 @@ def claims_table(runs_by_reading: dict[str, Runs]) -> pd.DataFrame:
     for claim, measure in CLAIMS.items():
         for reading, runs in runs_by_reading.items():
             if claim in TIME_CLAIMS:
-                runs = pooled(runs_by_reading, reading)
+                runs = pool(runs_by_reading, reading)
             row = asdict(measure(runs))
             rows.append({**row, "statement": STATEMENTS[claim], "reading": reading})
     return pd.DataFrame(rows)[COLUMNS]
 
 
 __getattr__ = deprecated(__name__, {
-    name: (f"{module.__name__}.{name}", lambda module=module, name=name: getattr(module, name))
-    for module, names in ((stats, ("LEVEL",)), (size_limits, ("CEILING_EXCLUDED",)),
-                          (sensitivity, ("HEADLINES", "headline", "factor_label",
-                                         "headline_sensitivity")))
-    for name in names})
+    name: (f"{module.__name__}.{new}", lambda module=module, new=new: getattr(module, new))
+    for module, names in ((stats, {"LEVEL": "LEVEL"}),
+                          (size_limits, {"CEILING_EXCLUDED": "CEILING_EXCLUDED", "pooled": "pool"}),
+                          (sensitivity, {n: n for n in ("HEADLINES", "headline", "factor_label",
+                                                        "headline_sensitivity")}))
+    for name, new in names.items()})
 
 __all__ = ["VERDICTS", "SIZE_METRICS", "STATEMENTS", "Claim", "size_verdict", "TIME_CLAIMS",
            "CLAIMS", "claims_table", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "c8", "c9",

@@ -27,9 +27,10 @@ from .stats import check_frame, column_list
 from ..model.checks import check_choice, check_int, check_real, require
 from ..model.deprecation import deprecated
 
-__getattr__ = deprecated(__name__, {"LEARNERS": (
-    "balking.agents.registry (names(learns=True), model(name).factory)",
-    lambda: {n: registry.model(n).factory for n in registry.names(learns=True)})})
+__getattr__ = deprecated(__name__, {
+    "LEARNERS": ("balking.agents.registry (names(learns=True), model(name).factory)",
+                 lambda: {n: registry.model(n).factory for n in registry.names(learns=True)}),
+    "tagged": ("balking.studies.experiments.tag", lambda: tag)})
 
 
 def items_of(name: str, values, check: Callable) -> list:
@@ -101,7 +102,7 @@ def _learner_names(learners) -> list[str]:
     return names
 
 
-def tagged(frame: pd.DataFrame, model: str, **columns) -> pd.DataFrame:
+def tag(frame: pd.DataFrame, model: str, **columns) -> pd.DataFrame:
     """`frame` (a runner's table) without its policy column, `model` and `columns` in front.
 
     Parameters
@@ -248,12 +249,12 @@ def test_phase(scenario: Scenario, episodes: int = 4000, seeds: int | Iterable[i
     trained, training, test = {}, [], []
     for name in learners:
         s, learner = registry.model(name).build(scenario)
-        training.append(tagged(train(s, learner, episodes, seeds), name))
-        test.append(tagged(evaluate(s, learner, test_episodes), name))
+        training.append(tag(train(s, learner, episodes, seeds), name))
+        test.append(tag(evaluate(s, learner, test_episodes), name))
         trained[name] = learner
     for name in registry.names(registry.TEST_PHASE, learns=False, paper=None if extras else True):
         s, policy = registry.model(name).build(scenario)
-        test.append(tagged(evaluate(s, policy, test_episodes, seeds), name))
+        test.append(tag(evaluate(s, policy, test_episodes, seeds), name))
     return Runs(scenario, pd.concat(training, ignore_index=True),
                 pd.concat(test, ignore_index=True), trained)
 
@@ -294,7 +295,7 @@ def rate_change(scenario: Scenario, values: Iterable[float] = (0.37, 0.17), at: 
     episodes, seeds = _count("episodes", episodes), seed_list(seeds)
     at = _change_at(at, episodes)
     schedules = [(mu, scenario.changed(at, mu=mu)) for mu in items_of("values", values, _rate)]
-    return pd.concat([tagged(train(schedule, registry.model("IL-O").factory(), episodes, seeds),
+    return pd.concat([tag(train(schedule, registry.model("IL-O").factory(), episodes, seeds),
                               "IL-O", mu_after=mu) for mu, schedule in schedules],
                      ignore_index=True)
 
@@ -373,7 +374,7 @@ def mix_change(scenario: Scenario, shares: Iterable[float] = (1.0, 0.8, 0.5, 0.1
     at = _change_at(at, episodes)
     schedules = [(p, scenario.changed(at, event_mix=e1_mix(scenario, p)))
                  for p in items_of("shares", shares, _share)]
-    return pd.concat([tagged(train(schedule, registry.model("IL-O").factory(), episodes, seeds),
+    return pd.concat([tag(train(schedule, registry.model("IL-O").factory(), episodes, seeds),
                               "IL-O", e1_share=p) for p, schedule in schedules],
                      ignore_index=True)
 
@@ -421,9 +422,9 @@ def noise_test(scenario: Scenario, learner: QLearner,
     fifo, join = registry.model("FIFO").build(scenario)
     frames = []
     for a in levels:
-        frames.append(tagged(evaluate(scenario, learner, test_episodes, noise=a,
+        frames.append(tag(evaluate(scenario, learner, test_episodes, noise=a,
                                        noise_scale=noise_scale), learner.name, noise=float(a)))
-        frames.append(tagged(evaluate(fifo, join, test_episodes, seeds, noise=a,
+        frames.append(tag(evaluate(fifo, join, test_episodes, seeds, noise=a,
                                        noise_scale=noise_scale), "FIFO", noise=float(a)))
     return pd.concat(frames, ignore_index=True)
 
@@ -769,7 +770,7 @@ def _long_batch(scenario, learner, checkpoints, seeds, test_episodes, block):
         frame["block_start"] = frame["episode"] // block * block
         curves.append(frame.groupby(["seed", "block_start"])[
             ["team_reward", "idle_time"]].sum().reset_index())
-        tests.append(tagged(evaluate(scenario, trained, test_episodes), learner,
+        tests.append(tag(evaluate(scenario, trained, test_episodes), learner,
                              trained_episodes=n))
     return curves, tests
 

@@ -6,7 +6,7 @@ at each combination it trains IL-U and IL-O, runs them beside FIFO and the best 
 found for each objective (`balking.studies.ceilings.with_best_rules`), and measures C1-C3 with
 their ceilings, upper bounds and verdicts (`balking.studies.claims`). C1's and C3's
 ceilings take the policies of every reading's runs of the same combination
-(`balking.studies.size_limits.pooled`): a time does not depend on the reward's reading, so C1's
+(`balking.studies.size_limits.pool`): a time does not depend on the reward's reading, so C1's
 ceiling is one number per combination of the other choices. On each scenario's queue-only
 version (where the event process allows it) it also solves each objective exactly
 (`balking.studies.ceilings.exact`): how far the best threshold rule stays below the
@@ -30,8 +30,8 @@ import pandas as pd
 
 from .ceilings import SEARCH_EPISODES, SEARCH_SEEDS, SIZE_CLAIMS, best_rules, exact, with_best_rules
 from .claims import SIZE_METRICS, c1, c2, c3, c10
-from .size_limits import pooled
-from .experiments import Runs, items_of, tagged, noise_test, per_seed
+from .size_limits import pool
+from .experiments import Runs, items_of, tag, noise_test, per_seed
 from .jobs import run
 from ..agents.learners import IndependentLearners
 from ..exact.optimal import SOLVED_PROCESSES
@@ -130,10 +130,10 @@ def _learner_run(scenario, name, observe, episodes, seeds, test_episodes, settin
     """A job of `learner_runs`: FIFO's test (`observe` None: no learner), or an
     independent learner trained and tested."""
     if observe is None:
-        return tagged(evaluate(scenario, AlwaysJoin(), test_episodes, seeds), name), None
+        return tag(evaluate(scenario, AlwaysJoin(), test_episodes, seeds), name), None
     learner = IndependentLearners(observe_queue=observe, **settings)
     train(scenario, learner, episodes, seeds)
-    return tagged(evaluate(scenario, learner, test_episodes), name), learner
+    return tag(evaluate(scenario, learner, test_episodes), name), learner
 
 
 def _gaps(table: pd.DataFrame | None, runs: Runs, metric: str) -> dict[str, float]:
@@ -152,7 +152,7 @@ def _gaps(table: pd.DataFrame | None, runs: Runs, metric: str) -> dict[str, floa
 
 
 def _claim_rows(runs: Runs, timed: Runs, metric: str, gaps: dict, where: dict) -> list[dict]:
-    """C1-C3 of `runs`, C1's and C3's ceilings over the policies of `timed` (`pooled`)."""
+    """C1-C3 of `runs`, C1's and C3's ceilings over the policies of `timed` (`pool`)."""
     return [{**where, "metric": metric, **asdict(claim), "ceiling_gap": gaps[claim.claim]}
             for claim in (c1(timed, metric), c2(runs), c3(timed, metric))]
 
@@ -167,7 +167,7 @@ def landscape(grid: Grid = Grid(), episodes: int = 4000,
               search_episodes: int = SEARCH_EPISODES, executor=None
               ) -> dict[str, pd.DataFrame]:
     """C1-C3 at every combination of the choices of `grid` (`CHOICES`). C1's and C3's
-    ceilings are taken over the policies of every reading's runs (`pooled`). Jobs
+    ceilings are taken over the policies of every reading's runs (`pool`). Jobs
     (`balking.studies.jobs.run`, through `executor`: by default here, in order): the
     best rules of each (event process, repair factor, N_q convention) and metric, then
     each such combination with every reading (one job, for the pooled ceilings).
@@ -253,7 +253,7 @@ def _landscape_cell(base, readings, rules, metrics, where, budget, search):
         cell[reading] = runs, table, at
     by_reading = {reading: runs for reading, (runs, _, _) in cell.items()}
     claims = [row for reading, (runs, table, at) in cell.items() for metric in metrics
-              for row in _claim_rows(runs, pooled(by_reading, reading), metric,
+              for row in _claim_rows(runs, pool(by_reading, reading), metric,
                                      _gaps(table, runs, metric), at)]
     return claims, [table.assign(**at) for runs, table, at in cell.values()
                     if table is not None]

@@ -36,6 +36,7 @@ import pandas as pd
 from scipy import stats
 
 from ..agents import registry
+from ..model.deprecation import deprecated
 from .jobs import run
 from ..agents.learners import IndependentLearners, QLearner
 from ..exact.optimal import policies_value, queue_only, solve
@@ -553,7 +554,7 @@ KEYS = ["problem", "learner", "setting", "episodes"]
 """What identifies a row of `summary`: a learner under a setting after some episodes."""
 
 
-def merged(first: pd.DataFrame, then: pd.DataFrame) -> pd.DataFrame:
+def merge(first: pd.DataFrame, then: pd.DataFrame) -> pd.DataFrame:
     """The tests of `first` and those of `then` at (problem, learner, setting, episodes)
     that `first` does not hold (a longer run repeats the shorter one's checkpoints).
 
@@ -1134,7 +1135,7 @@ def difference(tests: pd.DataFrame, a: tuple, b: tuple, metric: str = "team_rewa
     Parameters
     ----------
     tests : pandas.DataFrame
-        A tests table of `run_jobs` (or `merged`).
+        A tests table of `run_jobs` (or `merge`).
     a, b : tuple
         (problem, learner, setting, episodes), each.
     metric : str, default "team_reward"
@@ -1225,10 +1226,13 @@ def similar(diff: tuple[float, float, float], reference: float) -> bool:
     return bool(low <= 0 <= high or abs(point) <= 0.05 * abs(reference))
 
 
+__getattr__ = deprecated(__name__, {"merged": ("balking.studies.learning.merge",
+                                                lambda: merge)})
+
 __all__ = ["RULE_FIELDS", "SETTINGS", "PROBLEMS", "CHUNK", "CLASS_LIMIT", "Best",
            "PAPER_EPISODES", "Job", "KEYS", "CLASS_OF", "problems", "setting_name",
            "increasing", "rule", "learner", "bin_edges",
-           "train_to", "grid_jobs", "long_jobs", "run_jobs", "merged", "fraction", "gaps",
+           "train_to", "grid_jobs", "long_jobs", "run_jobs", "merge", "fraction", "gaps",
            "summary", "curve", "best_settings", "best_rows", "class_tables", "best_of",
            "representational_best", "threshold_tables", "exact_references", "best_known",
            "difference", "holds", "similar", "FIRST_BIN"]

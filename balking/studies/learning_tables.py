@@ -175,7 +175,7 @@ class LearningStudy:
     """The best setting of each (problem, learner) at the grid's last checkpoint."""
     long_jobs: list[study.Job]
     tests: pd.DataFrame
-    """The grid's and the long runs' tests per seed, merged (`merged`)."""
+    """The grid's and the long runs' tests per seed, merged (`balking.studies.learning.merge`)."""
     table: pd.DataFrame
     """`summary` of `tests` with each setting's rule."""
     well: pd.DataFrame
@@ -362,7 +362,7 @@ def learning_study(scenario: Scenario, settings: Iterable[str],
                                 {("full", "TL"): tl_full_max})
     long = stored_jobs("learning-study-long", scenario, long_jobs, grid_settings, seeds,
                        test_episodes, per_decade)
-    tests = study.merged(grid["tests"], long["tests"])
+    tests = study.merge(grid["tests"], long["tests"])
     table = study.summary(tests, reference, grid_settings)
     out = LearningStudy(learners, names, checkpoints, long_checkpoints, tl_full_max, exact,
                         search, reference, naor_value, grid, long, best, long_jobs, tests,

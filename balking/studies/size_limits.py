@@ -12,7 +12,7 @@ claim's (`ceiling`). It is a lower bound of the best any policy could do: how fa
 the optimum it may stay is measured on the queue-only problem
 (`balking.studies.ceilings.exact`). The idle and waiting times do not depend on the
 reward's reading: C1's and C3's ceilings take the policies of every reading's runs of the
-same dynamics (`pooled`), so that a time ceiling does not depend on which reading's runs
+same dynamics (`pool`), so that a time ceiling does not depend on which reading's runs
 found its policy.
 
 Upper bounds. The upper bound of a size claim is the claim's statistic of the best value
@@ -34,6 +34,7 @@ import pandas as pd
 
 from ..agents.policies import AlwaysJoin
 from ..exact.bounds import Bound, bound, exactly_solved, full_policy_value
+from ..model.deprecation import deprecated
 from ..model.scenario import READINGS, Scenario
 from .experiments import Runs, seed_columns
 from .stats import apply_statistic, bootstrap
@@ -146,7 +147,7 @@ def _dynamics(runs: Runs):
             tuple(sorted(test.seed.unique())), int(test.episode.max()))
 
 
-def pooled(runs_by_reading: dict[str, Runs], reading: str) -> Runs:
+def pool(runs_by_reading: dict[str, Runs], reading: str) -> Runs:
     """The runs of `reading`, their test phase joined by the policies of the other
     readings' runs of the same dynamics, named "<model> [<reading>]" (those of
     `CEILING_EXCLUDED` left out).
@@ -178,4 +179,6 @@ def pooled(runs_by_reading: dict[str, Runs], reading: str) -> Runs:
     return replace(own, test=pd.concat(frames, ignore_index=True))
 
 
-__all__ = ["CEILING_EXCLUDED", "ceiling", "upper_bound", "exact_reference", "pooled"]
+__getattr__ = deprecated(__name__, {"pooled": ("balking.studies.size_limits.pool", lambda: pool)})
+
+__all__ = ["CEILING_EXCLUDED", "ceiling", "upper_bound", "exact_reference", "pool"]
