@@ -1,1 +1,2 @@
-"""The deciders: fixed policies (`policies`) and the Q-learners (`learners`)."""
+"""The deciders: fixed policies (`policies`), the Q-learners (`learners`) and the
+registry of the models the studies run (`registry`)."""

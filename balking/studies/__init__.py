@@ -2,7 +2,8 @@
 the paper's experiments (`experiments`), Naor's analysis beside the model
 (`naor_checks`), the learning phase's summaries (`learning_phase`), the test phase's
 comparisons (`contrasts`), the noise test's tables (`noise_tables`), the claims
-(`claims`), their ceilings (`ceilings`) and the size claims on the queue-only problem
+(`claims`), what a size claim is read against (`size_limits`), their ceilings found by
+search (`ceilings`) and the size claims on the queue-only problem
 (`queue_only_claims`), the landscape of open choices (`landscape`, kept whole by
 `landscape_tables`), the sensitivity study's tables (`sensitivity`), the learning study
 (`learning`, run whole by `learning_tables`), what common random numbers buy (`crn`) and
