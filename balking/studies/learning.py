@@ -35,7 +35,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from .experiments import LEARNERS
+from ..agents import registry
+from ..model.deprecation import deprecated
 from .jobs import run
 from ..agents.learners import IndependentLearners, QLearner
 from ..exact.optimal import policies_value, queue_only, solve
@@ -210,7 +211,7 @@ def learner(name: str, setting: dict) -> QLearner:
     Parameters
     ----------
     name : str
-        A name of `balking.studies.experiments.LEARNERS`.
+        The name of a registered learner (`balking.agents.registry`).
     setting : dict
         `RULE_FIELDS` to values ({}: the paper's rule).
 
@@ -226,8 +227,8 @@ def learner(name: str, setting: dict) -> QLearner:
         If `name` is not a learner's name, or `setting` names a field outside
         `RULE_FIELDS` or a value a `QLearner` refuses.
     """
-    check_choice("learner", name, tuple(LEARNERS))
-    return replace(LEARNERS[name](), **_settings({"setting": setting})["setting"])
+    check_choice("learner", name, registry.names(learns=True))
+    return replace(registry.model(name).factory(), **_settings({"setting": setting})["setting"])
 
 
 def _checkpoints(checkpoints) -> list[int]:
@@ -309,7 +310,7 @@ def train_to(scenario: Scenario, name: str, setting: dict, checkpoints: Iterable
     scenario : Scenario
         The problem trained on.
     name : str
-        A name of `balking.studies.experiments.LEARNERS`.
+        The name of a registered learner (`balking.agents.registry`).
     setting : dict
         The learning rule (see `rule`).
     checkpoints : iterable of int
@@ -373,7 +374,7 @@ class Job:
     problem : str
         One of `PROBLEMS`.
     learner : str
-        A name of `balking.studies.experiments.LEARNERS`.
+        The name of a registered learner (`balking.agents.registry`).
     setting : str
         The name of a setting (a key of the settings `run_jobs` is given).
     checkpoints : tuple of int
@@ -527,7 +528,7 @@ def run_jobs(scenario: Scenario, jobs: Iterable[Job], settings: dict[str, dict],
              "a non-empty sequence of Job", jobs)
     for j in jobs:
         check_choice("job.problem", j.problem, PROBLEMS)
-        check_choice("job.learner", j.learner, tuple(LEARNERS))
+        check_choice("job.learner", j.learner, registry.names(learns=True))
         check_choice("job.setting", j.setting, tuple(settings))
         bin_edges(_checkpoints(j.checkpoints)[-1], per_decade)
     seeds, test_episodes = seed_list(seeds), check_int("test_episodes", test_episodes, 1)
@@ -553,7 +554,7 @@ KEYS = ["problem", "learner", "setting", "episodes"]
 """What identifies a row of `summary`: a learner under a setting after some episodes."""
 
 
-def merged(first: pd.DataFrame, then: pd.DataFrame) -> pd.DataFrame:
+def merge(first: pd.DataFrame, then: pd.DataFrame) -> pd.DataFrame:
     """The tests of `first` and those of `then` at (problem, learner, setting, episodes)
     that `first` does not hold (a longer run repeats the shorter one's checkpoints).
 
@@ -582,7 +583,7 @@ def merged(first: pd.DataFrame, then: pd.DataFrame) -> pd.DataFrame:
 
 
 def _names(names) -> list[str]:
-    return _labels("names", names, LEARNERS)
+    return _labels("names", names, registry.names(learns=True))
 
 
 def _mean_sem(x: pd.Series) -> tuple[float, float]:
@@ -1134,7 +1135,7 @@ def difference(tests: pd.DataFrame, a: tuple, b: tuple, metric: str = "team_rewa
     Parameters
     ----------
     tests : pandas.DataFrame
-        A tests table of `run_jobs` (or `merged`).
+        A tests table of `run_jobs` (or `merge`).
     a, b : tuple
         (problem, learner, setting, episodes), each.
     metric : str, default "team_reward"
@@ -1225,10 +1226,13 @@ def similar(diff: tuple[float, float, float], reference: float) -> bool:
     return bool(low <= 0 <= high or abs(point) <= 0.05 * abs(reference))
 
 
+__getattr__ = deprecated(__name__, {"merged": ("balking.studies.learning.merge",
+                                                lambda: merge)})
+
 __all__ = ["RULE_FIELDS", "SETTINGS", "PROBLEMS", "CHUNK", "CLASS_LIMIT", "Best",
            "PAPER_EPISODES", "Job", "KEYS", "CLASS_OF", "problems", "setting_name",
            "increasing", "rule", "learner", "bin_edges",
-           "train_to", "grid_jobs", "long_jobs", "run_jobs", "merged", "fraction", "gaps",
+           "train_to", "grid_jobs", "long_jobs", "run_jobs", "merge", "fraction", "gaps",
            "summary", "curve", "best_settings", "best_rows", "class_tables", "best_of",
            "representational_best", "threshold_tables", "exact_references", "best_known",
            "difference", "holds", "similar", "FIRST_BIN"]

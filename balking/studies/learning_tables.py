@@ -14,12 +14,14 @@ never read as current. It returns a `LearningStudy` with the tables the notebook
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 
 import pandas as pd
 
-from ..agents.policies import AlwaysJoin, NaorPolicy, Policy
+from ..agents import registry
+from ..agents.policies import Policy
 from ..model.checks import check_int, require
+from ..model.deprecation import deprecated
 from ..model.scenario import Scenario, check_scenario
 from ..simulation.arguments import seed_list
 from ..store import cache
@@ -29,11 +31,11 @@ VALIDATION_FIRST = 1000
 """The first of the validation seeds of the full problem's best known policy: seeds from
 1000 on are none of the training seeds (0 .. seeds - 1) nor the search's."""
 
-FIXED = {"Naor": NaorPolicy(), "FIFO": AlwaysJoin()}
-"""The fixed policies evaluated beside the references, by name."""
-
-LEARNERS = ("TL", "IL-U", "IL-O")
-"""The learners of the study, in the order the tables show them."""
+__getattr__ = deprecated(__name__, {
+    "FIXED": ('balking.agents.registry.fixed_policies("learning study")',
+              lambda: registry.fixed_policies(registry.LEARNING_STUDY)),
+    "LEARNERS": ('balking.agents.registry.names("learning study", learns=True)',
+                 lambda: registry.names(registry.LEARNING_STUDY, learns=True))})
 
 
 def references(scenario: Scenario, search_seeds: int | Iterable[int] = 20,
@@ -49,7 +51,8 @@ def references(scenario: Scenario, search_seeds: int | Iterable[int] = 20,
     search_seeds, search_episodes, validation_seeds, validation_episodes
         As in `balking.studies.learning.best_known`.
     fixed : dict of str to Policy, optional
-        Policies evaluated beside (default `FIXED`).
+        Policies evaluated beside (default the registry's fixed policies of the study
+        "learning study": Naor, FIFO).
 
     Returns
     -------
@@ -62,7 +65,8 @@ def references(scenario: Scenario, search_seeds: int | Iterable[int] = 20,
         If an argument is not one `exact_references` or `best_known` accepts.
     """
     check_scenario(scenario)
-    fixed = dict(FIXED if fixed is None else fixed)
+    fixed = dict(registry.fixed_policies(registry.LEARNING_STUDY) if fixed is None
+                 else fixed)
     search_seeds, validation_seeds = seed_list(search_seeds), seed_list(validation_seeds)
     inputs = {"scenario": asdict(scenario), "search_seeds": search_seeds,
               "search_episodes": search_episodes, "validation_seeds": validation_seeds,
@@ -171,7 +175,7 @@ class LearningStudy:
     """The best setting of each (problem, learner) at the grid's last checkpoint."""
     long_jobs: list[study.Job]
     tests: pd.DataFrame
-    """The grid's and the long runs' tests per seed, merged (`merged`)."""
+    """The grid's and the long runs' tests per seed, merged (`balking.studies.learning.merge`)."""
     table: pd.DataFrame
     """`summary` of `tests` with each setting's rule."""
     well: pd.DataFrame
@@ -243,18 +247,59 @@ class LearningStudy:
         return (problem, learner, row["setting"], row["episodes"])
 
 
+@dataclass(frozen=True)
+class StudyPlan:
+    """How long the learning study trains, on how many seeds, and how it finds its
+    references (checked by `learning_study`).
+
+    Parameters
+    ----------
+    checkpoints, long_checkpoints : iterable of int
+        Increasing training lengths of the grid and of the long runs; `checkpoints` must
+        hold `PAPER_EPISODES`, every long checkpoint exceed the grid's last.
+    tl_full_max : int, default 100000
+        Most training episodes of TL on the full problem (at least the grid's last).
+    seeds, test_episodes, per_decade : int, default 20, 100, 10
+        As in `balking.studies.learning.run_jobs`.
+    search_seeds, search_episodes, validation_episodes : int, default 20, 50, 100
+        As in `balking.studies.learning.best_known`.
+    validation_seeds : int, default 30
+        How many validation seeds, from `VALIDATION_FIRST` on.
+    learners : iterable of str, optional
+        The learners (default the registry's learners of the study "learning study": TL,
+        IL-U, IL-O).
+    """
+
+    checkpoints: Iterable[int] = (1000, 4000, 10000, 40000)
+    """The grid's training lengths."""
+    long_checkpoints: Iterable[int] = (100000, 400000)
+    """The long runs' training lengths beyond the grid's."""
+    tl_full_max: int = 100000
+    """Most training episodes of TL on the full problem."""
+    seeds: int | Iterable[int] = 20
+    """The training seeds."""
+    test_episodes: int = 100
+    """Test episodes per seed at each checkpoint."""
+    per_decade: int = 10
+    """Bins of the learning curve per decade of episodes."""
+    search_seeds: int = 20
+    """Seeds of the search for the full problem's best known fixed policy."""
+    search_episodes: int = 50
+    """Test episodes per search seed."""
+    validation_seeds: int = 30
+    """How many validation seeds of the best known policy."""
+    validation_episodes: int = 100
+    """Test episodes per validation seed."""
+    learners: Iterable[str] | None = None
+    """The learners; None: the registry's of the study."""
+
+
 def learning_study(scenario: Scenario, settings: Iterable[str],
-                   checkpoints: Iterable[int] = (1000, 4000, 10000, 40000),
-                   long_checkpoints: Iterable[int] = (100000, 400000),
-                   tl_full_max: int = 100000, seeds: int | Iterable[int] = 20,
-                   test_episodes: int = 100, per_decade: int = 10, search_seeds: int = 20,
-                   search_episodes: int = 50, validation_seeds: int = 30,
-                   validation_episodes: int = 100,
-                   learners: Iterable[str] = LEARNERS) -> LearningStudy:
+                   plan: StudyPlan = StudyPlan()) -> LearningStudy:
     """The learning study: every learner under every setting of the grid to
-    `checkpoints`, then the paper's and the best setting of each (problem, learner) to
-    `long_checkpoints` (TL on the full problem only to `tl_full_max`), against the
-    references.
+    `plan.checkpoints`, then the paper's and the best setting of each (problem, learner)
+    to `plan.long_checkpoints` (TL on the full problem only to `plan.tl_full_max`),
+    against the references.
 
     Parameters
     ----------
@@ -262,19 +307,9 @@ def learning_study(scenario: Scenario, settings: Iterable[str],
         The full problem.
     settings : iterable of str
         Names of `balking.studies.learning.SETTINGS`; must hold "paper".
-    checkpoints, long_checkpoints : iterable of int
-        Increasing training lengths of the grid and of the long runs; `checkpoints` must
-        hold `PAPER_EPISODES`, every long checkpoint exceed the grid's last.
-    tl_full_max : int
-        Most training episodes of TL on the full problem (at least the grid's last).
-    seeds, test_episodes, per_decade
-        As in `run_jobs`.
-    search_seeds, search_episodes, validation_episodes
-        As in `best_known`.
-    validation_seeds : int
-        How many validation seeds, from `VALIDATION_FIRST` on.
-    learners : iterable of str
-        The learners (default TL, IL-U, IL-O).
+    plan : StudyPlan, default StudyPlan()
+        The lengths, seeds and references' budget (its fields' names are those of the
+        error messages).
 
     Returns
     -------
@@ -286,6 +321,10 @@ def learning_study(scenario: Scenario, settings: Iterable[str],
         If a setting is unknown or "paper" missing, the checkpoints break their rules, or
         an argument is out of range.
     """
+    require(isinstance(plan, StudyPlan), "plan", "a StudyPlan", plan)
+    (checkpoints, long_checkpoints, tl_full_max, seeds, test_episodes, per_decade,
+     search_seeds, search_episodes, validation_seeds, validation_episodes,
+     learners) = (getattr(plan, f.name) for f in fields(plan))
     check_scenario(scenario)
     names = list(settings)
     for i, s in enumerate(names):
@@ -300,12 +339,13 @@ def learning_study(scenario: Scenario, settings: Iterable[str],
             f"checkpoints above {max(checkpoints)}", long_checkpoints)
     tl_full_max = check_int("tl_full_max", tl_full_max, max(checkpoints))
     validation_seeds = check_int("validation_seeds", validation_seeds, 2)
-    learners = list(learners)
+    learners = list(registry.names(registry.LEARNING_STUDY, learns=True)
+                    if learners is None else learners)
     grid_settings = {name: study.SETTINGS[name] for name in names}
 
     refs = references(scenario, search_seeds, search_episodes,
                       range(VALIDATION_FIRST, VALIDATION_FIRST + validation_seeds),
-                      validation_episodes, FIXED)
+                      validation_episodes)
     exact, search = refs["exact"], refs["search"]
     exact_rows, searched = exact.set_index("policy"), search.set_index("policy")
     best_known = searched.loc["best task-threshold rule"]
@@ -322,7 +362,7 @@ def learning_study(scenario: Scenario, settings: Iterable[str],
                                 {("full", "TL"): tl_full_max})
     long = stored_jobs("learning-study-long", scenario, long_jobs, grid_settings, seeds,
                        test_episodes, per_decade)
-    tests = study.merged(grid["tests"], long["tests"])
+    tests = study.merge(grid["tests"], long["tests"])
     table = study.summary(tests, reference, grid_settings)
     out = LearningStudy(learners, names, checkpoints, long_checkpoints, tl_full_max, exact,
                         search, reference, naor_value, grid, long, best, long_jobs, tests,
@@ -336,5 +376,5 @@ def learning_study(scenario: Scenario, settings: Iterable[str],
     return out
 
 
-__all__ = ["VALIDATION_FIRST", "FIXED", "LEARNERS", "references", "stored_jobs",
+__all__ = ["VALIDATION_FIRST", "StudyPlan", "references", "stored_jobs",
            "LearningStudy", "learning_study"]
