@@ -329,3 +329,19 @@ def test_decisions_reached_is_lowered_by_the_integrals_estimated_error(monkeypat
     assert decisions_reached(s) == pytest.approx([0.4] * 3, abs=1e-15)
     monkeypatch.setattr(bounds.integrate, "quad", lambda *args, **kwargs: (0.5, 1e-13))
     assert decisions_reached(s) == pytest.approx([0.5 - 1e-9] * 3, abs=1e-15)
+
+
+def test_a_positive_best_reward_counts_whole_whatever_the_chance_of_its_decision(monkeypatch):
+    """decisions_reached gives lower bounds of the chances of reaching each decision: a
+    decision whose best expected reward is positive may, for all the bound knows, be
+    reached in every episode, so its chance must not lower the team reward's bound. Under
+    the rates reading every decision of SMALL has a positive best reward: the bound is
+    their plain sum, 5.840 (an independent solver's value), the same with every chance
+    set to 1; weighting them by their chances would give 3.995."""
+    from balking.exact import bounds
+    s = replace(SMALL, reading="rates")
+    value = decision_bound(s).value
+    assert value == pytest.approx(5.840, abs=5e-4)
+    monkeypatch.setattr(bounds, "decisions_reached",
+                        lambda scenario: np.ones(scenario.episode_events))
+    assert decision_bound(s).value == pytest.approx(value, rel=1e-12)

@@ -233,6 +233,24 @@ def test_c4_rule(ilo, verdict):
     assert claim.verdict == verdict
 
 
+
+@pytest.mark.parametrize("others, ilo, verdict", [
+    ({"IL-U": (-130.0, 90.0), "FIFO": (-150.0, 130.0), "SJF": (-140.0, 95.0)},
+     (-100.0, 100.0), "reproduced"),
+    ({"IL-U": (-80.0, 90.0), "FIFO": (-90.0, 130.0), "SJF": (-60.0, 95.0)},
+     (-125.0, 100.0), "not reproduced")])
+def test_c4_reads_the_reward_and_idle_time_of_il_o_and_tl_only(others, ilo, verdict):
+    """TL at (-120, 120). In the first frame only IL-O beats TL in reward, in the second
+    every model but IL-O does: C4's reward difference is IL-O's minus TL's (exact: the
+    noise has zero mean), and a rule reading any other model's reward would change it
+    and, for IL-O's place, the verdict; the idle time in its note is I_TL - I_ILO."""
+    claim = c4(runs_of(episodes_frame({"TL": (-120.0, 120.0), **others, "IL-O": ilo})))
+    assert claim.measured == pytest.approx(ilo[0] + 120.0, abs=1e-9)
+    assert claim.ci_low < claim.measured < claim.ci_high
+    assert claim.verdict == verdict
+    assert claim.note.startswith(f"R_ILO - R_TL, team reward per episode; I_TL - I_ILO = "
+                                 f"{120.0 - ilo[1]:.2f} [")
+
 def test_convergence_episode_of_a_step():
     step = (np.arange(EPISODES) >= 1000).astype(float)
     # The centred average of 100 episodes, [i - 50, i + 50), holds 95 ones from i = 1045.
@@ -394,6 +412,18 @@ def test_bootstrap_interval_of_a_mean_contains_the_truth():
     assert low < 5.0 < high
     assert high - low == pytest.approx(2 * 1.96 * 2.0 / np.sqrt(400), rel=0.15)
 
+
+
+def test_bootstrap_interval_is_at_the_95_percent_level():
+    """Resampling 400 values of mean 0 and (population) standard deviation 1 gives means
+    of standard deviation 1 / 20, nearly normal: the 95 % percentile interval's ends are
+    at -+1.96 / 20, within 4 % (20000 resamples: the Monte Carlo error of a 2.5 % quantile
+    is about 1 %). A 90 % interval's ends, at -+1.645 / 20, are 16 % closer in."""
+    x = np.random.default_rng(5).normal(size=400)
+    x = (x - x.mean()) / x.std()
+    _, low, high = bootstrap(x, lambda m: m[:, 0], n_resamples=20000, seed=1)
+    assert low == pytest.approx(-1.96 / 20, rel=0.04)
+    assert high == pytest.approx(1.96 / 20, rel=0.04)
 
 def test_bootstrap_resamples_seeds_jointly():
     x = np.random.default_rng(3).normal(0.0, 10.0, 30)

@@ -145,6 +145,20 @@ def test_another_argument_is_another_run(memo):
     assert len(kept_runs(memo)) == 6
 
 
+
+def test_other_versions_of_the_computing_libraries_are_another_run(memo, monkeypatch):
+    """A run kept under other versions of numpy, numba, scipy or pandas is not read back:
+    another numpy may draw or round otherwise. The same run under the same versions is."""
+    s = Scenario()
+    evaluate(s, AlwaysJoin(), 5, seeds=[0])
+    evaluate(s, AlwaysJoin(), 5, seeds=[0])
+    assert len(kept_runs(memo)) == 1
+    for library in cache.LIBRARIES:
+        other = {**cache.versions(), library: "0.0"}
+        monkeypatch.setattr(cache, "versions", lambda other=other: other)
+        evaluate(s, AlwaysJoin(), 5, seeds=[0])
+    assert len(kept_runs(memo)) == 1 + len(cache.LIBRARIES)
+
 RECOMPUTE = """
 import sys
 import pandas as pd

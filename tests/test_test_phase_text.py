@@ -75,6 +75,20 @@ def test_ratios_text_counts_the_comparisons_that_go_the_papers_way():
     assert "does not hold with z ≥ 2 in both" in text(ratios_text(noisy, "literal", run="r"))
 
 
+@pytest.mark.parametrize("reward, idle, holds", [
+    ({"TL": -132.0, "IL-U": -150.0}, {}, False),
+    ({"TL": -150.0, "IL-U": -131.0}, {"IL-U": 41.0}, True),
+    ({}, {"TL": 41.0, "IL-U": 50.0}, False)])
+def test_c4_in_the_text_reads_il_o_against_tl_only(reward, idle, holds):
+    """IL-O at reward -130 and idle time 40, SEM 1 (a difference of 2.83 has z = 2): C4's
+    verdict in the text follows IL-O's z against TL in both metrics, wherever IL-U is
+    (a z of 1.41 against TL with 14.1 against IL-U does not hold, and the other way
+    round holds)."""
+    s = stats(reward=REWARD | reward, idle=IDLE | idle)
+    words = text(ratios_text(comparisons(s).set_index("claim"), "literal", run="r"))
+    assert ("C4 (IL-O better than TL in both) holds here." in words) is holds
+    assert ("does not hold with z ≥ 2 in both" in words) is not holds
+
 @pytest.mark.parametrize("naor_reward, match", [(-130.5, True), (-100.0, False)])
 def test_other_reading_text_compares_naor_with_ilo(naor_reward, match):
     s = stats()
