@@ -68,13 +68,17 @@ $(VENV_STAMP): environment.txt pyproject.toml
 .PHONY: FORCE
 FORCE:
 
-test: venv ## Run the test suite, then nbval on notebooks/ (extra pytest args: make test PYTEST_ARGS='-m "not slow"')
+# After the tests, the tables and figures the notebooks wrote under nbval (to $$out) are
+# compared with the committed ones (tools/outputs.py compare): a difference fails.
+test: venv ## Run the test suite, then nbval on notebooks/, then compare what they wrote with figures/ and data/ (extra pytest args: make test PYTEST_ARGS='-m "not slow"')
 	@out=$$(mktemp -d); trap 'rm -rf "$$out"' EXIT; \
-	export BALKING_OUTPUT="$$out" BALKING_CACHE="$(RUNS_CACHE)"; \
+	export BALKING_OUTPUT="$$out" BALKING_CACHE="$(RUNS_CACHE)"; status=0; \
 	$(VENV_PY) -m pytest -n $(TEST_JOBS) --dist loadscope --no-loadscope-reorder \
 	  $(PYTEST_ARGS) tests notebooks \
 	  --nbval --nbval-current-env \
-	  --nbval-sanitize-with tests/nbval_sanitize.cfg
+	  --nbval-sanitize-with tests/nbval_sanitize.cfg || status=$$?; \
+	$(VENV_PY) tools/outputs.py compare "$$out" || status=1; \
+	exit $$status
 
 bench: venv ## Run the benchmarks (benchmarks/bench.py, then the environments' benchmarks/env_bench.py)
 	$(VENV_PY) benchmarks/bench.py
@@ -144,6 +148,7 @@ explore: venv ## Open notebooks/explore.ipynb in JupyterLab, saved without outpu
 figures: venv ## Execute the notebooks (notebooks/NN_*.ipynb) whose source, package or outputs changed, writing figures/ and data/
 	@$(VENV_PY) tools/make_figures.py check $(NOTEBOOK_STAMPS)
 	@$(MAKE) --no-print-directory -j$(FIGURE_JOBS) --output-sync=target executed-notebooks
+	@$(VENV_PY) tools/outputs.py manifest
 	@$(MAKE) --no-print-directory readme
 
 readme: venv ## Rewrite the computed tables of the README, docs/claims.md and docs/learning.md from data/ (only if they changed)

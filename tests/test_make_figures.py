@@ -91,7 +91,10 @@ def test_a_run_moves_its_outputs_in_and_records_them(made):
     executed = nbformat.read(repo / notebook, as_version=4)
     assert [c.execution_count for c in executed.cells] == [1, 2, 3]
     assert "papermill" not in executed.metadata, "volatile metadata was not stripped"
-    assert sorted(git_status(repo).split("\n")[:-1]) == [f"?? {p}" for p in [*OUTPUTS, notebook]]
+    assert sorted(git_status(repo).split("\n")[:-1]) == [" M data/MANIFEST.sha256"] + [
+        f"?? {p}" for p in [*OUTPUTS, notebook]]
+    listed = (repo / "data" / "MANIFEST.sha256").read_text()
+    assert all(f"{sha256(repo / name)}  {name}\n" in listed for name in OUTPUTS)
     assert not list((repo / "notebooks" / ".stamps").glob("*.run"))
 
 
