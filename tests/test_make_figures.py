@@ -149,6 +149,27 @@ def test_a_changed_or_deleted_output_reruns_its_notebook(made, name, damage, sai
     assert sha256(repo / name) == recorded
 
 
+@pytest.mark.parametrize("future", [False, True], ids=["old-time", "future-stamp"])
+def test_a_package_edit_that_timestamps_hide_reruns_the_notebook(made, future):
+    """A package file edited but given back its old time (as `cp -p`, `rsync -a` or
+    `tar x` leave it), or a stamp dated in the future: make's timestamps see nothing, the
+    digests the stamp records do."""
+    repo, notebook, _ = made
+    stamp = repo / "notebooks" / ".stamps" / "90_tiny"
+    module = repo / "balking" / "report" / "figures.py"
+    module.write_text(module.read_text() + f"\n# edited, future stamp: {future}\n")
+    os.utime(module, (stamp.stat().st_mtime - 60,) * 2)
+    if future:
+        os.utime(stamp, (time.time() + 86400,) * 2)
+    try:
+        result = make_figures(repo, notebook)
+    finally:
+        subprocess.run(["git", "checkout", "-q", "--", "balking"], cwd=repo, check=True)
+    assert result.returncode == 0, result.stderr
+    assert ("figures: balking/report/figures.py changed since 90_tiny ran (by content, "
+            "whatever the timestamps): running 90_tiny again") in result.stdout
+    assert f"figures: executing {notebook}" in result.stdout
+
 def test_a_failed_run_changes_nothing(made):
     repo, _, _ = made
     notebook = add_notebook(repo, "91_fails", "naor-thresholds", fail=True)

@@ -2,6 +2,7 @@
 merging the outputs of one stream, stripping, and one run of a notebook at a time."""
 
 import importlib.util
+import json
 import os
 import subprocess
 import sys
@@ -81,6 +82,68 @@ def checkout(tmp_path, monkeypatch):
     (tmp_path / "notebooks" / ".stamps").mkdir(parents=True)
     return tmp_path
 
+
+def stamped(checkout):
+    """A package module, environment.txt, a notebook and its stamp as a run writes it (no
+    outputs), each file dated an hour before the stamp."""
+    (checkout / "balking").mkdir()
+    (checkout / "balking" / "kernel.py").write_text("RATE = 1\n")
+    (checkout / "environment.txt").write_text("numpy==2.0\n")
+    notebook = small_notebook(checkout / "notebooks" / "nb.ipynb", "x = 1")
+    stamp = checkout / "notebooks" / ".stamps" / "nb"
+    stamp.write_text(json.dumps({"notebook": "notebooks/nb.ipynb", "outputs": {},
+                                 "depends": make_figures.dependencies(notebook)}))
+    for path in (checkout / "balking" / "kernel.py", checkout / "environment.txt", notebook):
+        os.utime(path, (stamp.stat().st_mtime - 3600,) * 2)
+    return notebook, stamp
+
+
+def test_a_stamp_records_the_digests_of_what_its_run_depends_on(checkout, monkeypatch):
+    monkeypatch.chdir(checkout)
+    notebook, stamp = stamped(checkout)
+    assert sorted(make_figures.dependencies(notebook)) == [
+        "balking/kernel.py", "environment.txt", "notebooks/nb.ipynb"]
+    assert make_figures.stale(stamp) is None
+
+
+@pytest.mark.parametrize("edit, named", [
+    (lambda root: (root / "balking" / "kernel.py").write_text("RATE = 2\n"), "balking/kernel.py"),
+    (lambda root: (root / "balking" / "streams.py").write_text("\n"), "balking/streams.py"),
+    (lambda root: (root / "environment.txt").write_text("numpy==2.1\n"), "environment.txt"),
+    (lambda root: small_notebook(root / "notebooks" / "nb.ipynb", "x = 2"), "notebooks/nb.ipynb"),
+])
+def test_an_edit_that_keeps_the_old_timestamps_reruns_the_notebook(checkout, monkeypatch, capsys,
+                                                                   edit, named):
+    """An edit whose file keeps a time before the stamp's (as `cp -p`, `rsync -a` or
+    `tar x` leave it), which make's timestamps miss, deletes the stamp, naming the file."""
+    monkeypatch.chdir(checkout)
+    notebook, stamp = stamped(checkout)
+    edit(checkout)
+    for path in checkout.rglob("*"):
+        if path.is_file() and path != stamp:
+            os.utime(path, (stamp.stat().st_mtime - 3600,) * 2)
+    make_figures.check([stamp])
+    assert not stamp.exists()
+    assert capsys.readouterr().out == (
+        f"figures: {named} changed since nb ran (by content, whatever the timestamps): "
+        f"running nb again\n")
+
+
+def test_outputs_written_into_the_notebook_are_not_a_change(checkout, monkeypatch):
+    monkeypatch.chdir(checkout)
+    notebook, stamp = stamped(checkout)
+    executed = nbformat.read(notebook, as_version=4)
+    executed.cells[0].execution_count = 1
+    executed.cells[0].outputs = [nbformat.v4.new_output("stream", name="stdout", text="1\n")]
+    nbformat.write(executed, notebook)
+    assert make_figures.stale(stamp) is None
+
+
+def test_a_stamp_without_the_digests_of_its_dependencies_is_stale(checkout, monkeypatch):
+    monkeypatch.chdir(checkout)
+    _, stamp = stamped(checkout)
+    stamp.write_text(json.dumps({"notebook": "notebooks/nb.ipynb", "outputs": {}}))
+    assert "no digests of what its run depended on" in make_figures.stale(stamp)
 
 def test_a_second_run_of_a_notebook_is_refused_naming_the_run_that_holds_it(checkout, capsys):
     notebook = small_notebook(checkout / "notebooks" / "nb.ipynb", "x = 1")

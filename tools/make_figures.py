@@ -21,9 +21,15 @@ notebook, every code cell executed: a notebook cut short is never installed. A n
 stamp path that is not valid UTF-8 (which a notebook cannot hold) is refused before
 anything is written.
 
+A stamp also records what its run depended on (`dependencies`): the sha256 of the
+notebook's cells (their kinds and sources: not the outputs a run writes into it), of each
+module of the package and of environment.txt, taken before the run started.
+
 `make_figures.py check STAMP...` deletes each stamp whose recorded files are missing or
-changed, so that make runs its notebook again, and the folders of runs that were killed.
-It writes nothing when there is nothing to mend.
+changed, or whose dependencies' digests are no longer those of the files on disk (an
+edit make's timestamps miss: a file copied with its old time, a stamp dated in the
+future), saying which, so that make runs its notebook again; and the folders of runs
+that were killed. It writes nothing when there is nothing to mend.
 """
 
 from __future__ import annotations
@@ -57,12 +63,56 @@ def run_folder(stamp: Path) -> Path:
     return stamp.with_name(f"{stamp.name}.run")
 
 
+def _relative(path: Path) -> str:
+    """`path` relative to the root if it lies below it (as make names the notebooks)."""
+    try:
+        return path.absolute().relative_to(ROOT).as_posix()
+    except ValueError:
+        return str(path)
+
+
+def notebook_digest(notebook: Path) -> str:
+    """The sha256 of the kinds and sources of `notebook`'s cells: what a run executes,
+    not the outputs the run writes back into it."""
+    cells = json.loads(notebook.read_text())["cells"]
+    text = json.dumps([(c["cell_type"], "".join(c["source"]) if isinstance(c["source"], list)
+                        else c["source"]) for c in cells])
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def dependencies(notebook: Path) -> dict[str, str]:
+    """What a run of `notebook` depends on, each with its sha256: the notebook's cells
+    (`notebook_digest`), every module of the package and environment.txt."""
+    package = sorted(p for p in (ROOT / "balking").rglob("*.py")
+                     if "__pycache__" not in p.parts)
+    return {_relative(notebook): notebook_digest(notebook),
+            **{_relative(p): sha256(p) for p in [*package, ROOT / "environment.txt"]
+               if p.is_file()}}
+
+
+def changed_dependencies(recorded: dict, notebook: Path) -> list[str]:
+    """The dependencies whose digest differs from the one `recorded`, or that appeared
+    or disappeared since (paths relative to the root, sorted)."""
+    now = dependencies(notebook)
+    return sorted(n for n in now.keys() | recorded.keys() if now.get(n) != recorded.get(n))
+
+
 def stale(stamp: Path) -> str | None:
     """Why the outputs recorded in `stamp` no longer stand, or None."""
     try:
-        outputs = json.loads(stamp.read_text())["outputs"]
+        record = json.loads(stamp.read_text())
+        outputs, depends = record["outputs"], record["depends"]
+        notebook = ROOT / record["notebook"]
+        if not (isinstance(outputs, dict) and isinstance(depends, dict)):
+            raise TypeError
     except (ValueError, KeyError, TypeError):
-        return f"{stamp} lists no outputs"
+        return f"{stamp} lists no outputs or no digests of what its run depended on"
+    if not notebook.is_file():
+        return f"its notebook {notebook} is gone"
+    if changed := changed_dependencies(depends, notebook):
+        shown = ", ".join(changed[:3]) + (f" and {len(changed) - 3} more" if len(changed) > 3
+                                          else "")
+        return f"{shown} changed since {stamp.name} ran (by content, whatever the timestamps)"
     for name, digest in outputs.items():
         path = ROOT / name
         if not path.is_file():
@@ -225,9 +275,11 @@ def recorded(stamp: Path) -> set[str]:
         return set()
 
 
-def install(notebook: Path, executed: Path, output: Path, stamp: Path, start: float) -> None:
+def install(notebook: Path, executed: Path, output: Path, stamp: Path, start: float,
+            depends: dict[str, str]) -> None:
     """Move the run's figures, tables and notebook into place, remove what the notebook's
-    previous run wrote and this one did not, and write `stamp`."""
+    previous run wrote and this one did not, and write `stamp` (with `depends`, what the
+    run depended on: `dependencies` before it started)."""
     previous, outputs = recorded(stamp), {}
     for path in sorted(p for folder in OUTPUT_FOLDERS for p in (output / folder).rglob("*")):
         if path.is_file() and not path.name.startswith("."):
@@ -242,7 +294,8 @@ def install(notebook: Path, executed: Path, output: Path, stamp: Path, start: fl
     shutil.copymode(notebook, executed)
     os.replace(executed, notebook)
     record = stamp.with_name(f".{stamp.name}.tmp")
-    record.write_text(json.dumps({"notebook": str(notebook), "outputs": outputs}, indent=1))
+    record.write_text(json.dumps({"notebook": str(notebook), "depends": depends,
+                                  "outputs": outputs}, indent=1))
     os.replace(record, stamp)
     # Both get the start time: a package file edited during the run makes them stale.
     for path in (notebook, stamp):
@@ -283,7 +336,7 @@ def run_locked(notebook: Path, stamp: Path) -> int:
     shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
     executed, output, log = folder / notebook.name, folder / "output", folder / "log"
-    start = time.time()
+    start, depends = time.time(), dependencies(notebook)
     print(f"figures: executing {notebook}", flush=True)
     try:
         execute(notebook, executed, output, log)
@@ -291,7 +344,7 @@ def run_locked(notebook: Path, stamp: Path) -> int:
             raise RuntimeError(f"the executed notebook is cut short: {why}")
         # From here on SIGINT and SIGTERM wait for the end: the moves are not cut short.
         signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-        install(notebook, executed, output, stamp, start)
+        install(notebook, executed, output, stamp, start, depends)
         return 0
     except KeyboardInterrupt:
         print(f"figures: {notebook} interrupted (nothing changed)", file=sys.stderr)
