@@ -2,6 +2,7 @@
 cluster or a thread pool; a study stopped half-way resumes with the jobs not yet done."""
 
 import os
+import socket
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -249,6 +250,21 @@ def test_a_scheduler_that_is_no_address_is_refused(monkeypatch, value):
     with pytest.raises(ValueError, match="BALKING_SCHEDULER must be a dask scheduler address"):
         jobs.executor_from_environment()
 
+
+def test_an_unreachable_scheduler_is_named_after_a_few_seconds(monkeypatch):
+    """A loopback port where nothing listens (bound, then freed): the error names the
+    variable and the address, and comes after `CONNECT_SECONDS` (1 here, to keep the test
+    short), not distributed's 30 s with retries."""
+    monkeypatch.setattr(jobs, "CONNECT_SECONDS", 1)
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        address = f"tcp://127.0.0.1:{probe.getsockname()[1]}"
+    monkeypatch.setenv(jobs.SCHEDULER, address)
+    with pytest.raises(jobs.SchedulerUnreachable,
+                       match=rf"^BALKING_SCHEDULER={address}: no dask scheduler answered "
+                             rf"there within {jobs.CONNECT_SECONDS} s"):
+        jobs.executor_from_environment()
+    assert address not in jobs._CLIENTS
 
 def test_unset_or_empty_scheduler_means_local(monkeypatch):
     assert jobs.executor_from_environment() is None

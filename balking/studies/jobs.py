@@ -52,6 +52,15 @@ studies send their jobs; unset or empty, they run in the calling process."""
 PROTOCOLS = ("tcp://", "tls://", "inproc://", "ucx://", "ws://", "wss://")
 """The dask.distributed address schemes `executor_from_environment` accepts."""
 
+CONNECT_SECONDS = 5
+"""How long `executor_from_environment` waits for the scheduler to answer (distributed's
+own default, 30 s with retries, left a typo in the address unnamed for a minute)."""
+
+
+class SchedulerUnreachable(ConnectionError):
+    """No dask scheduler answered at the address of `$BALKING_SCHEDULER`; the message
+    names the variable and the address."""
+
 _CLIENTS: dict = {}
 """One dask Client per scheduler address, made at the first study that uses it."""
 
@@ -73,6 +82,8 @@ def executor_from_environment() -> concurrent.futures.Executor | None:
     ------
     ValueError
         If the variable is set but is not a dask address (tcp://host:port, ...).
+    SchedulerUnreachable
+        If no scheduler answers there within `CONNECT_SECONDS`.
 
     Examples
     --------
@@ -88,7 +99,13 @@ def executor_from_environment() -> concurrent.futures.Executor | None:
                          f"of {PROTOCOLS} (e.g. tcp://host:8786), got {address!r}")
     if address not in _CLIENTS:
         from distributed import Client
-        _CLIENTS[address] = Client(address)
+        try:
+            _CLIENTS[address] = Client(address, timeout=CONNECT_SECONDS)
+        except OSError as error:
+            raise SchedulerUnreachable(
+                f"{SCHEDULER}={address}: no dask scheduler answered there within "
+                f"{CONNECT_SECONDS} s ({error}); start one (dask scheduler), correct the "
+                f"address, or unset {SCHEDULER} to run the studies in this process") from None
     return _CLIENTS[address].get_executor()
 
 
@@ -325,5 +342,6 @@ def run(study: str, function: Callable, jobs: Sequence[Mapping],
     return results
 
 
-__all__ = ["SCHEDULER", "PROTOCOLS", "executor_from_environment", "executor_for", "job_key",
+__all__ = ["SCHEDULER", "PROTOCOLS", "CONNECT_SECONDS", "SchedulerUnreachable",
+           "executor_from_environment", "executor_for", "job_key",
            "jobs_folder", "run"]
