@@ -117,8 +117,10 @@ distclean: clean ## clean, and also remove the virtualenv (.venv/)
 # stripped of volatile metadata, by tools/make_figures.py: its figures and tables go to a
 # fresh folder beside its stamp and are moved into figures/ and data/ only when every cell
 # succeeded. A notebook's stamp depends on the notebook and the package, and records the
-# files the run wrote with their sha256; before deciding what to run, `make figures`
-# deletes the stamps whose files are missing or changed, so their notebooks run again.
+# files the run wrote with their sha256, and those of what the run depended on (the
+# notebook's cells, the package's modules, environment.txt); before deciding what to run,
+# `make figures` deletes the stamps whose files are missing or changed, or whose
+# dependencies changed by content whatever their times, so their notebooks run again.
 # Both the stamp and the rewritten notebook get the time the run started, so the rewrite
 # does not make the notebook look changed, while a package file edited during the run
 # does. SIGTERM or SIGINT stop papermill and its kernel (the recipe execs the script).

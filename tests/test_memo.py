@@ -3,10 +3,12 @@
 import copy
 import dataclasses
 import functools
+import os
 import pickle
 import random
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pandas as pd
@@ -19,6 +21,7 @@ from balking.store import cache
 from balking.store.cache import read_kept
 from balking.store.paths import ROOT
 from balking.agents.learners import KeptArrays
+from balking.studies import jobs
 from balking.studies.search import coordinate_ascent, exhaustive
 
 assert_same = functools.partial(pd.testing.assert_frame_equal, check_exact=True)
@@ -126,12 +129,66 @@ def test_a_training_with_a_large_table_is_not_kept(memo, monkeypatch):
     assert len(kept_runs(memo)) == 1
 
 
-def test_runs_of_another_source_are_dropped(memo, monkeypatch):
+def age(folder, days):
+    """Date every file below `folder` `days` days back."""
+    for path in folder.rglob("*"):
+        then = time.time() - days * 86400
+        os.utime(path, (then, then))
+
+
+def test_runs_of_another_source_are_dropped_once_a_week_old(memo, monkeypatch):
+    """Runs kept under another source go when the first run of a new source is kept, if
+    none of them changed for `PRUNE_AGE_DAYS`; younger ones stay (another checkout on
+    another commit may share the cache)."""
     evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
-    old = sorted(memo.iterdir())
+    [old] = memo.iterdir()
+    age(old, cache.PRUNE_AGE_DAYS - 1)
+    monkeypatch.setattr("balking.store.cache.source_digest", lambda: "e" * 64)
+    evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
+    assert sorted(p.name for p in memo.iterdir()) == sorted([old.name, "e" * 16])
+    age(old, cache.PRUNE_AGE_DAYS + 1)
     monkeypatch.setattr("balking.store.cache.source_digest", lambda: "f" * 64)
     evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
-    assert [p.name for p in memo.iterdir()] == ["f" * 16] and old[0].name != "f" * 16
+    assert sorted(p.name for p in memo.iterdir()) == ["e" * 16, "f" * 16]
+
+
+CALLS = []
+"""The arguments `killed_at_its_fourth_job` was called with; its first is its kill."""
+
+
+def killed_at_its_fourth_job(i):
+    """i * i, but the call with i = 3 while CALLS is [0, 1, 2] stops as a kill would."""
+    if i == 3 and CALLS == [0, 1, 2]:
+        CALLS.append(i)
+        raise KeyboardInterrupt
+    CALLS.append(i)
+    return i * i
+
+
+def test_the_jobs_of_an_unfinished_study_are_never_pruned(memo, monkeypatch):
+    """A study killed half-way under one source (its mark left in jobs/), its files a
+    year old: a run under another source keeps them, and the study, run again under its
+    own source, resumes from them (only the jobs not done are computed) and removes its
+    mark once done; then the folder may go."""
+    calls, work = CALLS, [{"i": i} for i in range(6)]
+    calls.clear()
+    with pytest.raises(KeyboardInterrupt):
+        jobs.run("killed-study", killed_at_its_fourth_job, work)
+    [folder] = memo.iterdir()
+    assert [p.name for p in (folder / "jobs").glob(f"*{cache.UNFINISHED}")] == [
+        f"killed-study-{os.getpid()}{cache.UNFINISHED}"]
+    age(folder, 365)
+    real = cache.source_digest()
+    monkeypatch.setattr("balking.store.cache.source_digest", lambda: "f" * 64)
+    evaluate(Scenario(), AlwaysJoin(), 5, seeds=[0])
+    assert folder.is_dir() and len(list((folder / "jobs").glob("*.pkl.z"))) == 3
+    monkeypatch.setattr("balking.store.cache.source_digest", lambda: real)
+    calls.clear()
+    assert jobs.run("killed-study", killed_at_its_fourth_job, work) == [i * i for i in range(6)]
+    assert calls == [3, 4, 5]
+    assert not list((folder / "jobs").glob(f"*{cache.UNFINISHED}"))
+    age(folder, cache.PRUNE_AGE_DAYS + 1)
+    assert cache.prunable(folder, time.time())
 
 
 def test_another_argument_is_another_run(memo):

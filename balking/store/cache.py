@@ -3,7 +3,8 @@
 Two stores. `remembered` keeps the results of single runs (`train` and `evaluate`, per
 seed, and the searches of `balking.studies.search`) in the folder `$BALKING_CACHE`, if that is
 set (`make figures` and `make test` set it to `.cache/runs` in the repository, which git
-ignores; only the runs of the current source are kept), so that a run made again with
+ignores; the runs of another source are removed once no study works there and none
+changed for `PRUNE_AGE_DAYS`: `prunable`), so that a run made again with
 the same arguments on the same code is read back instead: `make test` re-executes the
 notebooks that `make figures` just ran without simulating again. The runs of a study
 computing its tables are not kept: the study's tables are. `stored` keeps a study's tables
@@ -46,6 +47,7 @@ import platform
 import shutil
 import tempfile
 import threading
+import time
 import warnings
 import zlib
 from collections.abc import Callable
@@ -428,8 +430,8 @@ def make_memo_folder() -> Path | None:
     Returns
     -------
     pathlib.Path or None
-        The folder; when it is made, the runs kept for other sources are removed. None if
-        `$BALKING_CACHE` is not set.
+        The folder; when it is made, the folders of other sources that `prunable` allows
+        are removed. None if `$BALKING_CACHE` is not set.
     """
     folder = memo_folder()
     if folder is not None and not folder.is_dir():
@@ -438,11 +440,71 @@ def make_memo_folder() -> Path | None:
     return folder
 
 
+PRUNE_AGE_DAYS = 7
+"""The folder of another source is removed only when none of its files changed for this
+many days: one `$BALKING_CACHE` may be shared by checkouts on other commits (a week: longer
+than any study here takes, so that another checkout's work of the same week is kept)."""
+
+UNFINISHED = ".unfinished"
+"""The ending of the mark `unfinished` leaves in a folder while a study works there; a
+folder holding one is never removed."""
+
+
+def prunable(folder: Path, now: float) -> bool:
+    """Whether the runs' folder of another source may be removed at time `now`.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        A folder of `$BALKING_CACHE` (a source's runs and its `jobs/`).
+    now : float
+        The time, in seconds since the epoch.
+
+    Returns
+    -------
+    bool
+        False if a study working there has not finished (a file ending in `UNFINISHED`,
+        at any depth: a study killed half-way resumes from its kept jobs) or if any of its
+        files changed in the last `PRUNE_AGE_DAYS` days; else True.
+    """
+    files = [p for p in folder.rglob("*") if p.is_file()]
+    if any(p.name.endswith(UNFINISHED) for p in files):
+        return False
+    return all(now - p.stat().st_mtime > PRUNE_AGE_DAYS * 86400 for p in files)
+
+
 def _prune(folder: Path) -> None:
-    """Remove the runs kept for other sources than this one (they are never read again)."""
+    """Remove the folders of the other sources than this one that `prunable` allows."""
+    now = time.time()
     for other in folder.parent.iterdir():
-        if other.is_dir() and other != folder and len(other.name) == len(folder.name):
+        if (other.is_dir() and other != folder and len(other.name) == len(folder.name)
+                and prunable(other, now)):
             shutil.rmtree(other, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def unfinished(folder: Path, name: str):
+    """A block within which a study works in `folder`, marked so that no other source's
+    run prunes it (`prunable`).
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        Where the study keeps its work (`jobs/` of `memo_folder()`), made if missing.
+    name : str
+        The study's name.
+
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        The block: the mark `<name>-<pid>.unfinished` is written on entering and removed
+        when it ends normally; a block cut short (an error, a signal, a kill) leaves it.
+    """
+    make_memo_folder()
+    mark = folder / f"{name}-{os.getpid()}{UNFINISHED}"
+    write_file(mark, b"")
+    yield
+    mark.unlink(missing_ok=True)
 
 
 def remembered(call: Callable[[], tuple], compute: Callable[[], object],
@@ -450,7 +512,8 @@ def remembered(call: Callable[[], tuple], compute: Callable[[], object],
     """`compute()`, or the value kept for `call()` on this source and these versions.
 
     Runs are kept in `memo_folder()` (nothing is kept, nor read, when `$BALKING_CACHE` is
-    not set); the first run kept for a new source removes the folders of the others.
+    not set); the first run kept for a new source removes the folders of the others that
+    `prunable` allows.
 
     Parameters
     ----------
@@ -573,5 +636,6 @@ def read_kept(path: Path) -> dict:
 
 
 __all__ = ["CorruptCache", "CorruptRunWarning", "source_files", "stored", "remembered",
-           "read_kept", "keep_run", "recall", "memo_folder", "digest", "source_digest", "versions", "studying",
+           "read_kept", "keep_run", "recall", "memo_folder", "prunable", "unfinished",
+           "PRUNE_AGE_DAYS", "UNFINISHED", "digest", "source_digest", "versions", "studying",
            "in_study", "write_file", "make_memo_folder"]

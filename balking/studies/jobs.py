@@ -23,8 +23,10 @@ result is kept in `jobs/` of the runs' folder of this source
 (`balking.store.cache.memo_folder`), under the digest of the study's name, the function
 and the job (`balking.store.cache.digest`: also the source and the libraries' versions).
 A study killed half-way, run again, reads the jobs already done and computes only the
-others; a job lost with a dask worker is run again by the scheduler. A job's results are
-kept only for the current source, as runs are.
+others; a job lost with a dask worker is run again by the scheduler. While it works, a
+study leaves a mark in `jobs/` (`balking.store.cache.unfinished`), removed when all its
+jobs are done, so that a run under another source sharing the cache never prunes the
+jobs of a study that has not finished (`balking.store.cache.prunable`).
 
 A job run by `run` that calls `run` itself (a landscape cell training its learners) runs
 its own jobs in its process, one after another, neither kept nor counted: the job is
@@ -321,25 +323,33 @@ def run(study: str, function: Callable, jobs: Sequence[Mapping],
     from tqdm.auto import tqdm
     bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc=study, unit="job",
                disable=not _show(progress, executor), leave=False)
+    working = (cache.unfinished(folder, study) if folder is not None and todo
+               else contextlib.nullcontext())
     try:
-        if executor is None:
-            for i in todo:
-                with _inside():
-                    value = function(**jobs[i])
-                done(i, value)
-        else:
-            source, studying = cache.source_digest(), cache.in_study()
-            futures = {executor.submit(_perform, function, dict(jobs[i]), source,
-                                       cache.versions(), studying): i for i in todo}
-            try:
-                for future in concurrent.futures.as_completed(futures):
-                    done(futures[future], future.result())
-            finally:
-                for future in futures:
-                    future.cancel()
+        with working:
+            _compute(function, jobs, todo, executor, done)
     finally:
         bar.close()
     return results
+
+
+def _compute(function: Callable, jobs: list, todo: list[int], executor, done) -> None:
+    """`done(i, function(**jobs[i]))` for each i of `todo`, here or through `executor`."""
+    if executor is None:
+        for i in todo:
+            with _inside():
+                value = function(**jobs[i])
+            done(i, value)
+        return
+    source, studying = cache.source_digest(), cache.in_study()
+    futures = {executor.submit(_perform, function, dict(jobs[i]), source,
+                               cache.versions(), studying): i for i in todo}
+    try:
+        for future in concurrent.futures.as_completed(futures):
+            done(futures[future], future.result())
+    finally:
+        for future in futures:
+            future.cancel()
 
 
 __all__ = ["SCHEDULER", "PROTOCOLS", "CONNECT_SECONDS", "SchedulerUnreachable",
