@@ -264,3 +264,51 @@ def test_the_source_as_imported_is_the_source_on_disk():
     assert package == cache.PACKAGE
     assert stamps == {p.relative_to(package).as_posix(): cache._stamp(p)
                       for p in cache.source_files()}
+
+
+def test_an_entry_copied_under_another_entrys_name_is_not_read_as_its_tables(output):
+    """The tables of inputs A copied under the digest of inputs B (a stray copy, a bad
+    merge): reading B warns, naming the index and what it records otherwise, and computes
+    B's own tables, which then replace the copy."""
+    a = cache.stored("study", {"reading": "literal"},
+                     lambda: {"t": pd.DataFrame({"x": [-295.3]})})
+    folder = output / "data" / "cache"
+    key_a, key_b = (cache.digest("study", {"reading": r}) for r in ("literal", "rates"))
+    for path in folder.glob(f"study-{key_a}*"):
+        (folder / path.name.replace(key_a, key_b)).write_bytes(path.read_bytes())
+    with pytest.warns(cache.StrayEntryWarning,
+                      match=rf"study-{key_b}\.json records another digest, inputs than"):
+        b = cache.stored("study", {"reading": "rates"},
+                         lambda: {"t": pd.DataFrame({"x": [2.6]})})
+    assert a["t"].x.tolist() == [-295.3] and b["t"].x.tolist() == [2.6]
+    again = cache.stored("study", {"reading": "rates"}, lambda: pytest.fail("computed again"))
+    assert again["t"].x.tolist() == [2.6]
+
+
+@pytest.mark.parametrize("field", ["study", "source", "versions"])
+def test_an_index_recording_another_study_source_or_versions_is_not_read(output, field):
+    import json
+
+    cache.stored("study", {}, tables)
+    index, _ = kept_files(output)
+    listed = json.loads(index.read_text())
+    listed["identity"][field] = "other"
+    index.write_text(json.dumps(listed))
+    with pytest.warns(cache.StrayEntryWarning, match=f"records another {field} than"):
+        cache.stored("study", {}, lambda: {"t": pd.DataFrame({"x": [1]})})
+
+
+def test_a_run_copied_under_another_runs_name_is_computed_again(tmp_path, monkeypatch):
+    monkeypatch.setenv("BALKING_CACHE", str(tmp_path))
+
+    def run(x):
+        return cache.remembered(lambda: ("square", x), lambda: x * x, lambda v: True)
+
+    assert run(2) == 4
+    [two] = cache.memo_folder().glob("*.pkl.z")
+    assert run(3) == 9
+    [three] = set(cache.memo_folder().glob("*.pkl.z")) - {two}
+    two.write_bytes(three.read_bytes())
+    with pytest.warns(cache.StrayEntryWarning, match="records another run than the one asked"):
+        assert (run(2), run(3)) == (4, 9)
+    assert (run(2), run(3)) == (4, 9)

@@ -21,10 +21,16 @@ CSV with a fixed timestamp, so the same tables give the same bytes.
 
 Each table's file is listed in the study's index (`<name>-<digest>.json`, written last)
 with its sha256, its columns and its number of rows; a table is read only when its file
-matches all three. A file that does not (a truncated or edited table, an index that is not
-one) raises `CorruptCache`, naming the file and how to clear it: never is a wrong table
-read. A kept run that cannot be read back (truncated, or not a run) is dropped with a
-`CorruptRunWarning` and computed again.
+matches all three. The index also records what its tables are (`identity`: the study's
+name, digest, inputs, the source digest and the versions); an index that records another
+than the study asks for (a copy under another entry's name) is not read: a
+`StrayEntryWarning` names it and the tables are computed again. A file that does not
+match its index (a truncated or edited table, an index that is not one) raises
+`CorruptCache`, naming the file and how to clear it: never is a wrong table read. A kept
+run that cannot be read back (truncated, or not a run) is dropped with a
+`CorruptRunWarning` and computed again; one that records another run than it is asked for
+(its call, the versions and the source, or a job's study, function and arguments) is
+dropped with a `StrayEntryWarning`.
 
 Tables are read from the output folder (`balking.store.paths.output_root()`) or, in a
 checkout, from the repository's `data/cache/`, and always written to the output folder:
@@ -264,9 +270,48 @@ class CorruptRunWarning(RuntimeWarning):
     """A kept run could not be read back: it was dropped and is computed again."""
 
 
-INDEX_FORMAT = 2
-"""Version of a study's index: {"format": 2, "tables": {table: {"sha256", "columns",
-"rows"}}} (an index of another format, or another shape, is refused)."""
+class StrayEntryWarning(RuntimeWarning):
+    """A kept file does not record what it is asked for (another study, digest, inputs,
+    source or versions: a copy under another entry's name, a bad merge): it is not read,
+    and the tables or the run are computed again."""
+
+
+INDEX_FORMAT = 3
+"""Version of a study's index: {"format": 3, "identity": {"study", "digest", "inputs",
+"source", "versions"}, "tables": {table: {"sha256", "columns", "rows"}}} (an index of
+another format, or another shape, is refused)."""
+
+
+def _as_json(value):
+    """`value` as JSON reads it back (a value JSON cannot write by its `repr`), so that a
+    recorded identity compares equal to the one computed."""
+    return json.loads(json.dumps(value, sort_keys=True, default=repr))
+
+
+def identity(name: str, inputs: dict) -> dict:
+    """What a study's index records of the tables it lists.
+
+    Parameters
+    ----------
+    name : str
+        The study's name.
+    inputs : dict
+        Its inputs (as `digest` takes them).
+
+    Returns
+    -------
+    dict
+        "study", "digest" (`digest(name, inputs)`), "inputs" (as JSON reads them back),
+        "source" (`source_digest()`) and "versions" (`versions()`).
+    """
+    return {"study": name, "digest": digest(name, inputs), "inputs": _as_json(inputs),
+            "source": source_digest(), "versions": versions()}
+
+
+def _mismatch(recorded, expected: dict) -> list[str]:
+    """The fields of `expected` that `recorded` does not hold as they are."""
+    recorded = recorded if isinstance(recorded, dict) else {}
+    return [k for k in expected if recorded.get(k) != expected[k]]
 
 
 def _corrupt(path: Path, files: list[Path], why: str) -> CorruptCache:
@@ -278,13 +323,16 @@ def _corrupt(path: Path, files: list[Path], why: str) -> CorruptCache:
         f"`git checkout -- {FOLDER.as_posix()}` restores the committed ones")
 
 
-def _entry(folder: Path, name: str, key: str) -> dict[str, pd.DataFrame]:
+def _entry(folder: Path, name: str, key: str,
+           expected: dict) -> dict[str, pd.DataFrame] | None:
     """The tables kept in `folder` under `name` and `key`, each checked against the index
-    (its sha256, columns and number of rows); `CorruptCache` if any does not match."""
+    (its sha256, columns and number of rows); `CorruptCache` if any does not match. None,
+    with a `StrayEntryWarning`, if the index records another identity than `expected`."""
     index = folder / f"{name}-{key}.json"
     try:
         listed = json.loads(index.read_bytes())
         ok = (isinstance(listed, dict) and listed.get("format") == INDEX_FORMAT
+              and isinstance(listed.get("identity"), dict)
               and isinstance(listed.get("tables"), dict) and listed["tables"]
               and all(isinstance(t, str) and t.isidentifier() and isinstance(v, dict)
                       and isinstance(v.get("sha256"), str)
@@ -295,6 +343,11 @@ def _entry(folder: Path, name: str, key: str) -> dict[str, pd.DataFrame]:
     files = [index, *sorted(folder.glob(f"{name}-{key}-*.csv.gz"))]
     if not ok:
         raise _corrupt(index, files, f"the index is not a format-{INDEX_FORMAT} index of tables")
+    if differ := _mismatch(listed["identity"], expected):
+        warnings.warn(f"{index} records another {', '.join(differ)} than the study asked "
+                      f"for ({name}, digest {key}): a copy under another entry's name is not "
+                      f"read; the tables are computed again", StrayEntryWarning, stacklevel=4)
+        return None
     tables = {}
     for t, expected in listed["tables"].items():
         path = folder / f"{name}-{key}-{t}.csv.gz"
@@ -346,13 +399,20 @@ def stored(name: str, inputs: dict,
     CorruptCache
         If a kept file of this digest does not match its index (see the module's
         docstring); the message names the file and how to clear it.
+
+    Warns
+    -----
+    StrayEntryWarning
+        If the index under this digest records another study, digest, inputs, source or
+        versions (`identity`): the tables are computed again, not read.
     """
-    key = digest(name, inputs)
+    expected = identity(name, inputs)
+    key, tables = expected["digest"], None
     for folder in _folders():
         if (folder / f"{name}-{key}.json").is_file():
-            tables = _entry(folder, name, key)
+            tables = _entry(folder, name, key, expected)
             break
-    else:
+    if tables is None:
         with studying():
             tables = compute()
         if not (isinstance(tables, dict) and tables
@@ -368,8 +428,8 @@ def stored(name: str, inputs: dict,
         index[t] = {"sha256": hashlib.sha256(data).hexdigest(),
                     "columns": list(read[t].columns), "rows": len(read[t])}
     write_file(out / f"{name}-{key}.json",
-               json.dumps({"format": INDEX_FORMAT, "tables": dict(sorted(index.items()))},
-                          indent=1).encode())
+               json.dumps({"format": INDEX_FORMAT, "identity": expected,
+                           "tables": dict(sorted(index.items()))}, indent=1).encode())
     return read
 
 
@@ -543,18 +603,20 @@ def remembered(call: Callable[[], tuple], compute: Callable[[], object],
     folder = memo_folder()
     if folder is None:
         return compute()
-    text = json.dumps([list(call()), versions()], default=repr)
+    named = [list(call()), versions()]
+    text = json.dumps(named, default=repr)
     path = folder / f"{hashlib.sha256(text.encode()).hexdigest()}.pkl.z"
-    found, value = recall(path)
+    what = _as_json([*named, source_digest()])
+    found, value = recall(path, what)
     if found:
         return value
     value = compute()
     if keep(value) and not _STUDIES[0]:
-        keep_run(path, value, spec)
+        keep_run(path, value, spec, what)
     return value
 
 
-def keep_run(path: Path, value, spec: dict | None = None) -> None:
+def keep_run(path: Path, value, spec: dict | None = None, what=None) -> None:
     """Keep `value` at `path` of `memo_folder()`, as `read_kept` reads it back.
 
     Parameters
@@ -565,19 +627,25 @@ def keep_run(path: Path, value, spec: dict | None = None) -> None:
         What is kept (pickled).
     spec : dict, optional
         How to run it again (`balking.studies.rerun.run_again`), kept beside it.
+    what : object, optional
+        What the run is (plain values: its call, the versions, the source digest), kept
+        beside it so that `recall` reads it only for the same.
     """
     make_memo_folder()
     # zlib's fastest level: about a third of the size, for little of the run's time.
-    write_file(path, zlib.compress(pickle.dumps({"spec": spec, "value": value}), 1))
+    write_file(path, zlib.compress(
+        pickle.dumps({"spec": spec, "value": value, "identity": what}), 1))
 
 
-def recall(path: Path) -> tuple[bool, object]:
+def recall(path: Path, what=None) -> tuple[bool, object]:
     """The value kept at `path` by `keep_run`, if there is one that reads back.
 
     Parameters
     ----------
     path : pathlib.Path
         A `.pkl.z` file of `memo_folder()`.
+    what : object, optional
+        What the run must be (as `keep_run` was given it); None reads any.
 
     Returns
     -------
@@ -591,16 +659,26 @@ def recall(path: Path) -> tuple[bool, object]:
     CorruptRunWarning
         If the file does not read back (`read_kept` raises `CorruptCache`): it is removed,
         and the caller computes the value again.
+    StrayEntryWarning
+        If it records another run than `what` (a copy under another run's name): it is
+        removed, and the caller computes the value again.
     """
     if not path.is_file():
         return False, None
     try:
-        return True, read_kept(path)["value"]
+        kept = read_kept(path)
     except CorruptCache as error:
         warnings.warn(f"{error}; it was removed and the run is computed again",
                       CorruptRunWarning, stacklevel=3)
         path.unlink(missing_ok=True)
         return False, None
+    if what is not None and kept["identity"] != what:
+        warnings.warn(f"{path} records another run than the one asked for (a copy under "
+                      f"another run's name): it was removed and the run is computed again",
+                      StrayEntryWarning, stacklevel=3)
+        path.unlink(missing_ok=True)
+        return False, None
+    return True, kept["value"]
 
 
 def read_kept(path: Path) -> dict:
@@ -614,7 +692,8 @@ def read_kept(path: Path) -> dict:
     Returns
     -------
     dict
-        {"spec": how to run it again or None, "value": the run's value}.
+        {"spec": how to run it again or None, "value": the run's value, "identity": what
+        the run is, as `keep_run` was given it, or None}.
 
     Raises
     ------
@@ -629,13 +708,14 @@ def read_kept(path: Path) -> dict:
     except Exception as error:  # noqa: BLE001
         raise CorruptCache(f"{path}: not a kept run ({type(error).__name__}: {error}); "
                            f"remove it (or the folder {path.parent}) to run it again") from None
-    if not (isinstance(kept, dict) and set(kept) == {"spec", "value"}):
-        raise CorruptCache(f"{path}: not a kept run (no spec and value); remove it (or the "
-                           f"folder {path.parent}) to run it again")
+    if not (isinstance(kept, dict) and set(kept) == {"spec", "value", "identity"}):
+        raise CorruptCache(f"{path}: not a kept run (no spec, value and identity); remove it "
+                           f"(or the folder {path.parent}) to run it again")
     return kept
 
 
-__all__ = ["CorruptCache", "CorruptRunWarning", "source_files", "stored", "remembered",
+__all__ = ["CorruptCache", "CorruptRunWarning", "StrayEntryWarning", "identity",
+           "source_files", "stored", "remembered",
            "read_kept", "keep_run", "recall", "memo_folder", "prunable", "unfinished",
            "PRUNE_AGE_DAYS", "UNFINISHED", "digest", "source_digest", "versions", "studying",
            "in_study", "write_file", "make_memo_folder"]

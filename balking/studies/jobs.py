@@ -38,6 +38,7 @@ from __future__ import annotations
 import concurrent.futures
 import contextlib
 import dataclasses
+import json
 import os
 import threading
 from collections.abc import Callable, Mapping, Sequence
@@ -180,6 +181,13 @@ def jobs_folder() -> Path | None:
     return folder / "jobs" if folder is not None else None
 
 
+def _what(study: str, name: str, job: Mapping) -> list:
+    """What a kept job is (`balking.store.cache.keep_run`): the study, the function, the
+    job, the source and the versions, as JSON reads them back."""
+    return json.loads(json.dumps([study, name, dict(job), cache.source_digest(),
+                                  cache.versions()], sort_keys=True, default=repr))
+
+
 @contextlib.contextmanager
 def _inside():
     """Within it this thread runs a job: its own `run` calls stay local."""
@@ -307,8 +315,9 @@ def run(study: str, function: Callable, jobs: Sequence[Mapping],
     if folder is None:
         cache.digest(study, {"function": name})  # checks the study's name
     results, todo = [None] * len(jobs), []
+    whats = [_what(study, name, job) if folder is not None else None for job in jobs]
     for i, path in enumerate(paths):
-        found, value = cache.recall(path) if path is not None else (False, None)
+        found, value = cache.recall(path, whats[i]) if path is not None else (False, None)
         if found:
             results[i] = value
         else:
@@ -316,7 +325,7 @@ def run(study: str, function: Callable, jobs: Sequence[Mapping],
 
     def done(i, value):
         if paths[i] is not None:
-            cache.keep_run(paths[i], value)
+            cache.keep_run(paths[i], value, what=whats[i])
         results[i] = value
         bar.update(1)
 
