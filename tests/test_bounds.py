@@ -345,3 +345,12 @@ def test_a_positive_best_reward_counts_whole_whatever_the_chance_of_its_decision
     monkeypatch.setattr(bounds, "decisions_reached",
                         lambda scenario: np.ones(scenario.episode_events))
     assert decision_bound(s).value == pytest.approx(value, rel=1e-12)
+
+
+@pytest.mark.slow
+def test_always_balking_is_the_least_idle_policy_at_repair_factor_1():
+    """docs/claims.md: at repair factor 1 (the default scenario otherwise) C1's best found,
+    always-balking, is the optimal policy itself: its exact idle time is the optimum's."""
+    s = Scenario(repair_factor=1.0)
+    value = full_policy_value(s, AlwaysBalk().join_table(s))["idle_time"]
+    assert value == pytest.approx(full_optimum(s, "idle_time").value, rel=1e-12)

@@ -551,10 +551,10 @@ def test_the_committed_claims_respect_their_ceilings(name, rows):
     between the ceiling's interval and the bound's.
 
     The bound is an exact expectation (C2's and C3's relative to IL-U as measured), the
-    ceiling the best of many candidates measured on the same finite test episodes, so the
-    ceiling's point can lie above the bound's by chance (the best of many noisy
-    estimates is biased upwards): only the intervals are compared, and C1, whose bound
-    involves no measured run, must not lie below the ceiling's interval."""
+    ceiling one policy measured on the same finite test episodes (often the optimal policy
+    itself, or IL-U), so the ceiling's point can lie above the bound's by the sampling
+    error of that policy or of the IL-U reference: only the intervals are compared, and
+    C1, whose bound involves no measured run, must not lie below the ceiling's interval."""
     table = pd.read_csv(ROOT / "data" / f"{name}.csv")
     sizes = table[table.claim.isin(["C1", "C2", "C3"])]
     assert len(sizes) == rows and sizes.ceiling.notna().all()

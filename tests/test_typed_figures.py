@@ -77,8 +77,11 @@ def test_the_details_of_the_claims_are_the_data():
     c3 = {r: claim("C3", r) for r in ("literal", "rates")}
     gap = pd.read_csv(DATA / "claims-queue-only.csv").threshold_gap.max()
     assert f"within {gap:.3f} points of each exact optimum" in text
-    assert c3["rates"].ceiling_low <= 40 <= c3["rates"].ceiling_high  # "just within"
-    assert f"best found's interval under the rates reading ({c3['rates'].ceiling:.0f} %)" in text
+    rates = c3["rates"]
+    assert rates.ceiling < 40 and rates.upper_bound < 40  # "lie below 40"
+    assert rates.ceiling_high >= 40 and rates.upper_bound_high >= 40  # "their intervals reach it"
+    assert (f"both the best found ({rates.ceiling:.1f} %) and the bound "
+            f"({rates.upper_bound:.1f} %) lie below 40") in text
     assert f"where IL-O reaches {c3['rates'].measured:.0f} %" in text
     left = [row.ceiling - row.measured for row in (*c1.values(), *c3.values())]
     assert 20 <= min(left) and max(left) <= 30
@@ -141,3 +144,64 @@ def test_tl_trained_longer_is_the_data():
     longest = tl[tl.model == "TL"].trained_episodes.max()
     times = int(round(longest / 4000))
     assert f"TL trained {times} times longer" in flat((ROOT / "README.md").read_text())
+
+
+def test_the_words_on_points_intervals_and_bounds_are_the_data():
+    """C2's best found above its bound by a point inside the intervals, C3's rates reading
+    below 40 by both points and reaching it by both intervals (README)."""
+    readme = flat((ROOT / "README.md").read_text())
+    c2 = claim("C2", "rates")
+    assert c2.ceiling > c2.upper_bound and c2.ceiling_low <= c2.upper_bound_high
+    assert (f"(C2 under the rates reading: best found {c2.ceiling:.1f} % against a bound of "
+            f"{c2.upper_bound:.1f} %)") in readme
+    c3 = claim("C3", "rates")
+    assert max(c3.ceiling, c3.upper_bound) < 40 <= min(c3.ceiling_high, c3.upper_bound_high)
+    assert c3.verdict != "out of reach" and c3.ci_high < 40
+    assert (f"(best found {c3.ceiling:.1f} %, bound {c3.upper_bound:.1f} %) and only their "
+            f"intervals reach it (to {c3.ceiling_high:.1f} % and {c3.upper_bound_high:.1f} %)"
+            ) in readme
+
+
+def test_c1_s_best_found_and_bound_at_repair_factor_1_are_the_data():
+    """The best found there is always-balking, valued against FIFO as measured; the bound
+    sets the same policy's exact value against FIFO valued exactly (docs/claims.md)."""
+    row = landscape_row("C1", "idle_time", repair_factor=1.0)
+    assert row.ceiling_policy == "thresholds (-1, -1, -1)" and row.ceiling < row.upper_bound
+    text = flat((ROOT / "docs" / "claims.md").read_text())
+    assert f"reads {row.ceiling:.2f} % against a bound of {row.upper_bound:.2f} %" in text
+
+
+def test_where_68_percent_is_proven_out_of_reach_is_the_data():
+    """docs/model.md: out of reach on idle time under autonomy at each factor computed;
+    not on waiting time at factor 1, nor under any-boat's decision-wise bound."""
+    d = pd.read_csv(DATA / "landscape.csv")
+    c1 = d[(d.claim == "C1") & (d.nq_counts == "system") & (d.reading == "literal")]
+    idle = c1[(c1.event_process == "autonomy") & (c1.metric == "idle_time")]
+    assert sorted(idle.repair_factor) == [1, 2, 4] and (idle.verdict == "out of reach").all()
+    assert (idle.upper_bound_high < 68).all()
+    wait = c1[(c1.event_process == "autonomy") & (c1.metric == "wait_time")
+              & (c1.repair_factor == 1)].upper_bound.item()
+    any_boat = c1[(c1.event_process == "any-boat") & (c1.metric == "idle_time")
+                  & (c1.repair_factor == 1)].upper_bound.item()
+    assert wait > 68 and any_boat > 68
+    text = flat((ROOT / "docs" / "model.md").read_text())
+    assert "proven out of reach at each repair factor computed (1, 2 and 4)" in text
+    assert f"(the bound there is {wait:.1f} %)" in text
+    assert f"({any_boat:.1f} % at factor 1, on idle time)" in text
+
+
+def test_the_rows_whose_best_found_passes_the_bounds_point_are_the_data():
+    """docs/claims.md: how many, of which claims and policies, and that the intervals of
+    the best found and the bound overlap in each."""
+    d = pd.read_csv(DATA / "landscape.csv")
+    sizes = d[d.claim.isin(["C1", "C2", "C3"])]
+    passing = sizes[sizes.ceiling > sizes.upper_bound]
+    assert set(passing.claim) <= {"C2", "C3"}
+    assert (passing.ceiling_low <= passing.upper_bound_high).all()
+    il_u = (passing.ceiling_policy == "IL-U").sum()
+    rules = passing.ceiling_policy.str.startswith("thresholds").sum()
+    assert il_u + rules == len(passing)
+    text = flat((ROOT / "docs" / "claims.md").read_text())
+    assert f"In {len(passing)} of the landscape's {len(sizes)} size rows" in text
+    assert f"(IL-U itself in {il_u} rows, a threshold rule in {rules}, often" in text
+

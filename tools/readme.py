@@ -34,8 +34,8 @@ def _text(x) -> str:
 
 def claims_markdown(claims: pd.DataFrame) -> str:
     """The claims table as Markdown: one row per claim and reading. The ceiling of a size
-    claim is the best value found (a lower bound on what the model allows), the upper
-    bound what no policy can pass (with its method)."""
+    claim is the best value found (what some policy reaches, so the model allows at least
+    that much), the upper bound what no policy passes in expectation (with its method)."""
     lines = ["| claim | statement | reading | paper | measured [95 % CI] "
              "| best found [95 % CI] | best-found policy | upper bound [95 % CI] | verdict "
              "| note |",
