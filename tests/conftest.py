@@ -1,4 +1,5 @@
-"""Shared fixtures: the statistical checks against theory; unit tests run uncached."""
+"""Shared fixtures: the statistical checks against theory; unit tests run uncached and write
+to an output folder of their own."""
 
 import numpy as np
 import pytest
@@ -23,6 +24,21 @@ modules in this order, so that the short ones fill in beside the long ones at th
 def pytest_collection_modifyitems(items):
     rank = {path: i for i, path in enumerate(LONGEST_FIRST)}
     items.sort(key=lambda item: rank.get(item.nodeid.split("::")[0], len(rank)))
+
+
+@pytest.fixture(scope="session")
+def tests_output(tmp_path_factory):
+    """The output folder of this session's tests (`balking.store.paths.output_root`)."""
+    return tmp_path_factory.mktemp("output")
+
+
+@pytest.fixture(autouse=True)
+def own_output(monkeypatch, tests_output):
+    """Every test writes its figures and tables to the session's own folder, never to the
+    `$BALKING_OUTPUT` of `make test`, which holds what the notebooks nbval runs write, for
+    tools/outputs.py to compare with the committed ones (a test that wants another folder
+    sets its own)."""
+    monkeypatch.setenv("BALKING_OUTPUT", str(tests_output))
 
 
 @pytest.fixture(autouse=True)
