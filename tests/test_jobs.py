@@ -229,6 +229,17 @@ def test_a_corrupt_kept_job_is_computed_again_with_a_warning(tmp_path, monkeypat
     assert all(cache.recall(path)[0] for path in kept)  # kept anew
 
 
+def test_a_kept_job_copied_under_another_jobs_name_is_computed_again(tmp_path, monkeypatch):
+    monkeypatch.setenv("BALKING_CACHE", str(tmp_path / "runs"))
+    assert jobs.run("kept", identity_of, [{"x": 4}]) == [4]
+    [four] = jobs.jobs_folder().glob("kept-*.pkl.z")
+    assert jobs.run("kept", identity_of, [{"x": 5}]) == [5]
+    [five] = set(jobs.jobs_folder().glob("kept-*.pkl.z")) - {four}
+    five.write_bytes(four.read_bytes())
+    with pytest.warns(cache.StrayEntryWarning, match="records another run"):
+        assert jobs.run("kept", identity_of, [{"x": 4}, {"x": 5}]) == [4, 5]
+    assert jobs.run("kept", identity_of, [{"x": 5}]) == [5]
+
 def test_progress_bar_counts_jobs(capfd, monkeypatch):
     monkeypatch.delenv("BALKING_PROGRESS", raising=False)
     monkeypatch.delenv("TQDM_DISABLE", raising=False)
