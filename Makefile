@@ -68,13 +68,17 @@ $(VENV_STAMP): environment.txt pyproject.toml
 .PHONY: FORCE
 FORCE:
 
-test: venv ## Run the test suite, then nbval on notebooks/ (extra pytest args: make test PYTEST_ARGS='-m "not slow"')
+# After the tests, the tables and figures the notebooks wrote under nbval (to $$out) are
+# compared with the committed ones (tools/outputs.py compare): a difference fails.
+test: venv ## Run the test suite, then nbval on notebooks/, then compare what they wrote with figures/ and data/ (extra pytest args: make test PYTEST_ARGS='-m "not slow"')
 	@out=$$(mktemp -d); trap 'rm -rf "$$out"' EXIT; \
-	export BALKING_OUTPUT="$$out" BALKING_CACHE="$(RUNS_CACHE)"; \
+	export BALKING_OUTPUT="$$out" BALKING_CACHE="$(RUNS_CACHE)"; status=0; \
 	$(VENV_PY) -m pytest -n $(TEST_JOBS) --dist loadscope --no-loadscope-reorder \
 	  $(PYTEST_ARGS) tests notebooks \
 	  --nbval --nbval-current-env \
-	  --nbval-sanitize-with tests/nbval_sanitize.cfg
+	  --nbval-sanitize-with tests/nbval_sanitize.cfg || status=$$?; \
+	$(VENV_PY) tools/outputs.py compare "$$out" || status=1; \
+	exit $$status
 
 bench: venv ## Run the benchmarks (benchmarks/bench.py, then the environments' benchmarks/env_bench.py)
 	$(VENV_PY) benchmarks/bench.py
@@ -113,8 +117,10 @@ distclean: clean ## clean, and also remove the virtualenv (.venv/)
 # stripped of volatile metadata, by tools/make_figures.py: its figures and tables go to a
 # fresh folder beside its stamp and are moved into figures/ and data/ only when every cell
 # succeeded. A notebook's stamp depends on the notebook and the package, and records the
-# files the run wrote with their sha256; before deciding what to run, `make figures`
-# deletes the stamps whose files are missing or changed, so their notebooks run again.
+# files the run wrote with their sha256, and those of what the run depended on (the
+# notebook's cells, the package's modules, environment.txt); before deciding what to run,
+# `make figures` deletes the stamps whose files are missing or changed, or whose
+# dependencies changed by content whatever their times, so their notebooks run again.
 # Both the stamp and the rewritten notebook get the time the run started, so the rewrite
 # does not make the notebook look changed, while a package file edited during the run
 # does. SIGTERM or SIGINT stop papermill and its kernel (the recipe execs the script).
@@ -144,6 +150,7 @@ explore: venv ## Open notebooks/explore.ipynb in JupyterLab, saved without outpu
 figures: venv ## Execute the notebooks (notebooks/NN_*.ipynb) whose source, package or outputs changed, writing figures/ and data/
 	@$(VENV_PY) tools/make_figures.py check $(NOTEBOOK_STAMPS)
 	@$(MAKE) --no-print-directory -j$(FIGURE_JOBS) --output-sync=target executed-notebooks
+	@$(VENV_PY) tools/outputs.py manifest
 	@$(MAKE) --no-print-directory readme
 
 readme: venv ## Rewrite the computed tables of the README, docs/claims.md and docs/learning.md from data/ (only if they changed)

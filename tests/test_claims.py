@@ -234,6 +234,24 @@ def test_c4_rule(ilo, verdict):
     assert claim.verdict == verdict
 
 
+
+@pytest.mark.parametrize("others, ilo, verdict", [
+    ({"IL-U": (-130.0, 90.0), "FIFO": (-150.0, 130.0), "SJF": (-140.0, 95.0)},
+     (-100.0, 100.0), "reproduced"),
+    ({"IL-U": (-80.0, 90.0), "FIFO": (-90.0, 130.0), "SJF": (-60.0, 95.0)},
+     (-125.0, 100.0), "not reproduced")])
+def test_c4_reads_the_reward_and_idle_time_of_il_o_and_tl_only(others, ilo, verdict):
+    """TL at (-120, 120). In the first frame only IL-O beats TL in reward, in the second
+    every model but IL-O does: C4's reward difference is IL-O's minus TL's (exact: the
+    noise has zero mean), and a rule reading any other model's reward would change it
+    and, for IL-O's place, the verdict; the idle time in its note is I_TL - I_ILO."""
+    claim = c4(runs_of(episodes_frame({"TL": (-120.0, 120.0), **others, "IL-O": ilo})))
+    assert claim.measured == pytest.approx(ilo[0] + 120.0, abs=1e-9)
+    assert claim.ci_low < claim.measured < claim.ci_high
+    assert claim.verdict == verdict
+    assert claim.note.startswith(f"R_ILO - R_TL, team reward per episode; I_TL - I_ILO = "
+                                 f"{120.0 - ilo[1]:.2f} [")
+
 def test_convergence_episode_of_a_step():
     step = (np.arange(EPISODES) >= 1000).astype(float)
     # The centred average of 100 episodes, [i - 50, i + 50), holds 95 ones from i = 1045.
@@ -396,6 +414,18 @@ def test_bootstrap_interval_of_a_mean_contains_the_truth():
     assert high - low == pytest.approx(2 * 1.96 * 2.0 / np.sqrt(400), rel=0.15)
 
 
+
+def test_bootstrap_interval_is_at_the_95_percent_level():
+    """Resampling 400 values of mean 0 and (population) standard deviation 1 gives means
+    of standard deviation 1 / 20, nearly normal: the 95 % percentile interval's ends are
+    at -+1.96 / 20, within 4 % (20000 resamples: the Monte Carlo error of a 2.5 % quantile
+    is about 1 %). A 90 % interval's ends, at -+1.645 / 20, are 16 % closer in."""
+    x = np.random.default_rng(5).normal(size=400)
+    x = (x - x.mean()) / x.std()
+    _, low, high = bootstrap(x, lambda m: m[:, 0], n_resamples=20000, seed=1)
+    assert low == pytest.approx(-1.96 / 20, rel=0.04)
+    assert high == pytest.approx(1.96 / 20, rel=0.04)
+
 def test_bootstrap_resamples_seeds_jointly():
     x = np.random.default_rng(3).normal(0.0, 10.0, 30)
     point, low, high = bootstrap(np.column_stack([x + 1.0, x]), lambda m: m[:, 0] - m[:, 1])
@@ -523,10 +553,10 @@ def test_the_committed_claims_respect_their_ceilings(name, rows):
     between the ceiling's interval and the bound's.
 
     The bound is an exact expectation (C2's and C3's relative to IL-U as measured), the
-    ceiling the best of many candidates measured on the same finite test episodes, so the
-    ceiling's point can lie above the bound's by chance (the best of many noisy
-    estimates is biased upwards): only the intervals are compared, and C1, whose bound
-    involves no measured run, must not lie below the ceiling's interval."""
+    ceiling one policy measured on the same finite test episodes (often the optimal policy
+    itself, or IL-U), so the ceiling's point can lie above the bound's by the sampling
+    error of that policy or of the IL-U reference: only the intervals are compared, and
+    C1, whose bound involves no measured run, must not lie below the ceiling's interval."""
     table = pd.read_csv(ROOT / "data" / f"{name}.csv")
     sizes = table[table.claim.isin(["C1", "C2", "C3"])]
     assert len(sizes) == rows and sizes.ceiling.notna().all()

@@ -23,8 +23,10 @@ result is kept in `jobs/` of the runs' folder of this source
 (`balking.store.cache.memo_folder`), under the digest of the study's name, the function
 and the job (`balking.store.cache.digest`: also the source and the libraries' versions).
 A study killed half-way, run again, reads the jobs already done and computes only the
-others; a job lost with a dask worker is run again by the scheduler. A job's results are
-kept only for the current source, as runs are.
+others; a job lost with a dask worker is run again by the scheduler. While it works, a
+study leaves a mark in `jobs/` (`balking.store.cache.unfinished`), removed when all its
+jobs are done, so that a run under another source sharing the cache never prunes the
+jobs of a study that has not finished (`balking.store.cache.prunable`).
 
 A job run by `run` that calls `run` itself (a landscape cell training its learners) runs
 its own jobs in its process, one after another, neither kept nor counted: the job is
@@ -36,6 +38,7 @@ from __future__ import annotations
 import concurrent.futures
 import contextlib
 import dataclasses
+import json
 import os
 import threading
 from collections.abc import Callable, Mapping, Sequence
@@ -51,6 +54,15 @@ studies send their jobs; unset or empty, they run in the calling process."""
 
 PROTOCOLS = ("tcp://", "tls://", "inproc://", "ucx://", "ws://", "wss://")
 """The dask.distributed address schemes `executor_from_environment` accepts."""
+
+CONNECT_SECONDS = 5
+"""How long `executor_from_environment` waits for the scheduler to answer (distributed's
+own default, 30 s with retries, left a typo in the address unnamed for a minute)."""
+
+
+class SchedulerUnreachable(ConnectionError):
+    """No dask scheduler answered at the address of `$BALKING_SCHEDULER`; the message
+    names the variable and the address."""
 
 _CLIENTS: dict = {}
 """One dask Client per scheduler address, made at the first study that uses it."""
@@ -73,6 +85,8 @@ def executor_from_environment() -> concurrent.futures.Executor | None:
     ------
     ValueError
         If the variable is set but is not a dask address (tcp://host:port, ...).
+    SchedulerUnreachable
+        If no scheduler answers there within `CONNECT_SECONDS`.
 
     Examples
     --------
@@ -88,7 +102,13 @@ def executor_from_environment() -> concurrent.futures.Executor | None:
                          f"of {PROTOCOLS} (e.g. tcp://host:8786), got {address!r}")
     if address not in _CLIENTS:
         from distributed import Client
-        _CLIENTS[address] = Client(address)
+        try:
+            _CLIENTS[address] = Client(address, timeout=CONNECT_SECONDS)
+        except OSError as error:
+            raise SchedulerUnreachable(
+                f"{SCHEDULER}={address}: no dask scheduler answered there within "
+                f"{CONNECT_SECONDS} s ({error}); start one (dask scheduler), correct the "
+                f"address, or unset {SCHEDULER} to run the studies in this process") from None
     return _CLIENTS[address].get_executor()
 
 
@@ -159,6 +179,13 @@ def jobs_folder() -> Path | None:
     """
     folder = cache.memo_folder()
     return folder / "jobs" if folder is not None else None
+
+
+def _what(study: str, name: str, job: Mapping) -> list:
+    """What a kept job is (`balking.store.cache.keep_run`): the study, the function, the
+    job, the source and the versions, as JSON reads them back."""
+    return json.loads(json.dumps([study, name, dict(job), cache.source_digest(),
+                                  cache.versions()], sort_keys=True, default=repr))
 
 
 @contextlib.contextmanager
@@ -288,8 +315,9 @@ def run(study: str, function: Callable, jobs: Sequence[Mapping],
     if folder is None:
         cache.digest(study, {"function": name})  # checks the study's name
     results, todo = [None] * len(jobs), []
+    whats = [_what(study, name, job) if folder is not None else None for job in jobs]
     for i, path in enumerate(paths):
-        found, value = cache.recall(path) if path is not None else (False, None)
+        found, value = cache.recall(path, whats[i]) if path is not None else (False, None)
         if found:
             results[i] = value
         else:
@@ -297,33 +325,42 @@ def run(study: str, function: Callable, jobs: Sequence[Mapping],
 
     def done(i, value):
         if paths[i] is not None:
-            cache.keep_run(paths[i], value)
+            cache.keep_run(paths[i], value, what=whats[i])
         results[i] = value
         bar.update(1)
 
     from tqdm.auto import tqdm
     bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc=study, unit="job",
                disable=not _show(progress, executor), leave=False)
+    working = (cache.unfinished(folder, study) if folder is not None and todo
+               else contextlib.nullcontext())
     try:
-        if executor is None:
-            for i in todo:
-                with _inside():
-                    value = function(**jobs[i])
-                done(i, value)
-        else:
-            source, studying = cache.source_digest(), cache.in_study()
-            futures = {executor.submit(_perform, function, dict(jobs[i]), source,
-                                       cache.versions(), studying): i for i in todo}
-            try:
-                for future in concurrent.futures.as_completed(futures):
-                    done(futures[future], future.result())
-            finally:
-                for future in futures:
-                    future.cancel()
+        with working:
+            _compute(function, jobs, todo, executor, done)
     finally:
         bar.close()
     return results
 
 
-__all__ = ["SCHEDULER", "PROTOCOLS", "executor_from_environment", "executor_for", "job_key",
+def _compute(function: Callable, jobs: list, todo: list[int], executor, done) -> None:
+    """`done(i, function(**jobs[i]))` for each i of `todo`, here or through `executor`."""
+    if executor is None:
+        for i in todo:
+            with _inside():
+                value = function(**jobs[i])
+            done(i, value)
+        return
+    source, studying = cache.source_digest(), cache.in_study()
+    futures = {executor.submit(_perform, function, dict(jobs[i]), source,
+                               cache.versions(), studying): i for i in todo}
+    try:
+        for future in concurrent.futures.as_completed(futures):
+            done(futures[future], future.result())
+    finally:
+        for future in futures:
+            future.cancel()
+
+
+__all__ = ["SCHEDULER", "PROTOCOLS", "CONNECT_SECONDS", "SchedulerUnreachable",
+           "executor_from_environment", "executor_for", "job_key",
            "jobs_folder", "run"]
