@@ -26,12 +26,15 @@ export PYTHONHASHSEED := 0
 
 VENV_PY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/.installed
+# The book's packages (book/requirements.txt) on top of the venv, and where `make book` writes it.
+BOOK_STAMP := $(VENV)/.book-installed
+BOOK_DIR ?= _build/book
 
 # Runs kept by balking.store.cache.remembered: `make figures` fills it, `make test` reads it, so
 # that nbval re-executes the notebooks without simulating again (git ignores .cache/).
 RUNS_CACHE := $(CURDIR)/.cache/runs
 
-.PHONY: help venv test bench lock clean distclean
+.PHONY: help venv test bench lock clean distclean book
 
 help: ## Show this help (targets and one-line descriptions)
 	@awk 'BEGIN { FS = ":[^#]*## " } /^[A-Za-z0-9_.\/-]+:.*## / { printf "  %-10s %s\n", $$1, $$2 }' $(MAKEFILE_LIST)
@@ -68,7 +71,7 @@ $(VENV_STAMP): environment.txt pyproject.toml
 .PHONY: FORCE
 FORCE:
 
-test: venv ## Run the test suite, then nbval on notebooks/ (extra pytest args: make test PYTEST_ARGS='-m "not slow"')
+test: venv $(BOOK_STAMP) ## Run the test suite, then nbval on notebooks/ (extra pytest args: make test PYTEST_ARGS='-m "not slow"')
 	@out=$$(mktemp -d); trap 'rm -rf "$$out"' EXIT; \
 	export BALKING_OUTPUT="$$out" BALKING_CACHE="$(RUNS_CACHE)"; \
 	$(VENV_PY) -m pytest -n $(TEST_JOBS) --dist loadscope --no-loadscope-reorder \
@@ -98,14 +101,29 @@ lock: ## Regenerate environment.txt: fresh scratch venv, pip install DIRECT_DEPS
 	mv "$$tmp/environment.txt" environment.txt; \
 	echo "lock: wrote environment.txt ($$(grep -vc '^#' environment.txt) pins)"
 
-clean: ## Remove caches (__pycache__, .pytest_cache, numba *.nbi/*.nbc, .cache/runs); keeps .venv, data/, figures/
+clean: ## Remove caches (__pycache__, .pytest_cache, numba *.nbi/*.nbc, .cache/runs) and the book; keeps .venv, data/, figures/
 	find . \( -path './$(VENV)' -o -path ./.git -o -path ./data -o -path ./figures \) -prune \
 	  -o -type d \( -name __pycache__ -o -name .pytest_cache \) -prune -exec rm -rf {} + \
 	  -o -type f \( -name '*.nbi' -o -name '*.nbc' -o -name '*.pyc' \) -exec rm -f {} +
-	rm -rf $(RUNS_CACHE)
+	rm -rf $(RUNS_CACHE) _build book/_generated
 
 distclean: clean ## clean, and also remove the virtualenv (.venv/)
 	rm -rf $(VENV)
+
+# --- book ---
+# The book (book/conf.py): Sphinx with MyST-NB and sphinx-book-theme, from the README,
+# docs/, the committed executed notebooks (never run again) and the docstrings. Its
+# packages, pinned in book/requirements.txt, are added to the venv under environment.txt's
+# pins; the browser test of `make test` builds it too. Warnings are errors (-W), and so are
+# references that do not resolve (-n).
+$(BOOK_STAMP): book/requirements.txt $(VENV_STAMP)
+	@rm -f $@
+	$(VENV_PY) -m pip install -r book/requirements.txt -c environment.txt
+	touch $@
+
+book: $(BOOK_STAMP) ## Build the book (README, docs/, the executed notebooks, the API) into _build/book/: open _build/book/index.html
+	$(VENV)/bin/sphinx-build -W --keep-going -n -q -b html -c book -d "$(BOOK_DIR)/.doctrees" . "$(BOOK_DIR)"
+	@echo "book: open $(abspath $(BOOK_DIR))/index.html"
 
 # --- figures ---
 # Every notebooks/NN_*.ipynb is executed by papermill at its default parameters and

@@ -1,0 +1,93 @@
+"""Sphinx configuration of the book: the README, docs/, the executed notebooks as they are
+committed, and an API reference generated from the docstrings (`make book`).
+
+The source folder is the repository's root (so that every relative link of the README and
+docs/ resolves as it does on disk) and this folder is the configuration folder
+(`sphinx-build -c book . OUT`); `include_patterns` picks the pages. The notebooks are not
+executed: their pages show the outputs that papermill wrote and nbval checks.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+BOOK = Path(__file__).resolve().parent
+ROOT = BOOK.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(BOOK / "_ext"))
+
+project = "balking"
+author = "the balking authors"
+copyright = "the balking authors"
+root_doc = "book/index"
+
+extensions = [
+    "myst_nb",
+    "numpydoc",
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "landing",
+    "plain_bars",
+]
+
+include_patterns = [
+    "book/**",
+    "README.md",
+    "CONTRIBUTING.md",
+    "benchmarks/*.md",
+    "docs/*.md",
+    "notebooks/[0-9][0-9]_*.ipynb",
+]
+exclude_patterns = [
+    ".venv", ".git", ".cache", ".hypothesis", "_build", "build", "data", "balking",
+    "tests", "tools", "examples", "book/_build", "book/_templates",
+    "notebooks/.stamps", "notebooks/.ipynb_checkpoints",
+]
+templates_path = [str(BOOK / "_templates")]
+
+# Warnings are errors (make book runs sphinx-build -W): a reference that does not resolve
+# is a warning too.
+nitpicky = True
+
+# MyST: GitHub's heading anchors (the README and docs/ link to them), no math (the pages
+# hold none, and MathJax would come from a network address).
+myst_heading_anchors = 6
+myst_enable_extensions = []
+
+# MyST-NB: the committed outputs, never a run.
+nb_execution_mode = "off"
+nb_merge_streams = True
+# The markdown the notebooks print (their tables) is read as MyST, as their own cells.
+nb_render_markdown_format = "myst"
+
+# The API reference: one page per module, generated from the docstrings at build time.
+autosummary_generate = True
+autosummary_imported_members = False
+autodoc_typehints = "none"
+autodoc_member_order = "bysource"
+# A module's public names are its `__all__` and what it defines without a leading underscore
+# (as tests/test_api_docs.py reads them): autodoc documents what a module defines.
+autodoc_default_options = {"members": True, "ignore-module-all": True}
+numpydoc_show_class_members = False
+numpydoc_xref_param_type = False
+numpydoc_validation_checks = set()
+
+# sphinx-book-theme: the Jupyter Book layout, its assets shipped in the package (no web
+# font, no script from another address); no launch or repository buttons (they point to
+# web services).
+html_theme = "sphinx_book_theme"
+html_title = "balking: cooperative queuing policies, reproduced"
+# The reader's system colour scheme until they pick one (an empty mode is an error in the console).
+html_context = {"default_mode": "auto"}
+html_theme_options = {
+    "use_download_button": False,
+    "use_fullscreen_button": False,
+    "show_toc_level": 2,
+    "navigation_with_keys": False,
+}
+html_extra_path = ["_extra"]
+html_static_path = []
+html_last_updated_fmt = None
+html_copy_source = False
+html_show_sourcelink = False
