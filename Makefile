@@ -122,6 +122,7 @@ $(BOOK_STAMP): book/requirements.txt $(VENV_STAMP)
 	touch $@
 
 book: $(BOOK_STAMP) ## Build the book (README, docs/, the executed notebooks, the API) into _build/book/: open _build/book/index.html
+	rm -rf book/_generated
 	$(VENV)/bin/sphinx-build -W --keep-going -n -q -b html -c book -d "$(BOOK_DIR)/.doctrees" . "$(BOOK_DIR)"
 	@echo "book: open $(abspath $(BOOK_DIR))/index.html"
 

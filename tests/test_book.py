@@ -154,3 +154,34 @@ def test_the_book_shows_in_a_browser(built_book, tmp_path):
     pages = {f"{d}.html" for d in book_documents()} | {"book/reference.html"}
     pages |= {f"book/_generated/{m}.html" for m in ["balking", *MODULES]}
     assert pages <= shown, f"pages not reached from the landing page: {sorted(pages - shown)}"
+
+
+FAULTY_SITE = {
+    "index.html": '<a href="good.html">good</a> <a href="gone.html">gone</a>'
+                  ' <a href="good.html#nowhere">nowhere</a> <a href="good.html#here">here</a>'
+                  ' <a href="https://example.org/">out, not fetched</a>',
+    "good.html": '<p id="here">here</p><img src="missing.png" alt="missing">'
+                 '<img src="http://example.invalid/remote.png" alt="remote">'
+                 '<script>undefined_function();</script>',
+}
+"""A small site with one fault of each kind the browser check must report."""
+
+
+@pytest.mark.slow
+def test_the_browser_check_finds_what_is_wrong(tmp_path):
+    browser = chromium()
+    if browser is None:
+        pytest.skip("Chromium is not installed (apt-get install chromium): "
+                    "the check is not tried in a browser")
+    site = tmp_path / "site"
+    site.mkdir()
+    for name, body in FAULTY_SITE.items():
+        (site / name).write_text(f"<!DOCTYPE html><html><body>{body}</body></html>")
+    problems = "\n".join(read_book(site, browser, tmp_path / "profile").problems)
+    for expected in ("index.html: link to a missing file: ", "gone.html",
+                     "index.html: link to a missing anchor: good.html#nowhere",
+                     "good.html: image not shown: ", "missing.png",
+                     "good.html: console: uncaught: ", "undefined_function",
+                     "fetched from the network: http://example.invalid/remote.png"):
+        assert expected in problems, f"not reported: {expected!r}\n{problems}"
+    assert "#here" not in problems and "example.org" not in problems
