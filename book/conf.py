@@ -10,6 +10,7 @@ executed: their pages show the outputs that papermill wrote and nbval checks.
 from __future__ import annotations
 
 import sys
+import warnings
 from pathlib import Path
 
 BOOK = Path(__file__).resolve().parent
@@ -72,6 +73,9 @@ autodoc_default_options = {"members": True, "ignore-module-all": True}
 numpydoc_show_class_members = False
 numpydoc_xref_param_type = False
 numpydoc_validation_checks = set()
+# numpydoc reports a section it does not know (and leaves its text out) as a Python warning,
+# which sphinx-build -W does not see: it is an error here.
+warnings.filterwarnings("error", category=UserWarning, module="numpydoc")
 
 # sphinx-book-theme: the Jupyter Book layout, its assets shipped in the package (no web
 # font, no script from another address); no launch or repository buttons (they point to

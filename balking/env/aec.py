@@ -215,8 +215,8 @@ def env(scenario: Scenario = Scenario(), render_mode: str | None = None, **optio
     ValueError
         If an argument is not allowed (as `raw_env`).
 
-    Example
-    -------
+    Examples
+    --------
     >>> from balking import Scenario
     >>> boats = env(Scenario(), streams="test")
     >>> boats.reset(seed=0)

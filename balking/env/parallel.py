@@ -58,8 +58,8 @@ class parallel_env(Boats, ParallelEnv):
         the episode's metrics (`balking.METRICS`) and its generating `lam` and `mu`,
         and every boat is terminated.
 
-    Example
-    -------
+    Examples
+    --------
     >>> from balking import Scenario
     >>> boats = parallel_env(Scenario(), streams="test")
     >>> observations, infos = boats.reset(seed=0)

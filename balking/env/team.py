@@ -63,8 +63,8 @@ class TeamEnv(gymnasium.Env):
         `reset(seed=s)` starts the streams of seed s; each further `reset()` is the next
         episode of the same streams.
 
-    Example
-    -------
+    Examples
+    --------
     >>> from balking import Scenario
     >>> team = TeamEnv(Scenario(), streams="test", features=("n_q",))
     >>> observation, info = team.reset(seed=0)

@@ -32,8 +32,8 @@ def combo(row) -> str:
     str
         E.g. "literal, autonomy, repair x2, $N_q$ system, idle time".
 
-    Example
-    -------
+    Examples
+    --------
     >>> import pandas as pd
     >>> combo(pd.Series({"reading": "literal", "event_process": "autonomy",
     ...                  "repair_factor": 2.0, "nq_counts": "system",

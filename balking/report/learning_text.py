@@ -34,8 +34,8 @@ def r(x: float, digits: int = 1) -> str:
     -------
     str
 
-    Example
-    -------
+    Examples
+    --------
     >>> r(2.345), r(2.345, 2)
     ('2.3', '2.35')
     """
@@ -61,8 +61,8 @@ def described(setting: str) -> str:
     KeyError
         If `setting` is not a name of `SETTINGS`.
 
-    Example
-    -------
+    Examples
+    --------
     >>> described("paper")
     "the paper's rule"
     """

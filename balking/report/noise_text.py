@@ -34,8 +34,8 @@ def levels_text(levels) -> str:
     str
         The levels in % ("10, 30 %"), or "no level" if there is none.
 
-    Example
-    -------
+    Examples
+    --------
     >>> levels_text([0.1, 0.3]), levels_text([])
     ('10, 30 %', 'no level')
     """

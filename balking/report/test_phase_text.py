@@ -56,8 +56,8 @@ def paper_order(ranked: list[str], figure: str) -> str:
     str
         "the paper's ordering in Fig. `reward`", or "not the paper's ordering (...)".
 
-    Example
-    -------
+    Examples
+    --------
     >>> paper_order(["IL-O", "IL-U", "TL"], "reward")
     "the paper's ordering in Fig. `reward`"
     """

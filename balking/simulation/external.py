@@ -417,8 +417,8 @@ class ExternalPolicy:
     ValueError
         If `view` or a feature is not allowed, or `name` is not a non-empty string.
 
-    Example
-    -------
+    Examples
+    --------
     >>> from balking import Scenario, evaluate
     >>> fifo = ExternalPolicy(lambda observation: 0, name="join always")
     >>> evaluate(Scenario(), fifo, 2, seeds=[0]).joins.tolist()

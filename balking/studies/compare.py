@@ -48,8 +48,8 @@ def exactly_solved(scenario) -> bool:
         an event process and a fleet `balking.exact.optimal` solves (`SOLVED_PROCESSES`,
         at most `MAX_BOATS` boats).
 
-    Example
-    -------
+    Examples
+    --------
     >>> from balking import Scenario
     >>> from balking.exact.optimal import queue_only
     >>> exactly_solved(queue_only(Scenario())), exactly_solved(Scenario())
@@ -98,8 +98,8 @@ def comparison(scenario, policies: Mapping, episodes: int = 30, seeds=30,
     ValueError
         If `policies` is empty or names a reference, or the arguments are out of range.
 
-    Example
-    -------
+    Examples
+    --------
     >>> table = comparison(Scenario(), {"join": lambda observation: 0})  # doctest: +SKIP
     """
     scenario = check_scenario(scenario)

@@ -72,8 +72,8 @@ def mm1k_by_capacity(lam: float, mu: float, k_max: int) -> pd.DataFrame:
     ValueError
         If `k_max` is not an integer >= 1, or a rate is out of range.
 
-    Example
-    -------
+    Examples
+    --------
     >>> mm1k_by_capacity(1.0, 2.0, 3).round(3)
        K      L      W  balk_prob
     0  1  0.333  0.500      0.333
