@@ -5,8 +5,8 @@ import pytest
 
 
 LONGEST_FIRST = ("tests/test_make_figures.py", "tests/test_readme_commands.py",
-                 "tests/test_notebook_parameters.py", "tests/test_claims.py",
-                 "tests/test_explore.py", "notebooks/06_sensitivity.ipynb",
+                 "tests/test_notebook_parameters.py", "tests/test_book.py",
+                 "tests/test_claims.py", "tests/test_explore.py", "notebooks/06_sensitivity.ipynb",
                  "notebooks/05_claims.ipynb", "notebooks/07_environments.ipynb",
                  "notebooks/09_learning_study.ipynb", "notebooks/02_learning_phase.ipynb",
                  "tests/test_figures.py", "tests/test_memo.py", "tests/test_study.py",
