@@ -30,6 +30,7 @@ extensions = [
     "sphinx.ext.autosummary",
     "landing",
     "plain_bars",
+    "mathml",
 ]
 
 include_patterns = [
@@ -42,7 +43,7 @@ include_patterns = [
 ]
 exclude_patterns = [
     ".venv", ".git", ".cache", ".hypothesis", "_build", "build", "data", "balking",
-    "tests", "tools", "examples", "book/_build", "book/_templates",
+    "tests", "tools", "examples", "book/_templates",
     "notebooks/.stamps", "notebooks/.ipynb_checkpoints",
 ]
 templates_path = [str(BOOK / "_templates")]
@@ -51,10 +52,11 @@ templates_path = [str(BOOK / "_templates")]
 # is a warning too.
 nitpicky = True
 
-# MyST: GitHub's heading anchors (the README and docs/ link to them), no math (the pages
-# hold none, and MathJax would come from a network address).
+# MyST: GitHub's heading anchors (the README and docs/ link to them), and the notebooks'
+# `$...$` formulas, written as MathML (book/_ext/mathml.py) rather than by MathJax.
 myst_heading_anchors = 6
-myst_enable_extensions = []
+myst_enable_extensions = ["dollarmath"]
+html_math_renderer = "mathml"
 
 # MyST-NB: the committed outputs, never a run.
 nb_execution_mode = "off"
@@ -64,7 +66,6 @@ nb_render_markdown_format = "myst"
 
 # The API reference: one page per module, generated from the docstrings at build time.
 autosummary_generate = True
-autosummary_imported_members = False
 autodoc_typehints = "none"
 autodoc_member_order = "bysource"
 # A module's public names are its `__all__` and what it defines without a leading underscore
@@ -72,14 +73,14 @@ autodoc_member_order = "bysource"
 autodoc_default_options = {"members": True, "ignore-module-all": True}
 numpydoc_show_class_members = False
 numpydoc_xref_param_type = False
-numpydoc_validation_checks = set()
 # numpydoc reports a section it does not know (and leaves its text out) as a Python warning,
 # which sphinx-build -W does not see: it is an error here.
 warnings.filterwarnings("error", category=UserWarning, module="numpydoc")
 
-# sphinx-book-theme: the Jupyter Book layout, its assets shipped in the package (no web
-# font, no script from another address); no launch or repository buttons (they point to
-# web services).
+# sphinx-book-theme: Jupyter Book's layout for pages of executed notebooks (their cells and
+# outputs styled, a table of contents beside each page), on pydata-sphinx-theme, whose
+# fonts and scripts come with the package (nothing from another address). No download
+# button: the pages' sources are not copied into the site.
 html_theme = "sphinx_book_theme"
 html_title = "balking: cooperative queuing policies, reproduced"
 # The reader's system colour scheme until they pick one (an empty mode is an error in the console).
@@ -91,7 +92,5 @@ html_theme_options = {
     "navigation_with_keys": False,
 }
 html_extra_path = ["_extra"]
-html_static_path = []
-html_last_updated_fmt = None
 html_copy_source = False
 html_show_sourcelink = False

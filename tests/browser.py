@@ -33,10 +33,11 @@ PAGE_STATE = """async () => {
     anchors: Array.from(document.querySelectorAll("[id], a[name]"),
                         e => e.id || e.getAttribute("name")),
     text: document.body.innerText,
+    formulas: document.getElementsByTagName("math").length,
   };
 }"""
 """What is read of a loaded page: its images with their natural widths, the targets of its
-links, the anchors it holds, and its text."""
+links, the anchors it holds, its text and its number of MathML formulas."""
 
 REFRESH = re.compile(r'<meta http-equiv="refresh" content="0; url=([^"]+)"')
 """A page that sends the browser on at once, and where."""
@@ -54,6 +55,8 @@ class Page:
     """The ids and names a link's fragment can point to."""
     text: str
     """The text the page shows."""
+    formulas: int = 0
+    """How many MathML formulas it holds."""
 
 
 @dataclass
@@ -114,7 +117,7 @@ def read_book(site: Path, chromium: Path, profile: Path,
             if screenshots and name in screenshots:
                 page.screenshot(path=str(screenshots[name]), full_page=True)
             book.pages[path] = Page(path, [tuple(i) for i in state["images"]],
-                                    set(state["anchors"]), state["text"])
+                                    set(state["anchors"]), state["text"], state["formulas"])
             book.problems += [f"{name}: console: {e}" for e in errors]
             book.problems += [f"{name}: image not shown: {src}"
                               for src, width in state["images"] if width == 0]

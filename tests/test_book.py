@@ -3,8 +3,9 @@ packages are pinned, and, built with warnings as errors, it shows in a real brow
 
 The browser test builds the book into a temporary folder and opens every page in headless
 Chromium (tests/browser.py): no console error, every image displayed, every internal link
-and anchor found, nothing fetched from the network. It skips only where Chromium is not
-installed (`apt-get install chromium`; .ci/run installs it).
+and anchor found, nothing fetched from the network, the notebooks' formulas as MathML. It
+skips only where Chromium is not installed (`apt-get install chromium`; .ci/run installs
+it).
 """
 
 from __future__ import annotations
@@ -101,7 +102,8 @@ def test_the_books_packages_are_pinned_and_add_to_the_environment():
     extra = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))[
         "project"]["optional-dependencies"]["docs"]
     direct = {re.match(r"[A-Za-z0-9._-]+", r).group(0).lower() for r in extra}
-    assert {"sphinx", "myst-nb", "sphinx-book-theme", "numpydoc", "playwright"} <= direct
+    assert {"sphinx", "myst-nb", "sphinx-book-theme", "numpydoc", "latex2mathml",
+            "playwright"} <= direct
     assert direct <= set(pins), f"the docs extra names {direct - set(pins)}, not pinned"
     assert not set(pins) & environment, (
         f"book/requirements.txt pins again what environment.txt pins: {set(pins) & environment}")
@@ -150,6 +152,8 @@ def test_the_book_shows_in_a_browser(built_book, tmp_path):
     assert all(f"C{i}" in landing.text for i in range(1, 12)), "no verdict table"
     assert "out of reach" in landing.text and "reproduced" in landing.text
     assert any(src.endswith("/claims.png") and width > 0 for src, width in landing.images)
+    naor = book.pages[built_book / "notebooks" / "01_naor_analysis.html"]
+    assert naor.formulas > 10 and "\\lfloor" not in naor.text, "its formulas are not MathML"
     shown = {p.relative_to(built_book).as_posix() for p in book.pages}
     pages = {f"{d}.html" for d in book_documents()} | {"book/reference.html"}
     pages |= {f"book/_generated/{m}.html" for m in ["balking", *MODULES]}
