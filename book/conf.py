@@ -5,6 +5,9 @@ The source folder is the repository's root (so that every relative link of the R
 docs/ resolves as it does on disk) and this folder is the configuration folder
 (`sphinx-build -c book . OUT`); `include_patterns` picks the pages. The notebooks are not
 executed: their pages show the outputs that papermill wrote and nbval checks.
+
+Sphinx with MyST-NB is used directly: Jupyter Book 2 builds with the MyST command line
+tools, which need Node.js, and Jupyter Book 1 is a layer over this same Sphinx stack.
 """
 
 from __future__ import annotations
