@@ -35,8 +35,8 @@ def r(x: float, digits: int = 1) -> str:
     -------
     str
 
-    Example
-    -------
+    Examples
+    --------
     >>> r(2.345), r(2.345, 2)
     ('2.3', '2.35')
     """
@@ -62,8 +62,8 @@ def describe(setting: str) -> str:
     KeyError
         If `setting` is not a name of `SETTINGS`.
 
-    Example
-    -------
+    Examples
+    --------
     >>> describe("paper")
     "the paper's rule"
     """
