@@ -78,6 +78,33 @@ def test_the_readings_differ_in_the_reward():
     assert rewards["times"][1] == pytest.approx(-2 * 0.25 / 0.27 + 2, rel=1e-12)
 
 
+@pytest.mark.parametrize("reading", list(READING_TERMS))
+@pytest.mark.parametrize("nq_counts", ["system", "queue"])
+def test_one_operator_gives_the_papers_join_to_the_last_bit(reading, nq_counts):
+    """At c = 1 the join's reward is R_S - (N_q mu_bar + t_serv) exactly, as the paper's."""
+    s = Scenario(reading=reading, nq_counts=nq_counts, n_operators=1)
+    t, n_q = s.reward_terms, np.arange(s.capacity + 1)
+    np.testing.assert_array_equal(s.reward_join(n_q), s.R_S - (n_q * t["mu_bar"] + t["t_serv"]))
+    assert s.reward_join(3) == s.R_S - (3 * t["mu_bar"] + t["t_serv"])
+
+
+@pytest.mark.parametrize("c", [2, 3, 4])
+def test_a_join_with_c_operators_waits_for_the_completions_ahead(c):
+    """docs/model.md, "Rewards": k mu_bar / c, k = max(0, N_q - c + 1) counting the system
+    (a join that finds an operator free waits for nothing), k = N_q counting the queue;
+    the failure's reward does not depend on c."""
+    n_q = np.arange(6)
+    system, queue = (Scenario(n_operators=c, nq_counts=n) for n in ("system", "queue"))
+    mu_bar, t_serv = system.reward_terms["mu_bar"], system.reward_terms["t_serv"]
+    wait = np.array([max(0, n - c + 1) for n in n_q]) * mu_bar / c
+    np.testing.assert_allclose(system.reward_join(n_q), 1.0 - (wait + t_serv), rtol=1e-14)
+    np.testing.assert_allclose(queue.reward_join(n_q), 1.0 - (n_q * mu_bar / c + t_serv),
+                               rtol=1e-14)
+    assert system.reward_join(c - 1) == 1.0 - t_serv
+    assert system.reward_join(c) < system.reward_join(c - 1)
+    np.testing.assert_array_equal(system.reward_fail(n_q), Scenario().reward_fail(n_q))
+
+
 def direct_thresholds(s):
     """Per event type, the largest N_q <= n_boats at which joining earns at least the
     expected reward of a balk, -1 if there is none (computed state by state)."""
@@ -172,6 +199,8 @@ def test_a_scheduled_value_is_checked():
     ("R_S", math.inf), ("R_F", math.nan), ("R_T", -math.inf),
     ("n_boats", True), ("episode_events", True), ("lam", True), ("mu", "0.27"),
     ("task_time", "inf"), ("p_fail", (0.9, "0.4", 0.2)),
+    ("n_operators", 0), ("n_operators", 65), ("n_operators", 1.5), ("n_operators", True),
+    ("n_operators", "2"),
 ])
 def test_bad_values_are_refused(field, bad):
     with pytest.raises(ValueError, match=rf"^{field} must"):

@@ -185,6 +185,9 @@ def environment(schedule: Scenario | Schedule) -> Env:
     """
     schedule = as_schedule(schedule)
     base = schedule.base
+    if base.n_operators != 1:
+        raise NotImplementedError(f"the compiled model serves one operator; n_operators="
+                                  f"{base.n_operators} is not simulated yet")
     cfg = np.zeros(TASKS0 + base.n_boats, np.int64)
     cfg[:TASKS0] = (base.n_boats, base.episode_events, base.discipline == "sjf",
                     base.nq_counts == "system", PROCESSES[base.event_process],

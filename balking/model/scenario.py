@@ -26,6 +26,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields, replace
 
+import numpy as np
+
 from .checks import (as_tuple, check_choice, check_int, check_real, is_int,
                          is_real, require)
 
@@ -58,8 +60,8 @@ RATE_RANGE = (1e-9, 1e9)
 REWARD_LIMIT = 1e9
 """Largest size of the reward constants R_S, R_F and R_T."""
 SIZE_LIMITS = {"n_boats": 1000, "n_locations": 10**7, "episode_events": 10**7,
-               "event types": 1000}
-"""Largest number of boats, locations, decisions an episode and event types."""
+               "event types": 1000, "n_operators": 64}
+"""Largest number of boats, locations, decisions an episode, event types and operators."""
 
 
 @dataclass(frozen=True)
@@ -101,6 +103,8 @@ class Scenario:
         One of `DISCIPLINES`.
     event_process : str, default "autonomy"
         One of `EVENT_PROCESSES`.
+    n_operators : int, default 1
+        Identical operators serving the one queue, 1 to ``SIZE_LIMITS["n_operators"]``.
 
     Raises
     ------
@@ -171,9 +175,12 @@ class Scenario:
     stream of rate lam / n_boats), "any-boat" (the team's stream, while some boat has
     tasks left, strikes any such boat, waiting or failed ones too, which may then queue
     a second request)."""
+    n_operators: int = 1
+    """[choice] Identical operators c serving the one queue, each one request at a time in
+    the order of `discipline`, non-preemptive; the paper's is one."""
 
     def __post_init__(self) -> None:
-        for name in ("n_boats", "n_locations", "episode_events"):
+        for name in ("n_boats", "n_locations", "episode_events", "n_operators"):
             check_int(name, getattr(self, name), 1, SIZE_LIMITS[name])
         if self.n_boats > self.n_locations:
             # The field moved from its default is the one told: n_boats=50 is about the fleet.
@@ -243,8 +250,30 @@ class Scenario:
         events = {"time": 1 / self.lam, "rate": self.lam}
         return {"mu_bar": service[mu_bar], "lam_bar": events[lam_bar], "t_serv": service[t_serv]}
 
+    def ahead(self, n_q):
+        """The requests a joining boat waits for, k, where it sees N_q: with c operators
+        max(0, N_q - c + 1) when N_q counts the system, N_q when it counts the queue.
+
+        Parameters
+        ----------
+        n_q : float or numpy.ndarray
+            The queue size N_q the deciding boat sees (a number, or an array of them).
+
+        Returns
+        -------
+        float or numpy.ndarray
+            k, of the shape of `n_q`; `n_q` itself with one operator.
+        """
+        c = self.n_operators
+        if c == 1 or self.nq_counts == "queue":
+            return n_q
+        return np.maximum(n_q - (c - 1), 0)
+
     def reward_join(self, n_q):
-        """The reward of a join, R(S_i, Join) = R_S - (N_q mu_bar + t_serv).
+        """The reward of a join, R(S_i, Join) = R_S - (k mu_bar / c + t_serv).
+
+        k = `ahead(n_q)` is the number of completions the join waits for; with c = 1
+        operator it is N_q, and this is the paper's R_S - (N_q mu_bar + t_serv).
 
         Parameters
         ----------
@@ -257,7 +286,7 @@ class Scenario:
             The reward, of the shape of `n_q`; mu_bar and t_serv are `reward_terms`.
         """
         t = self.reward_terms
-        return self.R_S - (n_q * t["mu_bar"] + t["t_serv"])
+        return self.R_S - (self.ahead(n_q) * t["mu_bar"] / self.n_operators + t["t_serv"])
 
     def reward_fail(self, n_q):
         """The reward of a failed balk, R(S_i, Balk) = R_F (mu_bar / lam_bar) + N_q.
