@@ -18,7 +18,7 @@ TEST_JOBS ?= 2
 # Direct dependencies of the research environment; `make lock` resolves them
 # (latest compatible versions) and freezes the full closure into environment.txt.
 DIRECT_DEPS := numba numpy scipy pandas matplotlib seaborn jupyter papermill gymnasium pettingzoo \
-               nbval pytest pytest-xdist hypothesis nbstripout ipykernel tqdm psutil dask distributed
+               nbval pytest pytest-xdist hypothesis nbstripout ipykernel tqdm psutil dask distributed ciw
 
 # Reproducibility for every recipe (and the processes they start).
 export SOURCE_DATE_EPOCH := 0
