@@ -33,6 +33,7 @@ import functools
 import itertools
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -198,12 +199,75 @@ def _check_exact(scenario: Scenario) -> None:
                  f"the exact optimum of {states} states")
 
 
+class _Moves(NamedTuple):
+    """The moves of the state space (`_Space`), as `_backward` reads them."""
+
+    pair_state: np.ndarray
+    """Per decision pair: the state it is taken in."""
+    pair_join: np.ndarray
+    """Per pair: the state after a join."""
+    pair_fail: np.ndarray
+    """Per pair: the state after a balk that fails."""
+    service: np.ndarray
+    """Per state: the state after the head's service ends (the zero row if none)."""
+    task: np.ndarray
+    """Per state and tasks left t: the state after a boat of t tasks ends one."""
+    counts: np.ndarray
+    """Per state and tasks left t: the boats in autonomy with t tasks left."""
+    order: np.ndarray
+    """The states in the order of (total tasks left, requests), which every move lowers."""
+
+
+class _Rates(NamedTuple):
+    """The clocks between two decisions, per state."""
+
+    event: np.ndarray
+    """The event rate rho."""
+    head: np.ndarray
+    """The head's service rate (0 with an empty system)."""
+    task: float
+    """The rate at which one working boat ends a task, 1 / task_time."""
+    inverse: np.ndarray
+    """1 / (the sum of every rate), 0 where nothing moves."""
+
+
+class _Terms(NamedTuple):
+    """A decision's terms: its weight and the (team reward, idle time, waiting time) of
+    each outcome, in the order of OBJECTIVES."""
+
+    share: np.ndarray
+    """Per pair: P(the event strikes a boat of the pair's tasks left)."""
+    join: np.ndarray
+    """Per pair, (P, 3): the terms of a join."""
+    fail: np.ndarray
+    """Per pair, (P, 3): the terms of a balk that fails."""
+    ok: np.ndarray
+    """(3,): the terms of a balk that ends well."""
+    p_fail: np.ndarray
+    """Per event type: the probability that a balk fails."""
+    mix: np.ndarray
+    """Per event type: its probability."""
+
+
+class _Rule(NamedTuple):
+    """The action taken: the best for `column` of OBJECTIVES (`sense` +1 maximised, -1
+    minimised) when `column` >= 0, else P(Join) `join_prob[pair, event]`."""
+
+    column: int
+    sense: float
+    join_prob: np.ndarray
+
+
 @njit(cache=True)
-def _backward(episode_events, pair_state, pair_join, pair_fail, share, r_join, r_fail, r_ok,
-              p_fail, mix, join_prob, column, sense, rho, head_rate, task_rate, counts,
-              service, task, order, inverse):  # pragma: no cover (compiled)
-    """W after `episode_events` stages of backward induction (see `_solve`); the optimal
-    action when `column` >= 0, else P(Join) `join_prob[pair, event]`."""
+def _backward(episode_events, moves, rates, terms, rule):  # pragma: no cover (compiled)
+    """W after `episode_events` stages of backward induction (see `_solve`), each action
+    taken by `rule`."""
+    pair_state, pair_join, pair_fail = moves.pair_state, moves.pair_join, moves.pair_fail
+    service, task, counts = moves.service, moves.task, moves.counts
+    rho, head_rate, task_rate, inverse = rates.event, rates.head, rates.task, rates.inverse
+    share, r_join, r_fail, r_ok = terms.share, terms.join, terms.fail, terms.ok
+    p_fail, mix = terms.p_fail, terms.mix
+    column, sense, join_prob = rule.column, rule.sense, rule.join_prob
     n_rows = len(rho) + 1
     W = np.zeros((n_rows, 3))
     qj, qb = np.zeros(3), np.zeros(3)
@@ -225,7 +289,7 @@ def _backward(episode_events, pair_state, pair_join, pair_fail, share, r_join, r
                 for c in range(3):
                     U[x, c] += w * (j * qj[c] + (1 - j) * qb[c])
         new = np.zeros((n_rows, 3))
-        for x in order:
+        for x in moves.order:
             for c in range(3):
                 acc = rho[x] * U[x, c] + head_rate[x] * new[service[x], c]
                 for t in range(1, task.shape[1]):
@@ -275,11 +339,11 @@ def _solve(s: Scenario, objective: str | None,
     else:
         column, sense = -1, 1.0
         join_prob = np.ascontiguousarray(table[:, t, n_q].T)
-    W = _backward(s.episode_events, x, sp.pair_join, sp.pair_fail, share,
-                  np.ascontiguousarray(r_join), np.ascontiguousarray(r_fail), r_ok,
-                  np.asarray(s.p_fail, float), np.asarray(s.event_mix, float), join_prob,
-                  column, float(sense), rho, head_rate, task_rate, sp.counts, sp.service,
-                  sp.task, sp.order, inverse)
+    moves = _Moves(x, sp.pair_join, sp.pair_fail, sp.service, sp.task, sp.counts, sp.order)
+    rates = _Rates(rho, head_rate, task_rate, inverse)
+    terms = _Terms(share, np.ascontiguousarray(r_join), np.ascontiguousarray(r_fail), r_ok,
+                   np.asarray(s.p_fail, float), np.asarray(s.event_mix, float))
+    W = _backward(s.episode_events, moves, rates, terms, _Rule(column, float(sense), join_prob))
     start = sp.index[((), tuple(int(c) for c in np.bincount(s.tasks, minlength=T + 1)))]
     return W[start], S
 
