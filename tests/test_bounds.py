@@ -59,15 +59,17 @@ class Labelled:
     A state is (decisions left, status of each boat "A"/"W"/"F", tasks left of each, the
     queue as a tuple of boat numbers, head first). Between decisions the model is a
     continuous-time chain: the next event (rate lam while a boat works, or lam per
-    working boat / n_boats with "per-boat"), the head's service, each working boat's task
-    end race; idle time accrues at the number of boats in W or F, waiting time at the
-    number queued behind the head, both integrated over the holding times, until the
-    queue has drained after the last decision. A policy maps a decision's key (state,
-    deciding boat, event type) to Join (True) or Balk.
+    working boat / n_boats with "per-boat"), the services of the first n_operators
+    requests (FIFO), each working boat's task end race; idle time accrues at the number
+    of boats in W or F, waiting time at the number queued behind those in service, both
+    integrated over the holding times, until the queue has drained after the last
+    decision. A policy maps a decision's key (state, deciding boat, event type) to Join
+    (True) or Balk; `best` finds the best policy by backward induction on this chain.
     """
 
     def __init__(self, s):
         self.s = s
+        self.servers = s.n_operators
 
     def start(self):
         s = self.s
@@ -93,8 +95,8 @@ class Labelled:
         s = self.s
         working = [b for b in range(s.n_boats) if status[b] == "A" and tasks[b] > 0]
         out = []
-        if queue:
-            out.append((None, [self._served(state)]))
+        for j in range(min(len(queue), self.servers)):
+            out.append((None, [self._served(state, j)]))
         if d > 0:
             for b in working:
                 done = list(tasks)
@@ -107,11 +109,12 @@ class Labelled:
                                       self._after(key, False, False)]))
         return out
 
-    def _served(self, state):
+    def _served(self, state, j):
+        """`state` after the service of the j-th request (in service) ends."""
         d, status, tasks, queue = state
         back = list(status)
-        back[queue[0]] = "A"
-        return (d, tuple(back), tasks, queue[1:])
+        back[queue[j]] = "A"
+        return (d, tuple(back), tasks, queue[:j] + queue[j + 1:])
 
     def _after(self, key, join, failed):
         (d, status, tasks, queue), b, _ = key
@@ -132,6 +135,18 @@ class Labelled:
 
     def value(self, policy):
         """(team reward, idle time, waiting time) of an episode under `policy`."""
+        return self._recursion(lambda key, join, balk: join if policy[key] else balk)
+
+    def best(self, objective):
+        """(team reward, idle time, waiting time) of an episode under the best policy for
+        `objective`, the better action taken at every key (ties: Join)."""
+        column, sense = METRICS.index(objective), OBJECTIVES[objective]
+        return self._recursion(lambda key, join, balk: (
+            join if sense * join[column] >= sense * balk[column] else balk))
+
+    def _recursion(self, choose):
+        """The values of an episode when `choose(key, Q_join, Q_balk)` gives the values of
+        the action taken at each decision key."""
         s = self.s
 
         @functools.lru_cache(maxsize=None)
@@ -144,14 +159,14 @@ class Labelled:
                 return np.zeros(3)
             event = (s.lam * len(working) / s.n_boats if s.event_process == "per-boat"
                      else s.lam * bool(working))
-            head = 0.0 if not queue else s.mu / (s.repair_factor if status[queue[0]] == "F"
-                                                 else 1.0)
+            served = queue[:self.servers]
+            heads = [s.mu / (s.repair_factor if status[b] == "F" else 1.0) for b in served]
             task = 0.0 if s.task_time == math.inf else 1.0 / s.task_time
-            total = event + head + task * len(working)
+            total = event + sum(heads) + task * len(working)
             idle = sum(st != "A" for st in status)
-            value = np.array([0.0, idle, max(len(queue) - 1, 0)]) / total
-            if queue:
-                value = value + head / total * between(self._served(state))
+            value = np.array([0.0, idle, len(queue) - len(served)]) / total
+            for j, head in enumerate(heads):
+                value = value + head / total * between(self._served(state, j))
             for b in working:
                 done = list(tasks)
                 done[b] -= 1
@@ -159,14 +174,13 @@ class Labelled:
                 for e in range(s.n_events):
                     key = (state, b, e)
                     p = s.p_fail[e]
-                    if policy[key]:
-                        v = (self._costs(key, True, False)
-                             + between(self._after(key, True, False)))
-                    else:
-                        v = (p * (self._costs(key, False, True)
-                                  + between(self._after(key, False, True)))
-                             + (1 - p) * (self._costs(key, False, False)
-                                          + between(self._after(key, False, False))))
+                    join = (self._costs(key, True, False)
+                            + between(self._after(key, True, False)))
+                    balk = (p * (self._costs(key, False, True)
+                                 + between(self._after(key, False, True)))
+                            + (1 - p) * (self._costs(key, False, False)
+                                         + between(self._after(key, False, False))))
+                    v = choose(key, join, balk)
                     value = value + event / total / len(working) * s.event_mix[e] * v
             return value
 
@@ -203,6 +217,56 @@ def test_the_exact_optimum_is_the_brute_force_optimum(variant):
     expected = lab.value(shared_table_policy(s, table, keys))
     full = full_policy_value(s, table)
     np.testing.assert_allclose([full[m] for m in METRICS], expected, rtol=1e-10)
+
+
+def test_two_operators_exact_optimum_is_the_brute_force_optimum():
+    """TINY with two operators, every deterministic policy of labelled boats enumerated:
+    the best team reward and idle time equal `full_optimum`; with two boats nobody ever
+    waits."""
+    s = replace(TINY, n_operators=2)
+    lab = Labelled(s)
+    keys = lab.decision_keys()
+    values = np.array([lab.value(dict(zip(keys, actions)))
+                       for actions in itertools.product((True, False), repeat=len(keys))])
+    for column, (objective, sense) in enumerate(list(OBJECTIVES.items())[:2]):
+        best = values[np.argmax(sense * values[:, column]), column]
+        assert full_optimum(s, objective).value == pytest.approx(best, rel=1e-10, abs=1e-12)
+        assert np.ptp(values[:, column]) > 1e-3
+    assert np.abs(values[:, 2]).max() == 0.0 and full_optimum(s, "wait_time").value == 0.0
+
+
+# Three boats of two tasks, three decisions, two event types: the brute force solves the
+# labelled chain by backward induction (`Labelled.best`), too many policies to list.
+THREE = Scenario(n_boats=3, n_locations=6, lam=0.7, mu=0.8, episode_events=3, task_time=3.0,
+                 event_names=("E1", "E2"), p_fail=(0.7, 0.1), event_mix=(0.5, 0.5),
+                 repair_factor=3.0)
+
+
+@pytest.mark.parametrize("variant", [{}, {"reading": "rates", "nq_counts": "queue"},
+                                     {"event_process": "per-boat"}])
+@pytest.mark.parametrize("servers", [1, 2, 3])
+def test_several_operators_exact_optimum_is_the_labelled_optimum(variant, servers):
+    """With c operators, the best policy of labelled boats (an independent recursion over
+    the continuous-time chain, the times integrated over the holding times) has the
+    values of `full_optimum` in each objective, and a shared table's values are
+    `full_policy_value`'s; the best policy beats always joining and always balking, so
+    the comparison is not decided by one action."""
+    s = replace(THREE, n_operators=servers, **variant)
+    lab = Labelled(s)
+    keys = lab.decision_keys()
+    join = lab.value(dict.fromkeys(keys, True))
+    balk = lab.value(dict.fromkeys(keys, False))
+    for column, (objective, sense) in enumerate(OBJECTIVES.items()):
+        best, exact = lab.best(objective), full_optimum(s, objective)
+        np.testing.assert_allclose([exact.team_reward, exact.idle_time, exact.wait_time],
+                                   best, rtol=1e-10, atol=1e-12)
+        if servers < s.n_boats or objective != "wait_time":  # else nobody waits
+            assert sense * best[column] > sense * max(join[column], balk[column],
+                                                      key=lambda v: sense * v) + 1e-6
+    table = TaskThresholdPolicy(((0, 1, 0), (0, 0, -1))).join_table(s)
+    full = full_policy_value(s, table)
+    np.testing.assert_allclose([full[m] for m in METRICS],
+                               lab.value(shared_table_policy(s, table, keys)), rtol=1e-10)
 
 
 @pytest.mark.parametrize("policy", [AlwaysJoin(), ThresholdPolicy((2, 0, -1)),
@@ -256,7 +320,8 @@ def test_no_simulated_policy_passes_the_bound_of_the_paper_scenario():
 
 def test_the_decision_wise_bound_is_weaker_than_the_exact_optimum():
     for s in (SMALL, replace(SMALL, event_process="per-boat", reading="rates"),
-              replace(SMALL, nq_counts="queue", repair_factor=4.0)):
+              replace(SMALL, nq_counts="queue", repair_factor=4.0),
+              replace(SMALL, n_operators=2), replace(SMALL, n_operators=3, reading="rates")):
         for objective, sense in OBJECTIVES.items():
             assert (sense * decision_bound(s, objective).value
                     >= sense * full_optimum(s, objective).value - 1e-9)

@@ -1,14 +1,15 @@
 """Tests of balking.exact.multiserver against closed forms and published special cases:
 c = 1 is the M/M/1/K queue and Naor's thresholds to the last bit; Erlang's B and C
 formulas; the infinite-capacity M/M/c means; the machine repairman's c = 1 and c = N
-(independent machines) laws; Knudsen's thresholds by direct comparison of costs and by
-a brute-force search of the welfare."""
+(independent machines) laws and the simulator under per-boat events; Knudsen's
+thresholds by direct comparison of costs and by a brute-force search of the welfare."""
 
 import math
 
 import numpy as np
 import pytest
 
+from balking import AlwaysJoin, Scenario, evaluate
 from balking.exact import naor
 from balking.exact.multiserver import (machine_repair, mmck, multiserver_social_threshold,
                                        multiserver_threshold, multiserver_welfare)
@@ -166,3 +167,24 @@ def test_the_social_capacity_maximises_the_welfare_and_is_at_most_the_individual
 def test_bad_input_is_refused_by_name(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def replications(frame) -> np.ndarray:
+    """Per episode: (mean sojourn of a request, requests served per unit of time)."""
+    return np.column_stack([frame["idle_time"] / frame["joins"],
+                            frame["joins"] / frame["mission_time"]])
+
+
+@pytest.mark.parametrize("c", [1])
+def test_the_simulator_with_per_boat_events_and_every_boat_joining_is_the_machine_repairman(c):
+    """Endless tasks, per-boat events, FIFO and always joining: the simulator's mean
+    sojourn and throughput over 40 seeded episodes of 4 000 decisions agree with
+    `machine_repair` within |z| < 4 (each episode one replication; starting empty and
+    the final drain bias each by about W / 16 000, far below a standard error)."""
+    s = Scenario(task_time=math.inf, event_process="per-boat", episode_events=4000,
+                 n_operators=c)
+    runs = replications(evaluate(s, AlwaysJoin(), episodes=1, seeds=range(40)))
+    q = machine_repair(s.lam / s.n_boats, s.mu, c, s.n_boats)
+    se = runs.std(axis=0, ddof=1) / np.sqrt(len(runs))
+    z = (runs.mean(axis=0) - [q.W, q.throughput]) / se
+    assert (np.abs(z) < 4).all(), (z, runs.mean(axis=0), q.W, q.throughput)

@@ -281,5 +281,7 @@ def test_bad_input():
         policy_value(s, AlwaysJoin().join_table(s), "idle_time")
     with pytest.raises(ValueError, match="event_process must be one of"):
         solve(replace(s, event_process="any-boat"))
+    with pytest.raises(ValueError, match="n_operators must be 1 for the queue-only"):
+        solve(replace(s, n_operators=2))
     assert queue_only(Scenario(discipline="sjf")).task_time == math.inf
     assert queue_only(Scenario(discipline="sjf")).discipline == "fifo"

@@ -7,16 +7,17 @@ policy of the boats passes in expectation over an episode, by one of two methods
 
 "exact optimum" (`full_optimum`)
     Backward induction over the full model with boats told apart by their state only,
-    under a FIFO operator and events that strike working boats only
-    (`SOLVED_PROCESSES`), up to `MAX_STATES` states (`state_count`). The state after a
-    decision is the content of the system in FIFO order (each request's kind and its
-    boat's tasks left) and the multiset of the tasks left of the boats in autonomy; at a
-    decision, also the deciding boat's tasks left, the event type and the decisions left.
-    Between two decisions task ends and service ends each lower the total tasks left or
-    the requests, so each stage is one pass over the states in that order. A request's
-    idle and waiting time are charged when it enters the system.
+    under FIFO operators (`n_operators` of them, the first requests of the system in
+    service) and events that strike working boats only (`SOLVED_PROCESSES`), up to
+    `MAX_STATES` states (`state_count`). The state after a decision is the content of
+    the system in FIFO order (each request's kind and its boat's tasks left) and the
+    multiset of the tasks left of the boats in autonomy; at a decision, also the deciding
+    boat's tasks left, the event type and the decisions left. Between two decisions task
+    ends and service ends each lower the total tasks left or the requests, so each stage
+    is one pass over the states in that order. A request's idle and waiting time are
+    charged when it enters the system (`_waits` with several operators).
 "decision-wise" (`decision_bound`)
-    For any operator and event process: each decision's best expected reward at the most
+    For any operators and event process: each decision's best expected reward at the most
     favourable N_q it can see, each request's own service as its least idle time, and the
     least probability that each decision is reached (`decisions_reached`).
 
@@ -126,12 +127,13 @@ def state_count(n_boats: int, max_tasks: int) -> int:
 
 
 class _Space:
-    """The states of the full model for `n_boats` boats of at most `max_tasks` tasks, and
-    the index of each state's successors. A request is coded kind * max_tasks + (t - 1),
-    kind 0 a join's, 1 a repair, t its boat's tasks left (a queued boat has at least 1)."""
+    """The states of the full model for `n_boats` boats of at most `max_tasks` tasks and
+    `servers` operators, and the index of each state's successors. A request is coded
+    kind * max_tasks + (t - 1), kind 0 a join's, 1 a repair, t its boat's tasks left (a
+    queued boat has at least 1); the first `servers` requests are in service."""
 
-    def __init__(self, n_boats: int, max_tasks: int):
-        n, T = n_boats, max_tasks
+    def __init__(self, n_boats: int, max_tasks: int, servers: int):
+        n, T, m = n_boats, max_tasks, servers
         keys = [(queue, counts) for k in range(n + 1)
                 for counts in _compositions(n - k, T + 1)
                 for queue in itertools.product(range(2 * T), repeat=k)]
@@ -143,17 +145,21 @@ class _Space:
         self.counts = np.array([c for _, c in keys])  # (S, T + 1), tasks left 0 .. T
         kinds = [[code // T for code in q] for q, _ in keys]
         self.repairs = np.array([sum(k) for k in kinds])
-        self.head_repair = np.array([bool(k) and k[0] == 1 for k in kinds])
+        # bit j: the j-th request from the head is a repair
+        self.kind_code = np.array([sum(kind << j for j, kind in enumerate(k)) for k in kinds])
+        # (S, m): whether the request in service at position j is a repair, and is there
+        self.serving_repair = np.array([(k + [0] * m)[:m] for k in kinds], dtype=bool)
+        self.serving = np.arange(m)[None, :] < self.length[:, None]
         queued = np.array([sum(code % T + 1 for code in q) for q, _ in keys])
         self.total_tasks = self.counts @ np.arange(T + 1) + queued
-        self.service = np.full(S, dummy)
+        self.service = np.full((S, m), dummy)
         self.task = np.full((S, T + 1), dummy)
         pairs = []  # (state, tasks left of the deciding boat, after a join, after a failure)
         for i, (queue, counts) in enumerate(keys):
-            if queue:
+            for j in range(min(len(queue), m)):
                 back = list(counts)
-                back[queue[0] % T + 1] += 1
-                self.service[i] = index[(queue[1:], tuple(back))]
+                back[queue[j] % T + 1] += 1
+                self.service[i, j] = index[(queue[:j] + queue[j + 1:], tuple(back))]
             for t in range(1, T + 1):
                 if counts[t] == 0:
                     continue
@@ -176,8 +182,8 @@ class _Space:
 
 
 @functools.lru_cache(maxsize=4)
-def _space(n_boats: int, max_tasks: int) -> _Space:
-    return _Space(n_boats, max_tasks)
+def _space(n_boats: int, max_tasks: int, servers: int = 1) -> _Space:
+    return _Space(n_boats, max_tasks, servers)
 
 
 def _check_exact(scenario: Scenario) -> None:
@@ -193,9 +199,11 @@ def _check_exact(scenario: Scenario) -> None:
         raise ValueError(f"the full model with n_boats = {scenario.n_boats} and "
                          f"{max(scenario.tasks)} tasks per boat has {states} states; "
                          f"the exact optimum is solved up to MAX_STATES = {MAX_STATES}")
-    # W (two stages), U and the level sums of (S, 3) floats, and the pairs' Q-values.
+    # W (two stages), U and the level sums of (S, 3) floats, the pairs' Q-values, and
+    # per operator in service a successor and a rate of each state.
     pairs = states * max(scenario.tasks)
-    check_memory(8 * 3 * (6 * states + 6 * pairs),
+    servers = min(scenario.n_operators, scenario.n_boats)
+    check_memory(8 * 3 * (6 * states + 6 * pairs) + 16 * servers * states,
                  f"the exact optimum of {states} states")
 
 
@@ -209,7 +217,8 @@ class _Moves(NamedTuple):
     pair_fail: np.ndarray
     """Per pair: the state after a balk that fails."""
     service: np.ndarray
-    """Per state: the state after the head's service ends (the zero row if none)."""
+    """Per state and position j in service: the state after that service ends (the zero
+    row if none)."""
     task: np.ndarray
     """Per state and tasks left t: the state after a boat of t tasks ends one."""
     counts: np.ndarray
@@ -224,7 +233,7 @@ class _Rates(NamedTuple):
     event: np.ndarray
     """The event rate rho."""
     head: np.ndarray
-    """The head's service rate (0 with an empty system)."""
+    """Per position j in service: its service rate (0 where no request is)."""
     task: float
     """The rate at which one working boat ends a task, 1 / task_time."""
     inverse: np.ndarray
@@ -290,13 +299,42 @@ def _backward(episode_events, moves, rates, terms, rule):  # pragma: no cover (c
                     U[x, c] += w * (j * qj[c] + (1 - j) * qb[c])
         new = np.zeros((n_rows, 3))
         for x in moves.order:
-            for c in range(3):
-                acc = rho[x] * U[x, c] + head_rate[x] * new[service[x], c]
-                for t in range(1, task.shape[1]):
-                    acc += task_rate * counts[x, t] * new[task[x, t], c]
-                new[x, c] = acc * inverse[x]
+            # the three objectives' sums side by side, each in the order rho, services, tasks
+            r = rho[x]
+            a0, a1, a2 = r * U[x, 0], r * U[x, 1], r * U[x, 2]
+            for j in range(service.shape[1]):
+                h, y = head_rate[x, j], service[x, j]
+                a0, a1, a2 = a0 + h * new[y, 0], a1 + h * new[y, 1], a2 + h * new[y, 2]
+            for t in range(1, task.shape[1]):
+                h, y = task_rate * counts[x, t], task[x, t]
+                a0, a1, a2 = a0 + h * new[y, 0], a1 + h * new[y, 1], a2 + h * new[y, 2]
+            new[x, 0], new[x, 1], new[x, 2] = a0 * inverse[x], a1 * inverse[x], a2 * inverse[x]
         W = new
     return W
+
+
+def _waits(length: np.ndarray, code: np.ndarray, servers: int, mu: float,
+           repair_factor: float) -> np.ndarray:
+    """The expected wait, under FIFO with `servers` operators, of a request that enters
+    behind each content (its `length` and `code`: bit j set if the j-th request is a
+    repair).
+
+    Behind a content a of at least `servers` requests, the first `servers` are served at
+    rates r_j (mu, or mu / repair_factor for a repair) and the request waits T(a) = (1 +
+    sum_j r_j T(a without its j-th)) / sum_j r_j; behind fewer it is served at once."""
+    rates = (mu, mu / repair_factor)
+
+    @functools.lru_cache(maxsize=None)
+    def wait(kinds: tuple[int, ...]) -> float:
+        if len(kinds) < servers:
+            return 0.0
+        serving = [rates[kind] for kind in kinds[:servers]]
+        later = sum(r * wait(kinds[:j] + kinds[j + 1:]) for j, r in enumerate(serving))
+        return (1.0 + later) / sum(serving)
+
+    keys, inverse = np.unique(np.column_stack([length, code]), axis=0, return_inverse=True)
+    values = np.array([wait(tuple((int(c) >> j) & 1 for j in range(int(k)))) for k, c in keys])
+    return values[inverse.ravel()]
 
 
 def _solve(s: Scenario, objective: str | None,
@@ -308,27 +346,32 @@ def _solve(s: Scenario, objective: str | None,
     W_d(x) is the expected sum, over the d decisions left and the drain, of the three
     from the post-decision state x; U_d(x) the same at a decision in x, averaged over the
     deciding boat (a working boat, uniformly) and the event type, the better action (or
-    the table's) taken. Between decisions, W_d(x) = (rho U_d(x) + head_rate W_d(served)
-    + sum_t task_rate m_t W_d(x, a boat of t tasks has t - 1)) / (their sum): the states
-    in the order of (total tasks left, requests), which every move lowers."""
+    the table's) taken. Between decisions, W_d(x) = (rho U_d(x) + sum_j head_rate_j
+    W_d(x, the j-th request in service served) + sum_t task_rate m_t W_d(x, a boat of t
+    tasks has t - 1)) / (their sum): the states in the order of (total tasks left,
+    requests), which every move lowers."""
     n, T = s.n_boats, max(s.tasks)
-    sp = _space(n, T)
+    servers = min(s.n_operators, n)
+    sp = _space(n, T, servers)
     S = sp.n_states
     working = sp.counts[:, 1:].sum(axis=1)
     if s.event_process == "per-boat":
         rho = s.lam * working / n
     else:
         rho = np.where(working > 0, s.lam, 0.0)
-    head_rate = np.where(sp.length == 0, 0.0,
-                         np.where(sp.head_repair, s.mu / s.repair_factor, s.mu))
+    head_rate = np.where(sp.serving, np.where(sp.serving_repair, s.mu / s.repair_factor,
+                                              s.mu), 0.0)
     task_rate = 0.0 if s.task_time == math.inf else 1.0 / s.task_time
-    total = rho + head_rate + task_rate * working
+    total = rho + head_rate.sum(axis=1) + task_rate * working
     inverse = np.divide(1.0, total, out=np.zeros(S), where=total > 0)
     # Per pair (decision): N_q and the costs of a join, a failure and a balk that ends well.
     x, t = sp.pair_state, sp.pair_tasks
     k = sp.length[x]
     n_q = k if s.nq_counts == "system" else np.maximum(k - 1, 0)
-    ahead = ((k - sp.repairs[x]) + sp.repairs[x] * s.repair_factor) / s.mu
+    if servers == 1:  # the means of the services ahead, as _waits gives with one server
+        ahead = ((k - sp.repairs[x]) + sp.repairs[x] * s.repair_factor) / s.mu
+    else:
+        ahead = _waits(k, sp.kind_code[x], servers, s.mu, s.repair_factor)
     r_join = np.column_stack([s.reward_join(n_q), ahead + 1 / s.mu, ahead])
     r_fail = np.column_stack([s.reward_fail(n_q), ahead + s.repair_factor / s.mu, ahead])
     r_ok = np.array([s.R_T, 0.0, 0.0])

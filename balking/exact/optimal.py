@@ -86,6 +86,10 @@ def _check(scenario: Scenario) -> None:
     if scenario.event_process not in SOLVED_PROCESSES:
         raise ValueError(f"event_process must be one of {SOLVED_PROCESSES} for the exact "
                          f"solution, got {scenario.event_process!r}")
+    if scenario.n_operators != 1:
+        raise ValueError(f"n_operators must be 1 for the queue-only solution "
+                         f"(balking.exact.bounds.full_optimum solves several operators, "
+                         f"with tasks that never end too), got {scenario.n_operators}")
     if scenario.n_boats > MAX_BOATS:
         raise ValueError(f"n_boats must be <= {MAX_BOATS} for the exact solution, "
                          f"got {scenario.n_boats}")
@@ -273,7 +277,7 @@ def solve(scenario: Scenario, objective: str = "team_reward") -> OptimalSolution
     ----------
     scenario : Scenario
         A queue-only scenario (`queue_only`), with an event process of
-        `SOLVED_PROCESSES` and at most 12 boats.
+        `SOLVED_PROCESSES`, at most 12 boats and one operator.
     objective : str, default "team_reward"
         "team_reward" (maximised), "idle_time" or "wait_time" (minimised).
 
@@ -289,7 +293,7 @@ def solve(scenario: Scenario, objective: str = "team_reward") -> OptimalSolution
         If `scenario` is not a `Scenario`.
     ValueError
         If `scenario` is not queue-only, its event process is not solved, it has more
-        than 12 boats or the solution would need more than
+        than 12 boats or more than one operator, or the solution would need more than
         `balking.model.checks.MEMORY_LIMIT`; or `objective` is not one of `OBJECTIVES`.
 
     Examples
