@@ -20,6 +20,7 @@ warm-up that compiles or loads the cached kernel; on one core in the thread's CP
   trained table;
 - scaling: IL-O and TL training and FIFO with 5, 20, 50 and 500 boats (6 tasks each), on
   as many decisions for each fleet (400 000 at most);
+- operators: IL-O training and FIFO with c = 1 .. 4 operators, at 5 and 50 boats;
 - the step-by-step environments (PettingZoo with its usual wrappers, Gymnasium);
 - the fixed cost of a call, and the paper's whole workload on every core.
 
@@ -249,6 +250,26 @@ def scaling(repeat: int) -> None:
         print(f"  {n:6d} " + " ".join(f"{r:12.1f}" for r in rows) + f"   ({growth} of 5 boats)")
 
 
+def operators(repeat: int) -> None:
+    print("operators: ns per decision with c operators, n boats with 6 tasks each and 4 n "
+          "decisions an episode")
+    print(f"  {'boats':>6s} {'c':>3s} {'train IL-O':>12s} {'test FIFO':>12s}")
+    for n in (5, 50):
+        first = None
+        for c in (1, 2, 3, 4):
+            s = b.Scenario(n_boats=n, n_locations=6 * n, episode_events=4 * n, n_operators=c)
+            episodes = max(4, 100_000 // n)
+            rows = []
+            for run in (lambda: b.train(s, b.IndependentLearners(observe_queue=True),
+                                        episodes, seeds=[0]),
+                        lambda: b.evaluate(s, b.AlwaysJoin(), episodes, seeds=[0])):
+                rows.append(best(run, repeat) / decisions_of(run) * 1e9)
+            first = first or rows
+            growth = " ".join(f"x{r / f:.2f}" for r, f in zip(rows, first))
+            print(f"  {n:6d} {c:3d} " + " ".join(f"{r:12.1f}" for r in rows)
+                  + f"   ({growth} of one operator)")
+
+
 def environments(seconds: float) -> None:
     s = b.Scenario()
     for warm in (env(s), TeamEnv(s)):  # compile or load the stepping functions
@@ -314,6 +335,7 @@ def main() -> None:
     one_core(args.episodes, args.repeat)
     team(args.episodes, args.repeat)
     scaling(max(1, args.repeat // 2))
+    operators(max(1, args.repeat // 2))
     print("step-by-step environments, one core:")
     environments(2.0)
     print("fixed cost of a call:")

@@ -306,10 +306,11 @@ def independent_learners(par, tasks, n_events, capacity, rng, rng_agent, out, dr
 
 
 def _check_scenario(scenario: b.Scenario) -> None:
-    if (scenario.discipline, scenario.event_process, scenario.nq_counts) != (
-            "fifo", "autonomy", "system") or scenario.episode_events > k.PAGE:
-        raise ValueError("scenario: the specialized loop simulates FIFO, events striking "
-                         "working boats, N_q of the system and at most "
+    if (scenario.discipline, scenario.event_process, scenario.nq_counts,
+            scenario.n_operators) != ("fifo", "autonomy", "system", 1) or (
+            scenario.episode_events > k.PAGE):
+        raise ValueError("scenario: the specialized loop simulates FIFO, one operator, "
+                         "events striking working boats, N_q of the system and at most "
                          f"{k.PAGE} decisions an episode; got {scenario}")
 
 

@@ -15,7 +15,8 @@ from balking.env import TeamEnv, env, raw_env
 
 SCENARIOS = [Scenario(), Scenario(reading="rates", nq_counts="queue", discipline="sjf"),
              Scenario(n_boats=3, n_locations=7, event_process="any-boat"),
-             Scenario(task_time=math.inf, episode_events=300)]
+             Scenario(task_time=math.inf, episode_events=300),
+             Scenario(n_operators=2, n_boats=6, n_locations=30)]
 
 
 def scenario_id(s):

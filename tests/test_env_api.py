@@ -22,7 +22,8 @@ from balking.simulation.runners import policy_array, run_fixed
 
 SCENARIOS = [Scenario(), Scenario(reading="rates", nq_counts="queue", discipline="sjf"),
              Scenario(n_boats=3, n_locations=7, event_process="any-boat"),
-             Scenario(task_time=math.inf, episode_events=300)]
+             Scenario(task_time=math.inf, episode_events=300),
+             Scenario(n_operators=2, n_boats=6, n_locations=30)]
 
 CANDIDATES = [0, 1, 2, -1, True, False, np.int64(1), np.int32(0), np.uint8(1),
               np.array(0), np.array(1, np.int8), np.array([0]), np.array(0.0), 0.0, 1.0,

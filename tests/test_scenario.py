@@ -106,11 +106,11 @@ def test_a_join_with_c_operators_waits_for_the_completions_ahead(c):
 
 
 def direct_thresholds(s):
-    """Per event type, the largest N_q <= n_boats at which joining earns at least the
+    """Per event type, the largest N_q <= capacity at which joining earns at least the
     expected reward of a balk, -1 if there is none (computed state by state)."""
     out = []
     for p in s.p_fail:
-        worth = [n for n in range(s.n_boats + 1)
+        worth = [n for n in range(s.capacity + 1)
                  if s.reward_join(n) >= p * s.reward_fail(n) + (1 - p) * s.R_T]
         assert worth == list(range(len(worth))), "joining must pay on a prefix of N_q"
         out.append(len(worth) - 1)
@@ -130,6 +130,32 @@ def test_naor_thresholds_compare_join_with_expected_balk(fields, expected):
     assert naor_thresholds(s) == direct_thresholds(s)
     if expected is not None:
         assert naor_thresholds(s) == expected
+
+
+@pytest.mark.parametrize("c", [2, 3, 4])
+@pytest.mark.parametrize("nq_counts", ["system", "queue"])
+@pytest.mark.parametrize("fields", [{}, {"reading": "rates"}, {"reading": "rates", "R_S": 5.0},
+                                    {"lam": 0.6, "mu": 0.4, "p_fail": (1.0, 0.5, 0.0)}])
+def test_naor_thresholds_with_c_operators_compare_join_with_expected_balk(fields, nq_counts, c):
+    """With c operators too, the threshold is the last N_q at which joining earns at least
+    a balk's expected reward (rates with c = 4 and E1: a join gains less than a balk
+    already at N_q = c - 1 = 3, where no wait has begun)."""
+    s = Scenario(n_operators=c, nq_counts=nq_counts, **fields)
+    assert naor_thresholds(s) == direct_thresholds(s)
+
+
+@pytest.mark.parametrize("c", [1, 2, 3, 4])
+@pytest.mark.parametrize("R_S", [6.0, 10.0, 20.0])
+def test_naor_thresholds_for_c_servers_are_knudsens(c, R_S):
+    """Balks that never fail earn R_T, and under the literal reading a join earns
+    R_S - t_serv less its expected wait in M/M/c, (N_q - c + 1) / (c mu): a customer
+    with gain R = R_S - t_serv - R_T and a unit waiting cost, whose individual threshold
+    for c servers (Knudsen 1972) is floor(R c mu) + c - 1."""
+    s = Scenario(n_operators=c, R_S=R_S, p_fail=(0.0, 0.0, 0.0), n_boats=60, n_locations=60)
+    R = R_S - 1 / s.mu - s.R_T
+    expected = math.floor(R * c * s.mu) + c - 1
+    assert expected < s.capacity
+    assert naor_thresholds(s) == (expected,) * 3
 
 
 @pytest.mark.parametrize("reading", ["literal", "rates"])

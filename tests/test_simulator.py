@@ -57,6 +57,29 @@ def test_always_join_is_mm1k(lam, mu, n_boats, assert_mean):
     assert (f.max_in_system == n_boats).all()
 
 
+@pytest.mark.parametrize("c", [2, 3])
+@pytest.mark.parametrize("lam, mu, n_boats", QUEUES + [(1.0, 0.27, 5)])
+def test_always_join_with_c_operators_is_mmck(lam, mu, n_boats, c, assert_mean):
+    """Events strike working boats at rate lam while one works: with c operators always
+    joining is M/M/c/K, K = n_boats; the events lost while every boat waits are the
+    blocked arrivals, a share pi_K of them."""
+    pi = mmck(lam, mu, c, n_boats)
+    k = np.arange(n_boats + 1)
+    L, blocked = k @ pi, pi[-1]
+    W = L / (lam * (1 - blocked))
+    Wq = (np.maximum(k - c, 0) @ pi) / (lam * (1 - blocked))
+    f = long_run(AlwaysJoin(), lam=lam, mu=mu, n_boats=n_boats, n_locations=n_boats,
+                 n_operators=c)
+    assert (f.joins == LONG).all()
+    assert_mean(f.idle_time / f.mission_time, L, n_se=3)
+    assert_mean(f.idle_time / f.joins, W, n_se=3)
+    if Wq > 0.01 * W:
+        assert_mean(f.wait_time / f.joins, Wq, max_rel_se=0.03, n_se=3)
+    assert_mean(f.mean_queue, k[:-1] @ pi[:-1] / (1 - blocked), n_se=3)
+    if blocked > 0.05:  # the share of events that find every boat waiting
+        assert_mean(1 - f.joins / (lam * f.mission_time), blocked, max_rel_se=0.03, n_se=3)
+
+
 @pytest.mark.parametrize("lam, mu, n_boats", QUEUES)
 def test_queue_convention_sees_only_the_waiting(lam, mu, n_boats, assert_mean):
     q = mm1k(lam, mu, n_boats)
@@ -147,27 +170,48 @@ def test_task_clocks(assert_mean):
     assert_mean(join.mission_time, 3 * T + 3 * lam * T / mu, max_rel_se=0.03)
 
 
-def machine_repairman(lam, mu, n):
-    """The finite-source queue M/M/1//n, each of the n - k boats outside the system
-    sending requests at rate lam / n: (L, W, distribution seen at arrivals)."""
+def machine_repairman(lam, mu, n, c=1):
+    """The finite-source queue M/M/c//n (the machine repairman with c repairmen), each of
+    the n - k boats outside the system sending requests at rate lam / n, served at rate
+    min(k, c) mu: (L, W, distribution seen at arrivals). pi_k is proportional to
+    n! / (n - k)! (lam / (n mu))^k / prod_{j <= k} min(j, c)."""
     k = np.arange(n + 1)
-    weights = np.array([math.perm(n, j) for j in k]) * (lam / (n * mu)) ** k
+    served = np.minimum(k, c) * mu
+    weights = (np.array([math.perm(n, j) for j in k]) * (lam / (n * mu)) ** k
+               / np.cumprod(np.maximum(np.minimum(k, c), 1)))
     pi = weights / weights.sum()
     L = k @ pi
     arriving = pi[:-1] * (n - k[:-1])  # arrivals see k with weight pi_k (n - k)
-    return L, L / (mu * (1 - pi[0])), arriving / arriving.sum()
+    return L, L / (served @ pi), arriving / arriving.sum()
 
 
-@pytest.mark.parametrize("lam, mu, n_boats", QUEUES)
-def test_per_boat_clocks_are_the_machine_repairman_queue(lam, mu, n_boats, assert_mean):
+def mmck(lam, mu, c, K):
+    """The M/M/c/K queue (c servers, room for K): the stationary distribution pi, births
+    lam while k < K, deaths min(k, c) mu."""
+    k = np.arange(K + 1)
+    weights = (lam / mu) ** k / np.cumprod(np.maximum(np.minimum(k, c), 1))
+    return weights / weights.sum()
+
+
+def test_the_closed_forms_of_several_servers_reduce_to_one_server_at_c_1():
+    q = mm1k(0.6, 0.3, 3)
+    np.testing.assert_allclose(mmck(0.6, 0.3, 1, 3), q.pi, rtol=1e-12)
+    L, W, _ = machine_repairman(0.25, 0.27, 5, c=5)  # a repairman each: no one waits
+    assert W == pytest.approx(1 / 0.27, rel=1e-12)
+
+
+@pytest.mark.parametrize("c", [1, 2, 3])
+@pytest.mark.parametrize("lam, mu, n_boats", QUEUES + [(1.2, 0.27, 6)])
+def test_per_boat_clocks_are_the_machine_repairman_queue(lam, mu, n_boats, c, assert_mean):
     """Each working boat with its own clock of rate lam / n_boats: always joining gives
-    the finite-source queue (births (n - k) lam / n, deaths mu)."""
-    L, W, seen = machine_repairman(lam, mu, n_boats)
+    the finite-source queue with c operators (births (n - k) lam / n, deaths
+    min(k, c) mu)."""
+    L, W, seen = machine_repairman(lam, mu, n_boats, c)
     f = long_run(AlwaysJoin(), lam=lam, mu=mu, n_boats=n_boats, n_locations=n_boats,
-                 event_process="per-boat")
-    assert_mean(f.idle_time / f.mission_time, L)
-    assert_mean(f.idle_time / f.joins, W)
-    assert_mean(f.mean_queue, np.arange(n_boats) @ seen)
+                 event_process="per-boat", n_operators=c)
+    assert_mean(f.idle_time / f.mission_time, L, n_se=3)
+    assert_mean(f.idle_time / f.joins, W, n_se=3)
+    assert_mean(f.mean_queue, np.arange(n_boats) @ seen, n_se=3)
 
 
 @pytest.mark.parametrize("lam, mu", [(0.1, 0.5), (0.15, 0.27)])
@@ -267,6 +311,7 @@ def scenarios(draw):
         nq_counts=draw(st.sampled_from(["system", "queue"])),
         discipline=draw(st.sampled_from(["fifo", "sjf"])),
         event_process=draw(st.sampled_from(["autonomy", "per-boat", "any-boat"])),
+        n_operators=draw(st.integers(1, 3)),
     )
 
 
@@ -298,7 +343,9 @@ def test_invariants(which, s, p_join, seed):
             np.testing.assert_allclose(f.idle_time, f.wait_time + f.service_time,
                                        rtol=1e-9, atol=1e-9)
         assert (f.max_in_system <= f.joins + f.failures).all()
-        assert (f.idle_time >= f.service_time - scale).all()
+        # A boat is served by at most c operators at once (two requests of its own, when
+        # events strike any boat).
+        assert (f.idle_time >= f.service_time / s.n_operators - scale).all()
         assert (f.idle_time <= s.n_boats * f.mission_time + scale).all()
         assert ((f.service_time > 0) == (f.joins + f.failures > 0)).all()
         assert (f.joins + f.balks == f.decisions).all()
@@ -317,10 +364,11 @@ def test_invariants(which, s, p_join, seed):
         assert (f.team_reward <= f.decisions * rewards.max() + slack).all()
         if which == "always-join":
             assert (f.balks == 0).all()
+            assert (f.team_reward >= f.decisions * s.reward_join(s.capacity - 1) - slack).all()
+            assert (f.team_reward <= f.decisions * s.reward_join(0) + slack).all()
+        if which == "always-join" and s.n_operators == 1:  # a join's reward linear in N_q
             expected = f.decisions * s.reward_join(0) - s.reward_terms["mu_bar"] * (
                 f.mean_queue.fillna(0) * f.decisions)
             np.testing.assert_allclose(f.team_reward, expected, rtol=1e-9, atol=1e-9)
-            assert (f.team_reward >= f.decisions * s.reward_join(s.capacity - 1) - slack).all()
-            assert (f.team_reward <= f.decisions * s.reward_join(0) + slack).all()
         if which == "always-balk":
             assert (f.joins == 0).all()

@@ -187,22 +187,32 @@ class TaskThresholdPolicy(Policy):
         return (np.arange(n_q)[None, None, :] <= table[:, :, None]).astype(float)
 
 
-def naor_thresholds(scenario: Scenario) -> tuple[int, ...]:
-    """Per event type, Naor's individual threshold floor(R mu / C) read off the reward.
+def _join_gain(scenario: Scenario, p: float, n_q: int) -> float:
+    """A join's reward less the expected reward of a balk that fails with probability p,
+    at N_q = n_q."""
+    return scenario.reward_join(n_q) - (p * scenario.reward_fail(n_q) + (1 - p) * scenario.R_T)
 
-    R is a join's gain over a balk at N_q = 0 and C / mu = mu_bar + p_j the gain lost per
-    boat already there (the derivation: docs/model.md, section "Fixed policies").
+
+def naor_thresholds(scenario: Scenario) -> tuple[int, ...]:
+    """Per event type, Naor's individual threshold read off the reward, for c operators.
+
+    A join waits for nothing up to N_q = f (f = c - 1 when N_q counts the system, 0 when
+    it counts the queue); R is a join's gain over a balk at N_q = f and C / (c mu) =
+    mu_bar / c + p_j the gain lost per boat beyond it, so that the threshold is
+    f + floor(R c mu / C) (Knudsen's rule for c servers; Naor's floor(R mu / C) at
+    c = 1). The derivation: docs/model.md, section "Fixed policies".
 
     Parameters
     ----------
     scenario : Scenario
-        The scenario whose reward and p_fail give R and C.
+        The scenario whose reward, p_fail and operators give R and C.
 
     Returns
     -------
     tuple of int
-        Per event type, `naor_threshold(R, C, mu)` capped at the capacity; -1 (never
-        join) where R < 0, 0 where R = 0.
+        Per event type, ``f + naor_threshold(R, C, c mu)`` capped at the capacity; f
+        where R = 0; where R < 0, the largest N_q < f at which a join still gains, -1
+        (never join) if there is none.
 
     Raises
     ------
@@ -214,14 +224,21 @@ def naor_thresholds(scenario: Scenario) -> tuple[int, ...]:
     >>> from balking import Scenario, naor_thresholds
     >>> naor_thresholds(Scenario()), naor_thresholds(Scenario(reading="rates"))
     ((5, 2, 0), (2, 2, 1))
+    >>> naor_thresholds(Scenario(n_operators=2))
+    (5, 4, 2)
     """
     check_scenario(scenario)
+    c, mu_bar = scenario.n_operators, scenario.reward_terms["mu_bar"]
+    free = c - 1 if scenario.nq_counts == "system" else 0
     out = []
     for p in scenario.p_fail:
-        R = scenario.reward_join(0) - (p * scenario.reward_fail(0) + (1 - p) * scenario.R_T)
-        C = (scenario.reward_terms["mu_bar"] + p) * scenario.mu
-        out.append(-1 if R < 0 else 0 if R == 0
-                   else min(naor_threshold(R, C, scenario.mu), scenario.capacity))
+        R = _join_gain(scenario, p, free)
+        if R >= 0:
+            C = (mu_bar + c * p) * scenario.mu
+            k = free if R == 0 else free + naor_threshold(R, C, c * scenario.mu)
+        else:
+            k = max((n for n in range(free) if _join_gain(scenario, p, n) >= 0), default=-1)
+        out.append(min(k, scenario.capacity))
     return tuple(out)
 
 

@@ -29,7 +29,7 @@ class TeamEnv(gymnasium.Env):
     features : tuple of str
         Entries appended to the observation, in the order given: "n_q" (the N_q the
         deciding boat sees, which Naor's rule needs), "decision" (the decisions made so
-        far).
+        far), "busy" (the operators busy, with `Scenario.n_operators` of them).
 
     Raises
     ------

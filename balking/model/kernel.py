@@ -17,12 +17,12 @@ State (`Sim`, arrays changed in place)
     tasks left; a boat with none left is done. A boat works through its tasks while in
     autonomy; its tasks left are counted from the work it has done when they are needed
     (`tasks_left`), and the working boats form a heap ordered by the time each would
-    finish its last task. The operator serves one request at a time, FIFO or SJF
-    (shortest first, non-preemptive), from a ring buffer. N_q, what a deciding boat
-    sees, counts the requests in the system, or only those queued behind the one in
-    service.
+    finish its last task. Each of the c operators serves one request at a time; the
+    queued requests wait in a ring buffer, and a free operator takes the next, FIFO or
+    SJF (shortest first, non-preemptive). N_q, what a deciding boat sees, counts the
+    requests in the system, or only those queued behind the ones in service.
 Event order
-    The next happening is the earliest of: the end of the operator's current service, a
+    The next happening is the earliest of: the end of the first service to end, a
     working boat's finishing its last task, the next event. Events come as a Poisson
     process of rate lam in the time during which the event process is on (`event_rate`:
     while some boat works, in the paper's reading); each strikes a boat drawn uniformly
@@ -35,7 +35,8 @@ Actions and rewards (the paper's Problem Formulation)
     served; balk: with probability p_fail of the event type the boat fails and a repair
     of length Exp(mu / repair_factor) enters the queue, otherwise it carries on. The
     rewards are the scenario's own, tabulated by N_q (`Scenario.reward_join`,
-    `Scenario.reward_fail` and R_T, in the blocks of `Env.par` that `columns` names).
+    `Scenario.reward_fail` and R_T, in the blocks of `Env.par` that `columns` names;
+    with c operators the join's depends on c).
 Random numbers
     `start` draws an episode's randomness at once from the environment's generator, a
     fixed count per episode whatever the policy; decisions beyond the first `PAGE` draw
@@ -45,7 +46,9 @@ Random numbers
 Arrays
     The model is `Env` (cfg, par), filled from a scenario by `environment`, beside the
     column constants it fills; an episode's state is `Sim` (boats, clocks, queue, qtimes,
-    draws, ints, floats), made by `new_sim`. The dynamics (`start`, `advance`, `act`,
+    servers, ends, draws, ints, floats), made by `new_sim`. Every array's size and
+    every slot is named: the column constants and the sizes derived from them
+    (`BOAT_COLUMNS` .. `N_FLOATS`, `M_*` for the metrics). The dynamics (`start`, `advance`, `act`,
     `page_done`, `turn_page`) and `observe` take the two structures; the functions of
     one decision's parts take the arrays they touch. Numba counts the references of
     every array handed from one compiled function to another, with atomic operations
@@ -101,6 +104,8 @@ AUTONOMY, WAITING, FAILED = 0, 1, 2
 """Boat status codes; a request's kind is WAITING (a join's) or FAILED (a repair)."""
 JOIN, BALK = 0, 1
 """Actions."""
+N_ACTIONS = BALK + 1
+"""Columns of a Q-table: one per action."""
 
 AUTONOMY_ONLY, PER_BOAT, ANY_BOAT = 0, 1, 2
 """Event processes: events strike only working boats, at rate lam while some boat works;
@@ -108,19 +113,20 @@ each working boat has its own clock of rate lam / n_boats; events strike any boa
 tasks left, waiting or failed ones too, at rate lam while some boat has tasks left."""
 
 Env = namedtuple("Env", "cfg par")
-"""A scenario: cfg int64, the settings N_BOATS .. N_EVENTS then each boat's tasks at the
-start (from TASKS0); par (phases, columns), per phase of its schedule: LAM, MU,
+"""A scenario: cfg int64, the settings N_BOATS .. OPERATORS then each boat's tasks at
+the start (from TASKS0); par (phases, columns), per phase of its schedule: LAM, MU,
 TASK_TIME, REPAIR, R_T, then the cumulative event mix and p_fail (n_events each) and the
 rewards of a join and of a failure by N_q (capacity + 1 each), from `columns(cfg)`."""
-N_BOATS, EPISODE_EVENTS, SJF, NQ_SYSTEM, PROCESS, CAPACITY, MAX_TASKS, N_EVENTS = range(8)
-TASKS0 = 8
+(N_BOATS, EPISODE_EVENTS, SJF, NQ_SYSTEM, PROCESS, CAPACITY, MAX_TASKS, N_EVENTS,
+ OPERATORS) = range(9)
+TASKS0 = OPERATORS + 1
 LAM, MU, TASK_TIME, REPAIR, R_T = range(5)
-MIX = 5
+MIX = R_T + 1
 
-Sim = namedtuple("Sim", "boats clocks queue qtimes draws ints floats")
+Sim = namedtuple("Sim", "boats clocks queue qtimes servers ends draws ints floats")
 """An episode's state.
 
-boats: int64 (n, 8), by boat STATUS, TASK_NO (tasks done as of its last update), PENDING
+boats: int64 (n, BOAT_COLUMNS), by boat STATUS, TASK_NO (tasks done as of its last update), PENDING
 and REPAIRS (its requests in the system), HEAP_POS and ALIVE_POS (its places in HEAP and
 ALIVE, -1 if not there), and by position HEAP (the working boats, a heap on RETIRE) and
 ALIVE (the boats with tasks left); clocks: (n, 5 + max tasks), RETIRE (when it would
@@ -128,18 +134,29 @@ finish its last task if it keeps working), DONE (its work done until SINCE, when
 started working), TOTAL (the work of all its tasks), then from CUM0 the work of its
 first k tasks, k = 0, 1, ... (task works are standard exponentials times task_time);
 queue: int64 (capacity, 2) Q_BOAT, Q_KIND and qtimes: (capacity, 2) Q_ARRIVAL, Q_LENGTH
-of the queued requests, a ring buffer; draws: (min(episode_events, PAGE), 5) GAP ..
-LENGTH of the decisions of the current page (row I_ROW for the next); ints, floats: the
-scalars I_*, F_* (F_STOP: when the task clocks stopped, inf until then)."""
+of the queued requests, a ring buffer; servers: int64 (operators, 2) S_BOAT, S_KIND and
+ends: (operators,) the time its service ends, of the requests in service, the I_BUSY
+first places (in no order) in use; draws: (min(episode_events, PAGE), DRAW_COLUMNS) GAP
+.. LENGTH of the decisions of the current page (row I_ROW for the next); ints, floats:
+the N_INTS and N_FLOATS scalars I_*, F_* (I_BUSY: the operators busy; I_NEXT: the place
+in `servers` of the service that ends first, at F_DEP; F_STOP: when the task clocks
+stopped, inf until then)."""
 STATUS, TASK_NO, PENDING, REPAIRS, HEAP_POS, ALIVE_POS, HEAP, ALIVE = range(8)
+BOAT_COLUMNS = ALIVE + 1
 RETIRE, DONE, SINCE, TOTAL, CUM0 = range(5)
 Q_BOAT, Q_KIND = range(2)
+QUEUE_COLUMNS = Q_KIND + 1
 Q_ARRIVAL, Q_LENGTH = range(2)
+QTIME_COLUMNS = Q_LENGTH + 1
+S_BOAT, S_KIND = range(2)
+SERVER_COLUMNS = S_KIND + 1
 GAP, WHO, TYPE, FAIL, LENGTH = range(5)
-(I_PHASE, I_WORKING, I_ALIVE, I_IDLE, I_HEAD, I_QUEUED, I_BUSY, I_S_BOAT, I_S_KIND,
- I_BOAT, I_EVENT, I_NQ, I_DECISIONS, I_ROW, I_JOINS, I_BALKS, I_FAILURES, I_SUM_NQ,
- I_MAX_SYSTEM) = range(19)
+DRAW_COLUMNS = LENGTH + 1
+(I_PHASE, I_WORKING, I_ALIVE, I_IDLE, I_HEAD, I_QUEUED, I_BUSY, I_NEXT, I_BOAT, I_EVENT,
+ I_NQ, I_DECISIONS, I_ROW, I_JOINS, I_BALKS, I_FAILURES, I_SUM_NQ, I_MAX_SYSTEM) = range(18)
+N_INTS = I_MAX_SYSTEM + 1
 (F_T, F_DEP, F_GAP, F_LAM, F_MU, F_REWARD, F_IDLE, F_WAIT, F_SERVICE, F_STOP) = range(10)
+N_FLOATS = F_STOP + 1
 
 ARITY = 4
 """Children of a node of the heap of working boats."""
@@ -150,7 +167,9 @@ PAGE = 256
 METRICS = ("team_reward", "idle_time", "wait_time", "service_time", "joins", "balks",
            "failures", "decisions", "mean_queue", "mission_time", "max_in_system",
            "tasks_done")
-"""Columns of an episode's metrics (`metrics`)."""
+"""Columns of an episode's metrics (`metrics`), in the order of the slots M_*."""
+(M_TEAM_REWARD, M_IDLE_TIME, M_WAIT_TIME, M_SERVICE_TIME, M_JOINS, M_BALKS, M_FAILURES,
+ M_DECISIONS, M_MEAN_QUEUE, M_MISSION_TIME, M_MAX_IN_SYSTEM, M_TASKS_DONE) = range(len(METRICS))
 
 
 PROCESSES = {"autonomy": AUTONOMY_ONLY, "per-boat": PER_BOAT, "any-boat": ANY_BOAT}
@@ -168,7 +187,7 @@ def environment(schedule: Scenario | Schedule) -> Env:
     Returns
     -------
     Env
-        `cfg` (the settings `N_BOATS` .. `N_EVENTS` and each boat's tasks from `TASKS0`)
+        `cfg` (the settings `N_BOATS` .. `OPERATORS` and each boat's tasks from `TASKS0`)
         and `par` (one row per phase, in the columns named by `columns`).
 
     Raises
@@ -185,13 +204,10 @@ def environment(schedule: Scenario | Schedule) -> Env:
     """
     schedule = as_schedule(schedule)
     base = schedule.base
-    if base.n_operators != 1:
-        raise NotImplementedError(f"the compiled model serves one operator; n_operators="
-                                  f"{base.n_operators} is not simulated yet")
     cfg = np.zeros(TASKS0 + base.n_boats, np.int64)
     cfg[:TASKS0] = (base.n_boats, base.episode_events, base.discipline == "sjf",
                     base.nq_counts == "system", PROCESSES[base.event_process],
-                    base.capacity, max(base.tasks), base.n_events)
+                    base.capacity, max(base.tasks), base.n_events, base.n_operators)
     cfg[TASKS0:] = base.tasks
     n_q = np.arange(base.capacity + 1)
     par = np.array([np.concatenate((
@@ -241,12 +257,12 @@ def new_sim(env: Env) -> Sim:
         Zeroed arrays of the shapes `Sim` describes; one `Sim` serves episode after
         episode.
     """
-    cfg = env.cfg
-    n, c = cfg[N_BOATS], cfg[CAPACITY]
-    return Sim(np.zeros((n, 8), np.int64), np.zeros((n, CUM0 + 1 + cfg[MAX_TASKS])),
-               np.zeros((c, 2), np.int64), np.zeros((c, 2)),
-               np.zeros((min(cfg[EPISODE_EVENTS], PAGE), 5)), np.zeros(19, np.int64),
-               np.zeros(10))
+    n, capacity, operators, width, rows = _sizes(env.cfg)
+    return Sim(np.zeros((n, BOAT_COLUMNS), np.int64), np.zeros((n, width)),
+               np.zeros((capacity, QUEUE_COLUMNS), np.int64),
+               np.zeros((capacity, QTIME_COLUMNS)),
+               np.zeros((operators, SERVER_COLUMNS), np.int64), np.zeros(operators),
+               np.zeros((rows, DRAW_COLUMNS)), np.zeros(N_INTS, np.int64), np.zeros(N_FLOATS))
 
 
 def borrowed(array):
@@ -291,10 +307,11 @@ def _borrowed_compiled(array):
 def borrow(env, sim):
     """`env` and `sim` of `borrowed` views: what the loop and the steps hand on."""
     cfg, par = env
-    boats, clocks, queue, qtimes, draws, ints, floats = sim
+    boats, clocks, queue, qtimes, servers, ends, draws, ints, floats = sim
     return (Env(borrowed(cfg), borrowed(par)),
             Sim(borrowed(boats), borrowed(clocks), borrowed(queue), borrowed(qtimes),
-                borrowed(draws), borrowed(ints), borrowed(floats)))
+                borrowed(servers), borrowed(ends), borrowed(draws), borrowed(ints),
+                borrowed(floats)))
 
 
 # --- the working boats: a heap on the time each would finish its last task ---
@@ -413,7 +430,7 @@ def start(env, sim, rng, phase, lam_factor, mu_factor):
     rewards stay the phase's.
     """
     cfg, par = env
-    boats, clocks, queue, qtimes, draws, ints, floats = sim
+    boats, clocks, queue, qtimes, servers, ends, draws, ints, floats = sim
     task_time = par[phase, TASK_TIME]
     _draw_page(draws, rng)
     for b in range(boats.shape[0]):
@@ -472,11 +489,25 @@ def _wrap(i, capacity):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _service_end(cfg, boats, clocks, queue, qtimes, ints, floats):
-    """The request in service is done; its boat resumes if it has no other."""
-    b = ints[I_S_BOAT]
+def _first_end(servers, ends, ints, floats):
+    """Point I_NEXT and F_DEP at the service, of the I_BUSY (> 0) in `servers`, that ends
+    first."""
+    s, first = 0, ends[0]
+    for j in range(1, ints[I_BUSY]):
+        if ends[j] < first:
+            s, first = j, ends[j]
+    ints[I_NEXT] = s
+    floats[F_DEP] = first
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _service_end(cfg, boats, clocks, queue, qtimes, servers, ends, ints, floats):
+    """The service that ends first is done; its boat resumes if it has no other request,
+    and its operator takes the next queued request, if any."""
+    s = ints[I_NEXT]
+    b = servers[s, S_BOAT]
     boats[b, PENDING] -= 1
-    if ints[I_S_KIND] == FAILED:
+    if servers[s, S_KIND] == FAILED:
         boats[b, REPAIRS] -= 1
     if boats[b, PENDING] == 0:
         boats[b, STATUS] = AUTONOMY
@@ -486,8 +517,13 @@ def _service_end(cfg, boats, clocks, queue, qtimes, ints, floats):
     elif boats[b, REPAIRS] == 0:
         boats[b, STATUS] = WAITING
     queued = ints[I_QUEUED]
-    if queued == 0:
-        ints[I_BUSY] = 0
+    if queued == 0:  # the operator is free: the last place in use fills its place
+        last = ints[I_BUSY] - 1
+        servers[s, S_BOAT], servers[s, S_KIND] = servers[last, S_BOAT], servers[last, S_KIND]
+        ends[s] = ends[last]
+        ints[I_BUSY] = last
+        if last > 0:
+            _first_end(servers, ends, ints, floats)
         return
     capacity, head = queue.shape[0], ints[I_HEAD]
     k = head
@@ -503,11 +539,11 @@ def _service_end(cfg, boats, clocks, queue, qtimes, ints, floats):
         qtimes[k, Q_ARRIVAL], qtimes[k, Q_LENGTH] = qtimes[head, Q_ARRIVAL], qtimes[head, Q_LENGTH]
     ints[I_HEAD] = _wrap(head + 1, capacity)
     ints[I_QUEUED] = queued - 1
-    ints[I_BUSY] = 1
-    ints[I_S_BOAT] = nb
-    ints[I_S_KIND] = kind
-    floats[F_DEP] = floats[F_T] + length
+    servers[s, S_BOAT] = nb
+    servers[s, S_KIND] = kind
+    ends[s] = floats[F_T] + length
     floats[F_WAIT] += floats[F_T] - arrival
+    _first_end(servers, ends, ints, floats)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -532,7 +568,7 @@ def _strike(cfg, par, boats, draws, ints):
 def advance(env, sim):
     """Run the episode to its next decision (True) or to its end, drained (False)."""
     cfg, par = env
-    boats, clocks, queue, qtimes, draws, ints, floats = sim
+    boats, clocks, queue, qtimes, servers, ends, draws, ints, floats = sim
     while True:
         # Events come, and tasks progress, until the last decision or the last task
         # done; a boat's task ends are counted when its tasks left are needed, only the
@@ -550,7 +586,7 @@ def advance(env, sim):
             if t_dep == np.inf:
                 return False
             _elapse(ints, floats, t_dep, rate)
-            _service_end(cfg, boats, clocks, queue, qtimes, ints, floats)
+            _service_end(cfg, boats, clocks, queue, qtimes, servers, ends, ints, floats)
         elif t_retire <= t_event:
             _elapse(ints, floats, t_retire, rate)
             _retire(cfg, boats, clocks, ints, floats)
@@ -561,7 +597,7 @@ def advance(env, sim):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _request(boats, clocks, queue, qtimes, ints, floats, b, kind, length):
+def _request(boats, clocks, queue, qtimes, servers, ends, ints, floats, b, kind, length):
     """Boat b's request of `kind` and `length` enters the system."""
     if boats[b, PENDING] == 0:
         ints[I_IDLE] += 1
@@ -575,26 +611,33 @@ def _request(boats, clocks, queue, qtimes, ints, floats, b, kind, length):
     in_system = ints[I_QUEUED] + ints[I_BUSY] + 1
     if in_system > ints[I_MAX_SYSTEM]:
         ints[I_MAX_SYSTEM] = in_system
-    # Without a branch: the request takes the queue's next place, or, if the operator is
-    # free, goes into service at once (a wait of 0) and leaves that place free.
+    # Without a branch: the request takes the queue's next place, or, if an operator is
+    # free, goes into service at once (a wait of 0) in the first free place of `servers`
+    # and leaves the queue's place free.
     k = _wrap(ints[I_HEAD] + ints[I_QUEUED], queue.shape[0])
     queue[k, Q_BOAT] = b
     queue[k, Q_KIND] = kind
     qtimes[k, Q_ARRIVAL] = floats[F_T]
     qtimes[k, Q_LENGTH] = length
     busy = ints[I_BUSY]
-    ints[I_QUEUED] += busy
-    ints[I_BUSY] = 1
-    ints[I_S_BOAT] = ints[I_S_BOAT] if busy else b
-    ints[I_S_KIND] = ints[I_S_KIND] if busy else kind
-    floats[F_DEP] = floats[F_DEP] if busy else floats[F_T] + length
+    full = busy == servers.shape[0]
+    s = busy - full
+    end = floats[F_T] + length
+    ints[I_QUEUED] += full
+    ints[I_BUSY] = busy + (not full)
+    servers[s, S_BOAT] = servers[s, S_BOAT] if full else b
+    servers[s, S_KIND] = servers[s, S_KIND] if full else kind
+    ends[s] = ends[s] if full else end
+    first = (not full) & ((busy == 0) | (end < floats[F_DEP]))
+    ints[I_NEXT] = s if first else ints[I_NEXT]
+    floats[F_DEP] = end if first else floats[F_DEP]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def act(env, sim, action):
     """The deciding boat joins (0) or balks (1); returns the decision's reward."""
     cfg, par = env
-    boats, clocks, queue, qtimes, draws, ints, floats = sim
+    boats, clocks, queue, qtimes, servers, ends, draws, ints, floats = sim
     k, p, b, nq = ints[I_ROW], ints[I_PHASE], ints[I_BOAT], ints[I_NQ]
     blocks = MIX + 2 * cfg[N_EVENTS]
     length = draws[k, LENGTH] / floats[F_MU]
@@ -610,8 +653,8 @@ def act(env, sim, action):
     ints[I_FAILURES] += fails
     if joins | fails:
         repair = length * par[p, REPAIR]
-        _request(boats, clocks, queue, qtimes, ints, floats, b, WAITING if joins else FAILED,
-                 length if joins else repair)
+        _request(boats, clocks, queue, qtimes, servers, ends, ints, floats, b,
+                 WAITING if joins else FAILED, length if joins else repair)
     floats[F_REWARD] += reward
     ints[I_SUM_NQ] += nq
     ints[I_DECISIONS] += 1
@@ -645,18 +688,18 @@ def metrics(cfg, boats, clocks, ints, floats, out):
     tasks_done = 0
     for b in range(boats.shape[0]):
         tasks_done += cfg[TASKS0 + b] - tasks_left(cfg, boats, clocks, floats, b)
-    out[0] = floats[F_REWARD]
-    out[1] = floats[F_IDLE]
-    out[2] = floats[F_WAIT]
-    out[3] = floats[F_SERVICE]
-    out[4] = ints[I_JOINS]
-    out[5] = ints[I_BALKS]
-    out[6] = ints[I_FAILURES]
-    out[7] = decisions
-    out[8] = ints[I_SUM_NQ] / decisions if decisions > 0 else np.nan
-    out[9] = floats[F_T]
-    out[10] = ints[I_MAX_SYSTEM]
-    out[11] = tasks_done
+    out[M_TEAM_REWARD] = floats[F_REWARD]
+    out[M_IDLE_TIME] = floats[F_IDLE]
+    out[M_WAIT_TIME] = floats[F_WAIT]
+    out[M_SERVICE_TIME] = floats[F_SERVICE]
+    out[M_JOINS] = ints[I_JOINS]
+    out[M_BALKS] = ints[I_BALKS]
+    out[M_FAILURES] = ints[I_FAILURES]
+    out[M_DECISIONS] = decisions
+    out[M_MEAN_QUEUE] = ints[I_SUM_NQ] / decisions if decisions > 0 else np.nan
+    out[M_MISSION_TIME] = floats[F_T]
+    out[M_MAX_IN_SYSTEM] = ints[I_MAX_SYSTEM]
+    out[M_TASKS_DONE] = tasks_done
 
 
 def step_buffers(env: Env) -> tuple[np.ndarray, np.ndarray]:
@@ -673,16 +716,38 @@ def step_buffers(env: Env) -> tuple[np.ndarray, np.ndarray]:
     tuple of numpy.ndarray
         An int64 and a float64 buffer, zeroed; `unpack` gives their parts.
     """
-    n, c, w, d = _sizes(env.cfg)
-    return (np.zeros(8 * n + 2 * c + 19 + n + 3, np.int64),
-            np.zeros(n * w + 2 * c + 5 * d + 10))
+    ints_ends, floats_ends = _offsets(env.cfg)
+    return np.zeros(ints_ends[-1], np.int64), np.zeros(floats_ends[-1])
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _sizes(cfg):
-    """Boats, queue places, columns of `Sim.clocks` and rows of `Sim.draws`."""
-    return (cfg[N_BOATS], cfg[CAPACITY], CUM0 + 1 + cfg[MAX_TASKS],
+    """Boats, queue places, operators, columns of `Sim.clocks` and rows of `Sim.draws`."""
+    return (cfg[N_BOATS], cfg[CAPACITY], cfg[OPERATORS], CUM0 + 1 + cfg[MAX_TASKS],
             min(cfg[EPISODE_EVENTS], PAGE))
+
+
+VIEW_SIZE = 3
+"""Entries of the deciding boat's view that `unpack` gives: event, tasks left, N_q."""
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _offsets(cfg):
+    """Where each part of `step_buffers`' buffers ends: in the int buffer boats, queue,
+    servers, ints, tasks and view; in the float buffer clocks, qtimes, ends, draws and
+    floats."""
+    n, capacity, operators, width, rows = _sizes(cfg)
+    boats = n * BOAT_COLUMNS
+    queue = boats + capacity * QUEUE_COLUMNS
+    servers = queue + operators * SERVER_COLUMNS
+    ints = servers + N_INTS
+    tasks = ints + n
+    clocks = n * width
+    qtimes = clocks + capacity * QTIME_COLUMNS
+    ends = qtimes + operators
+    draws = ends + rows * DRAW_COLUMNS
+    return ((boats, queue, servers, ints, tasks, tasks + VIEW_SIZE),
+            (clocks, qtimes, ends, draws, draws + N_FLOATS))
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -706,13 +771,15 @@ def unpack(cfg, ints_buffer, floats_buffer):
         int64 [event, tasks left, N_q] of the deciding boat (event n_events once the
         episode is over), as of the entry points' last return.
     """
-    n, c, w, d = _sizes(cfg)
+    n, capacity, operators, width, rows = _sizes(cfg)
+    (a, b, c, d, e, g), (x, y, z, w, v) = _offsets(cfg)
     i, f = ints_buffer, floats_buffer
-    a, b, e = 8 * n, 8 * n + 2 * c, 8 * n + 2 * c + 19
-    x, y, z = n * w, n * w + 2 * c, n * w + 2 * c + 5 * d
-    sim = Sim(i[:a].reshape((n, 8)), f[:x].reshape((n, w)), i[a:b].reshape((c, 2)),
-              f[x:y].reshape((c, 2)), f[y:z].reshape((d, 5)), i[b:e], f[z:z + 10])
-    return sim, i[e:e + n], i[e + n:e + n + 3]
+    sim = Sim(i[:a].reshape((n, BOAT_COLUMNS)), f[:x].reshape((n, width)),
+              i[a:b].reshape((capacity, QUEUE_COLUMNS)),
+              f[x:y].reshape((capacity, QTIME_COLUMNS)),
+              i[b:c].reshape((operators, SERVER_COLUMNS)), f[y:z],
+              f[z:w].reshape((rows, DRAW_COLUMNS)), i[c:d], f[w:v])
+    return sim, i[d:e], i[e:g]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")

@@ -35,9 +35,9 @@ OUTCOMES = ("join", "balk", "fail")
 VIEWS = ("boat", "team")
 """What an external policy observes: the deciding boat's view or the team's joint state."""
 
-TEAM_FEATURES = ("n_q", "decision")
+TEAM_FEATURES = ("n_q", "decision", "busy")
 """Optional entries of the team's view: the N_q the deciding boat sees, the decision's
-index in the episode."""
+index in the episode, the operators busy."""
 
 def as_action(action) -> int:
     """`action` as 0 (join) or 1 (balk): what Gymnasium's `Discrete(2).contains` accepts.
@@ -244,6 +244,11 @@ class Stepper:
         """The decisions made so far in the episode (the next one's index)."""
         return self._ints.item(kernel.I_DECISIONS)
 
+    @property
+    def busy(self) -> int:
+        """The operators busy now."""
+        return self._ints.item(kernel.I_BUSY)
+
     def tasks(self) -> np.ndarray:
         """Each boat's tasks left now.
 
@@ -318,10 +323,12 @@ class Stepper:
         -------
         list of int
             n_boats + 1, n_events + 1, then 3 and max(tasks) + 1 per boat, then those of
-            the `features` (capacity + 1 for N_q, episode_events + 1 for the decision).
+            the `features` (capacity + 1 for N_q, episode_events + 1 for the decision,
+            n_operators + 1 for the operators busy).
         """
         s = self.scenario
-        extra = {"n_q": s.capacity + 1, "decision": s.episode_events + 1}
+        extra = {"n_q": s.capacity + 1, "decision": s.episode_events + 1,
+                 "busy": s.n_operators + 1}
         return ([s.n_boats + 1, s.n_events + 1] + [3, max(s.tasks) + 1] * s.n_boats
                 + [extra[f] for f in self.features])
 
@@ -334,7 +341,7 @@ class Stepper:
             int64 (a new array): the deciding boat and its event type (n_boats and
             n_events once the episode is over), every boat's status (0 autonomy,
             1 waiting, 2 failed) and tasks left, then the `features` asked for (N_q, the
-            decision's index).
+            decision's index, the operators busy).
         """
         s, out, n = self.scenario, self._team, self.scenario.n_boats
         if self.over:
@@ -345,7 +352,8 @@ class Stepper:
         out[3:3 + 2 * n:2] = self.tasks()
         k = 2 + 2 * n
         for feature in self.features:
-            out[k] = self.n_q() if feature == "n_q" else self.decision
+            out[k] = (self.n_q() if feature == "n_q" else
+                      self.decision if feature == "decision" else self.busy)
             k += 1
         return out.copy()
 
@@ -386,10 +394,12 @@ class Stepper:
         boats, i, f = self.sim.boats, self.sim.ints, self.sim.floats
         cells = " ".join(f"{b}:{STATUS_NAMES[boats[b, kernel.STATUS]]}{tasks}"
                          for b, tasks in enumerate(self.tasks()))
-        served = f"boat {i[kernel.I_S_BOAT]}" if i[kernel.I_BUSY] else "nobody"
+        c = self.scenario.n_operators
+        served = ", ".join(f"boat {b}" for b in self.sim.servers[:i[kernel.I_BUSY], kernel.S_BOAT])
         return (f"t = {f[kernel.F_T]:.2f}, decision {i[kernel.I_DECISIONS]} of "
                 f"{self.scenario.episode_events}; boats (status, tasks left) {cells}; "
-                f"operator serving {served}, {i[kernel.I_QUEUED]} waiting; "
+                f"{'operator' if c == 1 else f'{c} operators'} serving {served or 'nobody'}, "
+                f"{i[kernel.I_QUEUED]} waiting; "
                 f"team reward {f[kernel.F_REWARD]:.3f}")
 
 
