@@ -272,13 +272,21 @@ def test_several_operators_exact_optimum_is_the_labelled_optimum(variant, server
 @pytest.mark.parametrize("policy", [AlwaysJoin(), ThresholdPolicy((2, 0, -1)),
                                     TaskThresholdPolicy(((0, 2, 1), (0, 0, 2), (0, -1, 0))),
                                     RandomPolicy(0.5)])
-def test_the_simulator_meets_the_exact_values(policy, assert_mean):
+@pytest.mark.parametrize("operators", [1, 2])
+def test_the_simulator_meets_the_exact_values(policy, operators, assert_mean):
     """The simulator's means of a fixed policy agree with `full_policy_value` within 5
-    standard errors (fixed seeds 0..39, 50 episodes each), in each metric."""
-    exact = full_policy_value(SMALL, policy.join_table(SMALL))
-    means = seed_means(evaluate(SMALL, policy, 50, range(40)))
+    standard errors (fixed seeds 0..39, 50 episodes each), in each metric, with one
+    operator and with two. The standard error must be within 5 % of the value; with two
+    operators the waiting time is a small part of the idle time (0.2 to 0.6 time units an
+    episode against 17 to 23), and its standard error must be within 5 % of the idle
+    time."""
+    s = replace(SMALL, n_operators=operators)
+    exact = full_policy_value(s, policy.join_table(s))
+    means = seed_means(evaluate(s, policy, 50, range(40)))
     for metric in METRICS:
-        assert_mean(means[metric], exact[metric], n_se=5.0, max_rel_se=0.05)
+        scale = exact["idle_time"] if operators > 1 and metric == "wait_time" else exact[metric]
+        assert_mean(means[metric], exact[metric], n_se=5.0,
+                    max_rel_se=0.05 * abs(scale / exact[metric]))
 
 
 def test_no_policy_passes_the_exact_optimum():

@@ -1,8 +1,8 @@
 """An outside simulator as referee: Ciw simulates the queue-only problem (Poisson arrivals,
 exponential services, c servers, balking at a threshold of the number in the system
 through Ciw's baulking functions) and its mean sojourn, throughput and balking share are
-compared with this package's simulator and with the M/M/c/K closed forms
-(balking.exact.multiserver).
+compared with this package's simulator with c operators and with the M/M/c/K closed
+forms (balking.exact.multiserver).
 
 The package's queue-only problem is that queue when no balk fails (p_fail = 0), events
 come at rate lam whatever the boats do ("autonomy") and there are more boats than the
@@ -62,11 +62,11 @@ def ciw_runs(c: int, seeds) -> np.ndarray:
     return np.array(out)
 
 
-def package_runs(seeds) -> np.ndarray:
-    """The same three statistics of this package's simulator, one episode of ARRIVALS
-    decisions per seed."""
+def package_runs(c: int, seeds) -> np.ndarray:
+    """The same three statistics of this package's simulator with `c` operators, one
+    episode of ARRIVALS decisions per seed."""
     scenario = Scenario(lam=LAM, mu=MU, task_time=math.inf, p_fail=(0.0, 0.0, 0.0),
-                        episode_events=ARRIVALS)
+                        episode_events=ARRIVALS, n_operators=c)
     frame = evaluate(scenario, ThresholdPolicy((THRESHOLD,) * 3), episodes=1, seeds=seeds)
     assert (frame["failures"] == 0).all() and (frame["max_in_system"] <= THRESHOLD + 1).all()
     return np.column_stack([frame["idle_time"] / frame["joins"],
@@ -98,9 +98,10 @@ def test_ciw_meets_the_mmck_closed_forms(c):
 
 
 @pytest.mark.slow
-def test_ciw_and_the_package_agree_with_one_operator():
+@pytest.mark.parametrize("c", [1, 2, 3])
+def test_ciw_and_the_package_agree(c):
     seeds = range(REPLICATIONS)
-    ours, theirs = package_runs(seeds), ciw_runs(1, seeds)
+    ours, theirs = package_runs(c, seeds), ciw_runs(c, seeds)
     z = z_scores(ours, theirs)
     assert (np.abs(z) < Z_LIMIT).all(), (z, ours.mean(axis=0), theirs.mean(axis=0))
-    assert (np.abs(z_scores(ours, theory(1))) < Z_LIMIT).all()
+    assert (np.abs(z_scores(ours, theory(c))) < Z_LIMIT).all()

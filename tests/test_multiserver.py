@@ -175,7 +175,7 @@ def replications(frame) -> np.ndarray:
                             frame["joins"] / frame["mission_time"]])
 
 
-@pytest.mark.parametrize("c", [1])
+@pytest.mark.parametrize("c", [1, 2, 3])
 def test_the_simulator_with_per_boat_events_and_every_boat_joining_is_the_machine_repairman(c):
     """Endless tasks, per-boat events, FIFO and always joining: the simulator's mean
     sojourn and throughput over 40 seeded episodes of 4 000 decisions agree with
