@@ -141,16 +141,17 @@ class _Space:
         S = len(keys)
         dummy = S  # a row of zeros: the successor of an impossible move
         self.n_boats, self.max_tasks, self.n_states = n, T, S
-        self.length = np.array([len(q) for q, _ in keys])
         self.counts = np.array([c for _, c in keys])  # (S, T + 1), tasks left 0 .. T
-        kinds = [[code // T for code in q] for q, _ in keys]
-        self.repairs = np.array([sum(k) for k in kinds])
-        # bit j: the j-th request from the head is a repair
-        self.kind_code = np.array([sum(kind << j for j, kind in enumerate(k)) for k in kinds])
-        # (S, m): whether the request in service at position j is a repair, and is there
-        self.serving_repair = np.array([(k + [0] * m)[:m] for k in kinds], dtype=bool)
-        self.serving = np.arange(m)[None, :] < self.length[:, None]
-        queued = np.array([sum(code % T + 1 for code in q) for q, _ in keys])
+        # (S, n): each state's request codes from the head, -1 past its last
+        codes = np.array([q + (-1,) * (n - len(q)) for q, _ in keys]).reshape(S, n)
+        present = codes >= 0
+        kinds = np.where(present, codes // T, 0)  # 1 for a repair
+        self.length = present.sum(axis=1)
+        self.repairs = kinds.sum(axis=1)
+        self.kind_code = (kinds << np.arange(n)).sum(axis=1)  # bit j: the j-th is a repair
+        # (S, m): whether a request is in service at position j, and whether it is a repair
+        self.serving, self.serving_repair = present[:, :m], kinds[:, :m].astype(bool)
+        queued = np.where(present, codes % T + 1, 0).sum(axis=1)
         self.total_tasks = self.counts @ np.arange(T + 1) + queued
         self.service = np.full((S, m), dummy)
         self.task = np.full((S, T + 1), dummy)
