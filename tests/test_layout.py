@@ -116,8 +116,6 @@ FLAT_ENTRY_POINTS = {
                                 "rule flat, each a typed argument of one compiled signature",
     "balking.model.kernel._request": "compiled and inlined into the loop: the event's state "
                                      "passed as scalars that stay in registers",
-    "balking.exact.bounds._backward": "the compiled backward induction of the full model: "
-                                      "its state arrays and rates passed flat to numba",
 }
 """The compiled functions allowed more than `MOST_PARAMETERS` parameters, each with why."""
 
