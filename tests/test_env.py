@@ -11,7 +11,7 @@ from pettingzoo.test import api_test, seed_test
 
 from balking import (METRICS, AlwaysJoin, IndependentLearners, Scenario, ThresholdPolicy,
                      evaluate, train)
-from balking.env import TeamEnv, env, raw_env
+from balking.env import DecidingBoatEnv, TeamEnv, env, parallel_env, raw_env
 
 SCENARIOS = [Scenario(), Scenario(reading="rates", nq_counts="queue", discipline="sjf"),
              Scenario(n_boats=3, n_locations=7, event_process="any-boat"),
@@ -39,7 +39,7 @@ def test_gymnasium_checker(s):
 def run_aec(s, policy, seed, episodes):
     """`policy` (a join table by event and N_q) driven through the PettingZoo env."""
     table = policy.join_table(s)
-    e, infos = env(s, streams="test"), []
+    e, infos = env(s, streams="test", observation="multidiscrete"), []
     for episode in range(episodes):
         e.reset(seed=seed if episode == 0 else None)
         for agent in e.agent_iter():
@@ -52,7 +52,7 @@ def run_aec(s, policy, seed, episodes):
 def run_team(s, policy, seed, episodes):
     """The same through TeamEnv, which observes the joint state."""
     table = policy.join_table(s)
-    e, infos = TeamEnv(s, streams="test"), []
+    e, infos = TeamEnv(s, streams="test", observation="multidiscrete"), []
     nq = (lambda obs: int((obs[2::2] > 0).sum()) - (s.nq_counts == "queue")
           if (obs[2::2] > 0).any() else 0)
     for episode in range(episodes):
@@ -83,7 +83,7 @@ def tabular_q_through_env(s, seed, episodes, alpha=0.1, epsilon=0.1, gamma=0.9):
     turn (its next decision, or the episode's end)."""
     rng = np.random.default_rng(seed)
     q = np.zeros((s.n_boats, s.n_events + 1, max(s.tasks) + 1, s.capacity + 1, 2))
-    e = raw_env(s)  # the bare class on the training streams: the wrappers' checks are api_test's
+    e = raw_env(s, observation="multidiscrete")  # the bare class on the training streams: the wrappers' checks are api_test's
     for episode in range(episodes):
         e.reset(seed=seed if episode == 0 else None)
         last = {}
@@ -108,7 +108,7 @@ def tabular_q_through_env(s, seed, episodes, alpha=0.1, epsilon=0.1, gamma=0.9):
 
 
 def greedy_through_env(s, q, seed, episodes):
-    e, rewards = raw_env(s, streams="test"), []
+    e, rewards = raw_env(s, streams="test", observation="multidiscrete"), []
     for episode in range(episodes):
         e.reset(seed=seed if episode == 0 else None)
         total = 0.0
@@ -202,15 +202,47 @@ def test_a_step_after_the_end_is_refused():
         team.step(0)
 
 
-@pytest.mark.parametrize("make", [raw_env, TeamEnv])
+@pytest.mark.parametrize("make", [raw_env, parallel_env, TeamEnv, DecidingBoatEnv])
 def test_what_the_environments_cannot_represent_is_refused(make):
     with pytest.raises(TypeError, match="scenario must be a Scenario"):
         make(Scenario().changed(5, mu=0.37))
     with pytest.raises(ValueError, match="render_mode"):
-        make(Scenario(), render_mode="rgb_array")
+        make(Scenario(), render_mode="rgb")
+    with pytest.raises(ValueError, match="observation must be one of"):
+        make(Scenario(), observation="image")
     e = make(Scenario())
-    with pytest.raises(ValueError, match="seed must be an integer >= 0"):
-        e.reset(seed=-1)
+    for bad in (-1, True, np.bool_(False), 1.0, "3"):
+        with pytest.raises(ValueError, match="seed must be an integer >= 0"):
+            e.reset(seed=bad)
+
+
+def first_steps(e, seed, n=8):
+    """The observations and rewards of an env's first `n` decisions after
+    reset(seed=seed), joining always."""
+    if isinstance(e, parallel_env):
+        observations, _ = e.reset(seed=seed)
+        seen = [observations]
+        for _ in range(n):
+            seen.append(e.step({a: 0 for a in e.agents})[:2])
+        return seen
+    if isinstance(e, TeamEnv):
+        seen = [e.reset(seed=seed)[0]]
+        return seen + [e.step(0)[:2] for _ in range(n)]
+    e.reset(seed=seed)
+    seen = []
+    for _ in range(n):
+        seen.append((e.agent_selection, e.last()[:2]))
+        e.step(0)
+    return seen
+
+
+@pytest.mark.parametrize("make", [raw_env, parallel_env, TeamEnv, DecidingBoatEnv])
+@pytest.mark.parametrize("seed", [np.int64(3), np.int32(3), np.uint8(3)],
+                         ids=["int64", "int32", "uint8"])
+def test_a_numpy_integer_seed_is_the_same_seed_in_every_env(make, seed):
+    ours = first_steps(make(Scenario()), seed)
+    theirs = first_steps(make(Scenario()), 3)
+    assert repr(ours) == repr(theirs)
 
 
 def test_text_render():

@@ -15,7 +15,9 @@ from pettingzoo.test import parallel_api_test, parallel_seed_test
 
 from balking import METRICS, AlwaysJoin, Scenario, ThresholdPolicy, evaluate
 from balking.agents.policies import NaorPolicy
-from balking.env import IDS, TeamEnv, env, parallel_env, raw_env
+from balking.env import IDS, DecidingBoatEnv, TeamEnv, env, parallel_env, raw_env
+from balking.env.render import RENDER_MODES
+from balking.env.views import OBSERVATIONS, Observer
 from balking.model.kernel import environment
 from balking.model.streams import streams
 from balking.simulation.runners import policy_array, run_fixed
@@ -27,7 +29,8 @@ SCENARIOS = [Scenario(), Scenario(reading="rates", nq_counts="queue", discipline
 CANDIDATES = [0, 1, 2, -1, True, False, np.int64(1), np.int32(0), np.uint8(1),
               np.array(0), np.array(1, np.int8), np.array([0]), np.array(0.0), 0.0, 1.0,
               np.float64(1), np.bool_(True), "0", None, [0]]
-"""Values some of which `Discrete(2).contains`: every environment must take exactly those."""
+"""Values some of which `Discrete(2).contains`: every environment must take exactly those,
+bools apart (refused, as they are as seeds)."""
 
 
 def scenario_id(s):
@@ -57,7 +60,8 @@ def first_action_result(make, action):
 def test_an_action_is_taken_exactly_when_the_action_space_contains_it(make):
     space = gymnasium.spaces.Discrete(2)
     for action in CANDIDATES:
-        assert first_action_result(make, action) == space.contains(action), repr(action)
+        allowed = space.contains(action) and not isinstance(action, (bool, np.bool_))
+        assert first_action_result(make, action) == allowed, repr(action)
 
 
 class PredictLike:
@@ -74,7 +78,8 @@ class PredictLike:
 
 def test_the_predict_step_loop_runs_on_a_made_env_and_gives_evaluate_rows():
     s, rule = Scenario(), NaorPolicy()
-    made = gymnasium.make("balking/TeamFlat-v0", scenario=s, streams="test")
+    made = gymnasium.make("balking/TeamFlat-v0", scenario=s, streams="test",
+                          observation="multidiscrete")
     n = s.n_boats
     model = PredictLike(rule.join_table(s), lambda o: (int(o[1]), int(o[2 + 2 * n])))
     rows = []
@@ -105,7 +110,7 @@ def test_parallel_api(s, options):
 
 def run_parallel(s, policy, seed, episodes, **options):
     table = policy.join_table(s)
-    e, infos = parallel_env(s, streams="test", **options), []
+    e, infos = parallel_env(s, streams="test", observation="multidiscrete", **options), []
     for episode in range(episodes):
         observations, info = e.reset(seed=seed if episode == 0 else None)
         while e.agents:
@@ -157,13 +162,15 @@ def test_the_parallel_env_refuses_a_missing_or_foreign_action():
 def test_registered_ids_make_envs_that_pass_the_checker(env_id):
     made = gymnasium.make(env_id)
     assert made.spec.id == env_id and made.spec.max_episode_steps is None
-    assert made.metadata["render_modes"] == ["ansi"]
+    assert made.metadata["render_modes"] == list(RENDER_MODES)
     check_env(made.unwrapped)
     other = gymnasium.make(env_id, scenario=Scenario(n_boats=3, n_locations=9),
                            render_mode="ansi")
     other.reset(seed=0)
     assert "decision 0 of 20" in other.render()
-    assert other.observation_space.shape[0] == 2 + 2 * 3 + len(IDS[env_id].get("features", ()))
+    size = 3 if env_id == "balking/DecidingBoat-v0" else 2 + 2 * 3 + len(
+        IDS[env_id].get("features", ()))
+    assert other.observation_space.shape[0] == size
 
 
 def test_the_module_path_form_of_make_imports_the_package():
@@ -177,7 +184,7 @@ def test_the_training_streams_are_the_default_and_those_train_runs():
     the test streams (`evaluate`'s) give others."""
     s, rule, seed, episodes = Scenario(), ThresholdPolicy((3, 1, 0)), 8, 12
     table = rule.join_table(s)
-    team = TeamEnv(s, features=("n_q",))
+    team = TeamEnv(s, features=("n_q",), observation="multidiscrete")
     rows = []
     for episode in range(episodes):
         observation, _ = team.reset(seed=seed if episode == 0 else None)
@@ -196,8 +203,8 @@ def test_the_training_streams_are_the_default_and_those_train_runs():
 
 def test_the_team_view_features_and_infos():
     s = Scenario()
-    team = TeamEnv(s, streams="test", features=("decision", "n_q"))
-    boats = raw_env(s, streams="test")
+    team = TeamEnv(s, streams="test", features=("decision", "n_q"), observation="multidiscrete")
+    boats = raw_env(s, streams="test", observation="multidiscrete")
     observation, info = team.reset(seed=2)
     boats.reset(seed=2)
     assert team.observation_space.nvec[-2:].tolist() == [s.episode_events + 1,
@@ -225,7 +232,7 @@ def test_the_team_view_features_and_infos():
 def test_the_aec_infos_carry_the_decision_and_the_mask():
     """A boat meets its decision's outcome at its next turn, with the decision's reward."""
     s = Scenario()
-    e = raw_env(s, streams="test")
+    e = raw_env(s, streams="test", observation="multidiscrete")
     e.reset(seed=1)
     first = e.agent_selection
     np.testing.assert_array_equal(e.infos[first]["action_mask"], [1, 1])
@@ -251,20 +258,101 @@ def test_the_aec_infos_carry_the_decision_and_the_mask():
     assert turns > 5
 
 
-def test_the_box_observation_holds_the_same_values():
+@pytest.mark.parametrize("make", [TeamEnv, DecidingBoatEnv, raw_env, parallel_env])
+def test_the_observation_forms_hold_the_same_values(make):
+    """The default ("unit"): each entry over its own largest value, in [0, 1]; "box": the
+    integers as float32 under one bound; both read back to the integers."""
     s = Scenario()
-    for kinds in ((TeamEnv(s, features=("n_q",)), TeamEnv(s, observation="box",
-                                                          features=("n_q",))),):
-        a, b = kinds
-        oa, _ = a.reset(seed=3)
-        ob, _ = b.reset(seed=3)
-        assert ob.dtype == np.float32 and b.observation_space.contains(ob)
-        np.testing.assert_array_equal(oa, ob)
-        assert (b.observation_space.high == a.observation_space.nvec.max() - 1).all()
-    p = parallel_env(s, observation="box")
-    observations, _ = p.reset(seed=0)
-    assert all(p.observation_space(a).contains(o) for a, o in observations.items())
-    assert p.state_space.contains(p.state())
+    envs = {kind: make(s, observation=kind) for kind in OBSERVATIONS}
+    space_of = lambda e: (e.observation_space if isinstance(e, TeamEnv)
+                          else e.observation_space("boat_0"))
+    assert space_of(make(s)) == space_of(envs["unit"])
+    seen = {kind: first_steps(e, 3) for kind, e in envs.items()}
+    nvec = space_of(envs["multidiscrete"]).nvec
+    found = 0
+    for kind in ("unit", "box"):
+        observer = Observer(nvec, kind)
+        assert observer.space == space_of(envs[kind])
+        for ours, theirs in zip(observations(seen[kind]), observations(seen["multidiscrete"])):
+            assert ours.dtype == np.float32 and observer.space.contains(ours)
+            expected = theirs / np.maximum(nvec - 1, 1) if kind == "unit" else theirs
+            np.testing.assert_array_equal(ours, expected.astype(np.float32))
+            np.testing.assert_array_equal(observer.integers(ours), theirs)
+            found += 1
+    assert found > 10
+    box = Observer(nvec, "box").space
+    assert (box.high == nvec.max() - 1).all()
+    unit = Observer(nvec, "unit")
+    assert (unit.space.low == 0).all() and (unit.space.high == 1).all()
+    assert unit(nvec - 1).tolist() == [1.0] * len(nvec)
+
+
+def observations(seen):
+    """The observation arrays in `first_steps`' record, in order."""
+    out = []
+    for item in seen:
+        if isinstance(item, dict):
+            out += list(item.values())
+        elif isinstance(item, np.ndarray):
+            out.append(item)
+        else:
+            out += observations(list(item))
+    return out
+
+
+def first_steps(e, seed, n=8):
+    """The observations and rewards of an env's first `n` decisions, joining always."""
+    if isinstance(e, parallel_env):
+        observations, _ = e.reset(seed=seed)
+        return [observations] + [e.step({a: 0 for a in e.agents})[0] for _ in range(n)]
+    if isinstance(e, TeamEnv):
+        return [e.reset(seed=seed)[0]] + [e.step(0)[0] for _ in range(n)]
+    e.reset(seed=seed)
+    seen = []
+    for _ in range(n):
+        seen.append(e.observe(e.agent_selection))
+        e.step(0)
+    return seen
+
+
+@pytest.mark.parametrize("make", [raw_env, parallel_env])
+def test_the_action_mask_in_the_observation_where_asked(make):
+    """PettingZoo's convention: a dict of the observation and the boat's mask, both
+    actions for the deciding boat, only 0 for the others; the infos keep theirs."""
+    s = Scenario()
+    masked, plain = make(s, action_mask="observation"), make(s)
+    assert masked.observation_space("boat_0") == gymnasium.spaces.Dict(
+        {"observation": plain.observation_space("boat_0"),
+         "action_mask": gymnasium.spaces.Box(0, 1, (2,), np.int8)})
+    checked = 0
+    if make is parallel_env:
+        (ours, infos), (theirs, _) = masked.reset(seed=4), plain.reset(seed=4)
+        while masked.agents:
+            for a in masked.agents:
+                np.testing.assert_array_equal(ours[a]["observation"], theirs[a])
+                np.testing.assert_array_equal(ours[a]["action_mask"], infos[a]["action_mask"])
+                assert ours[a]["action_mask"].tolist() == (
+                    [1, 1] if infos[a]["deciding"] else [1, 0])
+                checked += 1
+            actions = {a: 0 for a in masked.agents}
+            ours, _, _, _, infos = masked.step(actions)
+            theirs = plain.step(actions)[0]
+    else:
+        masked.reset(seed=4)
+        plain.reset(seed=4)
+        for agent in masked.agent_iter():
+            for other in masked.agents:
+                ours = masked.observe(other)
+                np.testing.assert_array_equal(ours["observation"], plain.observe(other))
+                deciding = other == agent and not masked.terminations[other]
+                assert ours["action_mask"].tolist() == ([1, 1] if deciding else [1, 0])
+                checked += 1
+            action = None if masked.terminations[agent] else 0
+            masked.step(action)
+            plain.step(action)
+    assert checked > 50
+    with pytest.raises(ValueError, match="action_mask must be one of"):
+        make(s, action_mask="infos")
 
 
 def test_noise_draws_the_factors_evaluate_draws():

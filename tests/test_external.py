@@ -63,11 +63,12 @@ def test_the_default_seeds_are_a_fixed_policys():
 
 def test_numpy_actions_are_taken():
     s = Scenario()
-    for action in (np.int64(1), np.array(1), True):
+    for action in (np.int64(1), np.array(1), np.uint8(1)):
         assert evaluate(s, lambda o, a=action: a, 2, seeds=[0]).balks.eq(20).all()
 
 
-@pytest.mark.parametrize("bad", [2, 0.0, np.array([1]), None, "join"])
+@pytest.mark.parametrize("bad", [2, 0.0, np.array([1]), None, "join", True, False,
+                                 np.bool_(True)])
 def test_a_bad_action_names_the_policy(bad):
     with pytest.raises(ValueError, match=r"mine: action must be 0 \(join\) or 1 \(balk\)"):
         evaluate(Scenario(), ExternalPolicy(lambda o: bad, name="mine"), 1, seeds=[0])

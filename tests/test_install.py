@@ -20,7 +20,8 @@ ROOT = Path(__file__).resolve().parent.parent
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
 EXTRA_OF_MODULE = {"report/figures.py": "figures",
                    **{f"env/{name}.py": "env" for name in ("__init__", "aec", "parallel",
-                                                            "team", "views", "registration")}}
+                                                            "team", "views", "registration",
+                                                            "render")}}
 """The modules that need an optional extra; every other module needs the base only."""
 OPTIONAL = ("matplotlib", "seaborn", "ipywidgets", "gymnasium", "pettingzoo", "balking.report.figures",
             "balking.env")

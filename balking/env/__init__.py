@@ -5,7 +5,12 @@
 - `parallel_env(scenario)`: PettingZoo's parallel API, every boat observing and acting
   at each decision, only the deciding boat's action counting (`balking.env.parallel`);
 - `TeamEnv(scenario)`: Gymnasium's single-agent view of the team, also made by
-  `gymnasium.make("balking/Team-v0")` and the other ids of `balking.env.registration`.
+  `gymnasium.make("balking/Team-v0")` and the other ids of `balking.env.registration`;
+- `DecidingBoatEnv(scenario)` (`balking/DecidingBoat-v0`): the deciding boat's own view,
+  one step per decision that counts, for a policy shared by the boats.
+
+Observations are each entry scaled to [0, 1] by default (`balking.env.views`); pictures
+of the state come from `render_mode="rgb_array"` (`balking.env.render`).
 
 All step the compiled model (`balking.simulation.external.Stepper`). Streams: `reset(seed=s)`
 starts seed s's training streams by default (`streams="train"`, the episodes `train` runs
@@ -25,8 +30,8 @@ from ..simulation.external import STATUS_NAMES
 from .aec import env, raw_env
 from .parallel import parallel_env
 from .registration import IDS, register
-from .team import TeamEnv
+from .team import DecidingBoatEnv, TeamEnv
 
 register()
 
-__all__ = ["IDS", "STATUS_NAMES", "TeamEnv", "env", "parallel_env", "raw_env", "register"]
+__all__ = ["IDS", "STATUS_NAMES", "DecidingBoatEnv", "TeamEnv", "env", "parallel_env", "raw_env", "register"]

@@ -7,9 +7,12 @@ from gymnasium import spaces
 from pettingzoo import AECEnv
 from pettingzoo.utils import wrappers
 
+from ..model.checks import check_choice
 from ..model.scenario import Scenario
 from ..simulation.external import Stepper, as_action
-from .views import Boats, ACTION_MASK, as_observation, check_render_mode, observation_space
+from .render import RENDER_FPS, RENDER_MODES
+from .views import (ACTION_MASK, ACTION_MASKS, IGNORED_MASK, Boats, Observer,
+                    check_render_mode, masked_space)
 
 
 class raw_env(Boats, AECEnv):
@@ -19,23 +22,32 @@ class raw_env(Boats, AECEnv):
     ----------
     scenario : Scenario
         The model (a Schedule is refused).
-    render_mode : {None, "ansi", "human"}
-        "ansi": `render()` returns the state as text; "human" prints it at each step.
+    render_mode : {None, "ansi", "human", "rgb_array"}
+        "ansi": `render()` returns the state as text; "human" prints it at each step;
+        "rgb_array": `render()` returns a picture of the boats, the queue and the
+        operator(s) (`balking.env.render.frame`).
     streams : {"train", "test"}
         `reset(seed=s)` starts seed s's training streams (the episodes `train` runs) or
         its test streams (those `evaluate` runs: the test set).
     noise, noise_scale
         `evaluate`'s noise on the generating lam and mu, drawn per episode as it does.
-    observation : {"multidiscrete", "box"}
-        The observations as `MultiDiscrete`, or the same values as a float32 `Box`.
+    observation : {"unit", "multidiscrete", "box"}
+        The observations' form (`balking.env.views.OBSERVATIONS`): each entry divided by
+        its largest value in a float32 `Box` of [0, 1] (the default: what SuperSuit's
+        wrappers and neural networks take), the integers in a `MultiDiscrete`, or the
+        integers as float32 in a `Box` of one bound.
+    action_mask : {"info", "observation"}
+        Where the action masks are: in the infos only, or also in each observation, as
+        PettingZoo's maskable environments give them (a dict of `observation` and
+        `action_mask`, `balking.env.views.masked_space`).
 
     Raises
     ------
     TypeError
         If `scenario` is not a Scenario.
     ValueError
-        If `render_mode`, `streams`, `noise`, `noise_scale` or `observation` is not
-        allowed.
+        If `render_mode`, `streams`, `noise`, `noise_scale`, `observation` or
+        `action_mask` is not allowed.
 
     Notes
     -----
@@ -44,10 +56,11 @@ class raw_env(Boats, AECEnv):
         struck. At the episode's end every boat is terminated.
     Actions
         `Discrete(2)`: 0 join the operator's queue, 1 balk; any value the space
-        `contains` (Python or numpy integers, 0-d integer arrays).
+        `contains` (Python or numpy integers, 0-d integer arrays) but a bool.
     Observations
-        Each boat's `[event, tasks left, N_q]`, in `MultiDiscrete([n_events + 1,
-        max_tasks + 1, capacity + 1])`: the type of the event striking it now (n_events
+        Each boat's `[event, tasks left, N_q]`, entries of `n_events + 1`,
+        `max_tasks + 1` and `capacity + 1` values (the `MultiDiscrete`'s nvec; scaled to
+        [0, 1] by default, `observation`): the type of the event striking it now (n_events
         if none: a boat that is not deciding), its tasks left, and the queue size N_q it
         sees (as `Scenario.nq_counts` says). What an IL-O learner observes; IL-U ignores
         the last entry.
@@ -69,24 +82,26 @@ class raw_env(Boats, AECEnv):
         episode of the same streams.
     """
 
-    metadata = {"name": "balking_v0", "render_modes": ["ansi", "human"],
-                "is_parallelizable": False}
+    metadata = {"name": "balking_v0", "render_modes": list(RENDER_MODES),
+                "render_fps": RENDER_FPS, "is_parallelizable": False}
 
     def __init__(self, scenario: Scenario = Scenario(), render_mode: str | None = None, *,
                  streams: str = "train", noise: float = 0.0, noise_scale: str = "half-width",
-                 observation: str = "multidiscrete"):
+                 observation: str = "unit", action_mask: str = "info"):
         super().__init__()
         check_render_mode(render_mode, self.metadata["render_modes"])
         self.render_mode = render_mode
         self._episode = Stepper(scenario, streams, noise, noise_scale, ("n_q", "decision"))
-        self._observation = observation
-        self._integers = observation == "multidiscrete"
         self.possible_agents = [f"boat_{b}" for b in range(scenario.n_boats)]
         self._index = {a: b for b, a in enumerate(self.possible_agents)}
-        space = observation_space(self._episode.boat_nvec(), observation)
+        self._observe = Observer(self._episode.boat_nvec(), observation)
+        self._observe_team = Observer(self._episode.team_nvec(), observation)
+        self._masked = check_choice("action_mask", action_mask, ACTION_MASKS) != "info"
+        space = (masked_space(self._observe.space) if self._masked
+                 else self._observe.space)
         self.observation_spaces = {a: space for a in self.possible_agents}
         self.action_spaces = {a: spaces.Discrete(2) for a in self.possible_agents}
-        self.state_space = observation_space(self._episode.team_nvec(), observation)
+        self.state_space = self._observe_team.space
 
     def observe(self, agent):
         """What a boat observes now.
@@ -98,12 +113,18 @@ class raw_env(Boats, AECEnv):
 
         Returns
         -------
-        numpy.ndarray
-            `[event, tasks left, N_q]` (event n_events if the boat is not deciding):
-            int64, or float32 with `observation="box"`.
+        numpy.ndarray or dict
+            `[event, tasks left, N_q]` (event n_events if the boat is not deciding), in
+            the form of `observation`; with `action_mask="observation"`, a dict of it
+            (`observation`) and the boat's `action_mask` (both actions for the boat
+            selected, only 0 for the others).
         """
-        view = self._episode.boat_view(self._index[agent])
-        return view if self._integers else as_observation(view, self._observation)
+        view = self._observe(self._episode.boat_view(self._index[agent]))
+        if not self._masked:
+            return view
+        deciding = agent == self.agent_selection and not self._episode.over
+        return {"observation": view,
+                "action_mask": (ACTION_MASK if deciding else IGNORED_MASK).copy()}
 
     def state(self):
         """The team's joint state, for centralised critics.
@@ -113,7 +134,7 @@ class raw_env(Boats, AECEnv):
         numpy.ndarray
             `TeamEnv`'s observation with features n_q and decision, in `state_space`.
         """
-        return as_observation(self._episode.team_view(), self._observation)
+        return self._observe_team(self._episode.team_view())
 
     def reset(self, seed=None, options=None):
         """Begin an episode; its first deciding boat is `agent_selection`.
@@ -187,7 +208,7 @@ class raw_env(Boats, AECEnv):
             self.infos = {a: dict(metrics) for a in self.agents}
             self.infos[agent].update(decided)
         if self.render_mode == "human":
-            print(self.render())
+            self.render()
 
 
 def env(scenario: Scenario = Scenario(), render_mode: str | None = None, **options):
@@ -197,7 +218,7 @@ def env(scenario: Scenario = Scenario(), render_mode: str | None = None, **optio
     ----------
     scenario : Scenario
         The model (a Schedule is refused).
-    render_mode : {None, "ansi", "human"}
+    render_mode : {None, "ansi", "human", "rgb_array"}
         As `raw_env`.
     **options
         `raw_env`'s keyword arguments: `streams`, `noise`, `noise_scale`, `observation`.

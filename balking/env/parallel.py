@@ -17,8 +17,9 @@ from pettingzoo import ParallelEnv
 from ..model.checks import check_choice
 from ..model.scenario import Scenario
 from ..simulation.external import Stepper, as_action
-from .views import (Boats, ACTION_MASK, IGNORED_MASK, as_observation, check_render_mode,
-                    observation_space)
+from .render import RENDER_FPS, RENDER_MODES
+from .views import (ACTION_MASK, ACTION_MASKS, IGNORED_MASK, Boats, Observer,
+                    check_render_mode, masked_space)
 
 REWARDS = ("own", "team")
 """Who gets a decision's reward: the deciding boat only, or every boat (a shared team
@@ -30,7 +31,7 @@ class parallel_env(Boats, ParallelEnv):
 
     Parameters
     ----------
-    scenario, render_mode, streams, noise, noise_scale, observation
+    scenario, render_mode, streams, noise, noise_scale, observation, action_mask
         As `balking.env.raw_env`.
     reward : {"own", "team"}
         The decision's reward to the deciding boat only (0 to the others), or to every
@@ -41,8 +42,8 @@ class parallel_env(Boats, ParallelEnv):
     TypeError
         If `scenario` is not a Scenario.
     ValueError
-        If `render_mode`, `streams`, `noise`, `noise_scale`, `observation` or
-        `reward` is not allowed.
+        If `render_mode`, `streams`, `noise`, `noise_scale`, `observation`,
+        `action_mask` or `reward` is not allowed.
 
     Notes
     -----
@@ -52,6 +53,10 @@ class parallel_env(Boats, ParallelEnv):
     Actions
         A dict of `Discrete(2)` actions; the deciding boat's must be in it, the others
         are checked and ignored.
+    Decisions only
+        4 samples in 5 of a learner that shares its parameters over the boats of this
+        API (SuperSuit's vector conversion: one sub-environment per boat) are ignored
+        actions; `balking.env.DecidingBoatEnv` gives only the decisions that count.
     Infos
         Each boat's `deciding` (bool) and `action_mask`; the boat that just decided also
         gets `event`, `n_q` and `outcome`; at the episode's end every boat's info holds
@@ -67,22 +72,27 @@ class parallel_env(Boats, ParallelEnv):
     1
     """
 
-    metadata = {"name": "balking_parallel_v0", "render_modes": ["ansi", "human"]}
+    metadata = {"name": "balking_parallel_v0", "render_modes": list(RENDER_MODES),
+                "render_fps": RENDER_FPS}
 
     def __init__(self, scenario: Scenario = Scenario(), render_mode: str | None = None, *,
                  streams: str = "train", noise: float = 0.0, noise_scale: str = "half-width",
-                 observation: str = "multidiscrete", reward: str = "own"):
+                 observation: str = "unit", action_mask: str = "info",
+                 reward: str = "own"):
         check_render_mode(render_mode, self.metadata["render_modes"])
         self.render_mode = render_mode
         self._reward = check_choice("reward", reward, REWARDS)
         self._episode = Stepper(scenario, streams, noise, noise_scale, ("n_q", "decision"))
-        self._observation = observation
         self.possible_agents = [f"boat_{b}" for b in range(scenario.n_boats)]
         self.agents = []
-        space = observation_space(self._episode.boat_nvec(), observation)
+        self._observe = Observer(self._episode.boat_nvec(), observation)
+        self._observe_team = Observer(self._episode.team_nvec(), observation)
+        self._masked = check_choice("action_mask", action_mask, ACTION_MASKS) != "info"
+        space = (masked_space(self._observe.space) if self._masked
+                 else self._observe.space)
         self.observation_spaces = {a: space for a in self.possible_agents}
         self.action_spaces = {a: spaces.Discrete(2) for a in self.possible_agents}
-        self.state_space = observation_space(self._episode.team_nvec(), observation)
+        self.state_space = self._observe_team.space
         self._known = frozenset(self.possible_agents)
         n = scenario.n_boats
         # the action masks when boat b decides: _masks[b], one row per boat
@@ -98,11 +108,15 @@ class parallel_env(Boats, ParallelEnv):
         numpy.ndarray
             `TeamEnv`'s observation with features n_q and decision, in `state_space`.
         """
-        return as_observation(self._episode.team_view(), self._observation)
+        return self._observe_team(self._episode.team_view())
 
     def _observations(self) -> dict:
-        views = as_observation(self._episode.boat_views(), self._observation)
-        return dict(zip(self.possible_agents, views))
+        views = self._observe(self._episode.boat_views())
+        if not self._masked:
+            return dict(zip(self.possible_agents, views))
+        masks = self._masks[self._episode.boat]
+        return {a: {"observation": view, "action_mask": mask.copy()}
+                for a, view, mask in zip(self.possible_agents, views, masks)}
 
     def _infos(self) -> dict:
         deciding = self._episode.boat
@@ -196,5 +210,5 @@ class parallel_env(Boats, ParallelEnv):
         if not more:
             self.agents = []
         if self.render_mode == "human":
-            print(self.render())
+            self.render()
         return observations, rewards, terminations, truncations, infos

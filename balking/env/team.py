@@ -3,29 +3,34 @@
 from __future__ import annotations
 
 import gymnasium
+import numpy as np
 from gymnasium import spaces
 
 from ..model.scenario import Scenario
 from ..simulation.external import Stepper, as_action, check_seed
-from .views import ACTION_MASK, as_observation, check_render_mode, observation_space
+from .render import RENDER_FPS, RENDER_MODES, Rendered
+from .views import ACTION_MASK, Observer, check_render_mode
 
 
-class TeamEnv(gymnasium.Env):
+class TeamEnv(Rendered, gymnasium.Env):
     """The team's view: one agent decides for whichever boat an event strikes.
 
     Parameters
     ----------
     scenario : Scenario
         The model (a Schedule is refused).
-    render_mode : {None, "ansi"}
-        "ansi": `render()` returns the state as text.
+    render_mode : {None, "ansi", "human", "rgb_array"}
+        "ansi": `render()` returns the state as text; "human" prints it at each step;
+        "rgb_array": `render()` returns a picture of the boats, the queue and the
+        operator(s) (`balking.env.render.frame`).
     streams : {"train", "test"}
         `reset(seed=s)` starts seed s's training streams (the episodes `train` runs) or
         its test streams (those `evaluate` runs: the test set).
     noise, noise_scale
         `evaluate`'s noise on the generating lam and mu, drawn per episode as it does.
-    observation : {"multidiscrete", "box"}
-        The observation as `MultiDiscrete`, or the same values as a float32 `Box`.
+    observation : {"unit", "multidiscrete", "box"}
+        The observation's form, as `balking.env.raw_env`'s: each entry scaled to [0, 1]
+        (the default), integers, or integers as float32.
     features : tuple of str
         Entries appended to the observation, in the order given: "n_q" (the N_q the
         deciding boat sees, which Naor's rule needs), "decision" (the decisions made so
@@ -42,14 +47,14 @@ class TeamEnv(gymnasium.Env):
     Notes
     -----
     Observation
-        `[boat, event, status_0, tasks_0, ..., status_{n-1}, tasks_{n-1}, *features]` in
-        `MultiDiscrete([n_boats + 1, n_events + 1] + [3, max_tasks + 1] * n_boats + ...)`:
-        the deciding boat and its event type (n_boats and n_events once the episode is
+        `[boat, event, status_0, tasks_0, ..., status_{n-1}, tasks_{n-1}, *features]`,
+        entries of `[n_boats + 1, n_events + 1] + [3, max_tasks + 1] * n_boats + ...`
+        values (the `MultiDiscrete`'s nvec; scaled to [0, 1] by default): the deciding boat and its event type (n_boats and n_events once the episode is
         over), then every boat's status (0 autonomy, 1 waiting, 2 failed) and tasks
         left: the joint state a team learner (TL) sees.
     Action
         `Discrete(2)`: 0 join, 1 balk, for the deciding boat; any value the space
-        `contains` (Python or numpy integers, 0-d integer arrays).
+        `contains` (Python or numpy integers, 0-d integer arrays) but a bool.
     Reward
         The decision's reward. `terminated` at the episode's end (within `episode_events`
         decisions: the episode ends by itself, so no time limit applies); never
@@ -73,16 +78,16 @@ class TeamEnv(gymnasium.Env):
     'join'
     """
 
-    metadata = {"render_modes": ["ansi"]}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": RENDER_FPS}
 
     def __init__(self, scenario: Scenario = Scenario(), render_mode: str | None = None, *,
                  streams: str = "train", noise: float = 0.0, noise_scale: str = "half-width",
-                 observation: str = "multidiscrete", features=()):
+                 observation: str = "unit", features=()):
         check_render_mode(render_mode, self.metadata["render_modes"])
         self.render_mode = render_mode
         self._episode = Stepper(scenario, streams, noise, noise_scale, features)
-        self._observation = observation
-        self.observation_space = observation_space(self._episode.team_nvec(), observation)
+        self._observe = Observer(self._nvec(), observation)
+        self.observation_space = self._observe.space
         self.action_space = spaces.Discrete(2)
 
     def reset(self, *, seed=None, options=None):
@@ -111,6 +116,7 @@ class TeamEnv(gymnasium.Env):
             single-agent episode must begin with an observation to act on).
         """
         check_seed(seed)
+        seed = None if seed is None else int(seed)  # Gymnasium takes Python integers only
         super().reset(seed=seed)
         if seed is None and self._episode.rngs is None:
             seed = int(self.np_random.integers(2**62))
@@ -119,8 +125,7 @@ class TeamEnv(gymnasium.Env):
                              "before every boat finished its tasks), so TeamEnv has nothing "
                              "to step; raise lam or task_time, or use the AEC env, whose "
                              "agents end at once")
-        view = as_observation(self._episode.team_view(), self._observation)
-        return view, {"action_mask": ACTION_MASK.copy()}
+        return self._look(), {"action_mask": ACTION_MASK.copy()}
 
     def step(self, action):
         """The deciding boat's action.
@@ -159,16 +164,71 @@ class TeamEnv(gymnasium.Env):
         info["action_mask"] = ACTION_MASK.copy()
         if not more:
             info.update(episode.summary())
-        view = as_observation(episode.team_view(), self._observation)
-        return view, reward, not more, False, info
+        if self.render_mode == "human":
+            self.render()
+        return self._look(), reward, not more, False, info
 
-    def render(self):
-        """The state as text.
+    def _nvec(self) -> list[int]:
+        """The number of values of each entry of the observation (before its form)."""
+        return self._episode.team_nvec()
 
-        Returns
-        -------
-        str or None
-            The time, the decisions, each boat's status and tasks left, the operator's
-            queue and the team reward, with `render_mode="ansi"`; else None.
-        """
-        return self._episode.text() if self.render_mode == "ansi" else None
+    def _look(self) -> np.ndarray:
+        """The observation now, in its form."""
+        return self._observe(self._episode.team_view())
+
+
+class DecidingBoatEnv(TeamEnv):
+    """Every boat's decisions as one agent's steps: what a learner sharing its parameters
+    over the boats sees, the deciding boat's own observation, one sample per decision.
+
+    Parameters
+    ----------
+    scenario, render_mode, streams, noise, noise_scale, observation
+        As `TeamEnv`.
+
+    Raises
+    ------
+    TypeError
+        If `scenario` is not a Scenario.
+    ValueError
+        If an argument is not allowed (as `TeamEnv`).
+
+    Notes
+    -----
+    Observation
+        The deciding boat's `[event, tasks left, N_q]`, as each boat of
+        `balking.env.raw_env` observes it at its turn (IL-O's state): a policy trained
+        here acts for every boat with one set of parameters.
+    Action, Reward, Info, Seeding
+        As `TeamEnv`'s: every step is a decision that counts (the deciding boat's), and
+        its reward is the decision's. The step's successor is the team's next decision,
+        whichever boat makes it, so that a return sums the team's rewards from there:
+        the cooperative reading of parameter sharing. (In the parallel API, 4 samples in
+        5 of such a learner would be the other boats' ignored actions; PettingZoo's
+        `aec_to_parallel` refuses the AEC env, whose next agent is drawn by the next
+        event, not a fixed turn.)
+
+    Example
+    -------
+    >>> from balking import Scenario
+    >>> shared = DecidingBoatEnv(Scenario(), observation="multidiscrete")
+    >>> observation, info = shared.reset(seed=0)
+    >>> int(observation[0]) < Scenario().n_events  # the deciding boat's event
+    True
+    """
+
+    def __init__(self, scenario: Scenario = Scenario(), render_mode: str | None = None, *,
+                 streams: str = "train", noise: float = 0.0, noise_scale: str = "half-width",
+                 observation: str = "unit"):
+        super().__init__(scenario, render_mode, streams=streams, noise=noise,
+                         noise_scale=noise_scale, observation=observation)
+
+    def _nvec(self) -> list[int]:
+        return self._episode.boat_nvec()
+
+    def _look(self) -> np.ndarray:
+        episode = self._episode
+        view = episode.boat_view(episode.boat)
+        if episode.over:  # no boat decides: the last one's view, with no event
+            view[0] = episode.scenario.n_events
+        return self._observe(view)

@@ -40,13 +40,15 @@ TEAM_FEATURES = ("n_q", "decision")
 index in the episode."""
 
 def as_action(action) -> int:
-    """`action` as 0 (join) or 1 (balk): what Gymnasium's `Discrete(2).contains` accepts.
+    """`action` as 0 (join) or 1 (balk): what Gymnasium's `Discrete(2).contains` accepts,
+    bools apart.
 
     Parameters
     ----------
     action : int, numpy integer or 0-d integer array
-        A Python integer (a bool is one, as for Gymnasium), a numpy integer scalar or a
-        0-d array of integer dtype (what Stable-Baselines3's `predict` returns).
+        A Python integer, a numpy integer scalar or a 0-d array of integer dtype (what
+        Stable-Baselines3's `predict` returns). A bool is refused, as it is as a seed:
+        `True` would silently mean balk.
 
     Returns
     -------
@@ -59,13 +61,14 @@ def as_action(action) -> int:
     """
     if action.__class__ is int and 0 <= action <= 1:
         return action
-    if (isinstance(action, (int, np.integer)) or isinstance(action, np.ndarray)
-            and action.shape == () and np.issubdtype(action.dtype, np.integer)):
+    if (isinstance(action, (int, np.integer)) and not isinstance(action, bool)
+            or isinstance(action, np.ndarray) and action.shape == ()
+            and np.issubdtype(action.dtype, np.integer)):
         value = int(action)
         if value in (0, 1):
             return value
     raise ValueError(f"action must be 0 (join) or 1 (balk) (an integer, a numpy integer or "
-                     f"a 0-d integer array), got {action!r}")
+                     f"a 0-d integer array; not a bool), got {action!r}")
 
 
 def check_seed(seed) -> None:
