@@ -3,20 +3,42 @@
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from balking import AlwaysJoin, NaorPolicy, Scenario, evaluate
 from balking.exact.optimal import policy_value, solve
+from balking.studies import compare
 from balking.studies.compare import REFERENCES, comparison, exactly_solved
 
 QUEUE_ONLY = Scenario(task_time=math.inf)
 
 
+OUTSIDE = {"join always": lambda observation: 0, "balk always": lambda observation: 1}
+
+
 @pytest.fixture(scope="module")
-def table():
-    outside = {"join always": lambda observation: 0,
-               "balk always": lambda observation: 1}
-    return comparison(QUEUE_ONLY, outside, episodes=20, seeds=6, train_episodes=300)
+def table(tmp_path_factory):
+    with pytest.MonkeyPatch.context() as patch:  # the references' kept table: not here
+        patch.setenv("BALKING_OUTPUT", str(tmp_path_factory.mktemp("output")))
+        return comparison(QUEUE_ONLY, OUTSIDE, episodes=20, seeds=6, train_episodes=300)
+
+
+def test_a_second_comparison_reads_the_references_kept_and_trains_nothing(
+        tmp_path, monkeypatch):
+    monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path))
+    first = comparison(Scenario(), OUTSIDE, episodes=3, seeds=3, train_episodes=30)
+    assert len(list((tmp_path / "data" / "cache").glob("comparison-references-*.json"))) == 1
+
+    def refused(*args, **kwargs):
+        raise AssertionError("the references were computed again")
+
+    monkeypatch.setattr(compare, "train", refused)
+    monkeypatch.setattr(compare, "best_rules", refused)
+    second = comparison(Scenario(), OUTSIDE, episodes=3, seeds=3, train_episodes=30)
+    pd.testing.assert_frame_equal(first, second)
+    with pytest.raises(AssertionError, match="computed again"):  # other inputs: computed
+        comparison(Scenario(), OUTSIDE, episodes=3, seeds=3, train_episodes=31)
 
 
 def row(table, policy, metric, reference):

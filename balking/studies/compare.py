@@ -1,11 +1,13 @@
 """An outside policy against the package's own, on the same test episodes.
 
 `comparison` runs each policy given (a callable, an `ExternalPolicy`, a fixed policy or a
-trained learner) and the references (FIFO, Naor, IL-O and TL trained as in the paper, the
-best threshold rule by team reward found by search, and the exact optimum of each metric
-where the queue-only problem is solved) on the test streams of the same seeds, and returns each policy's mean and
-standard error over seeds, and its paired difference from each reference (common random
-numbers: the same seed's episodes).
+trained learner) beside the references (FIFO, Naor, IL-O and TL trained as in the paper,
+the best threshold rule by team reward found by search, and the exact optimum of each
+metric where the queue-only problem is solved) on the test streams of the same seeds, and
+returns each policy's mean and standard error over seeds, and its paired difference from
+each reference (common random numbers: the same seed's episodes). The references'
+per-seed means are a kept study (`reference_means`): computed once per scenario and
+arguments, then read back.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from ..model.kernel import METRICS as ALL_METRICS
 from ..model.scenario import check_scenario
 from ..simulation.arguments import seed_list
 from ..simulation.runners import evaluate, train
+from ..store import cache
 from .ceilings import SEARCH_SEEDS, best_rules
 from .experiments import LEARNERS
 from .stats import standard_error
@@ -57,6 +60,70 @@ def exactly_solved(scenario) -> bool:
     """
     return (scenario.task_time == math.inf and scenario.discipline == "fifo"
             and scenario.event_process in SOLVED_PROCESSES and scenario.n_boats <= MAX_BOATS)
+
+
+def _reference_runs(scenario, episodes: int, seeds: list[int], train_episodes: int,
+                    metrics: list[str]) -> pd.DataFrame:
+    """The references' per-seed test means (`reference_means` computes them so)."""
+    runs = {"FIFO": AlwaysJoin(), "Naor": NaorPolicy()}
+    for name in ("IL-O", "TL"):
+        learner = LEARNERS[name]()
+        train(scenario, learner, train_episodes, seeds=seeds)
+        runs[name] = learner
+    runs["best threshold rule"] = best_rules(scenario, "team_reward")[0]
+    frames = []
+    for name, policy in runs.items():
+        frame = evaluate(scenario, policy, episodes, seeds=seeds)
+        means = frame.groupby("seed")[metrics].mean().loc[seeds].reset_index()
+        frames.append(means.assign(policy=name)[["policy", "seed", *metrics]])
+    return pd.concat(frames, ignore_index=True)
+
+
+def reference_means(scenario, episodes: int = 30, seeds=30, train_episodes: int = 4000,
+                    metrics: Iterable[str] = METRICS) -> pd.DataFrame:
+    """The references' per-seed test means, kept as a study's table.
+
+    FIFO, Naor, IL-O and TL (trained `train_episodes` episodes on each seed's training
+    streams) and the best threshold rule by team reward, each run on the test streams of
+    every seed. They are kept by `balking.store.cache.stored` (study
+    "comparison-references", keyed by these arguments, the package's source and the
+    libraries' versions), so that a further comparison on the same arguments reads them
+    rather than training IL-O and TL again.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The model.
+    episodes : int
+        Test episodes per seed.
+    seeds : int or iterable of int
+        The test seeds (a count n: 0 .. n-1).
+    train_episodes : int
+        Learning episodes per seed of IL-O and TL.
+    metrics : iterable of str
+        The metrics kept (of `balking.METRICS`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (policy, seed): `policy` (`REFERENCES` but the exact optimum, in
+        that order), `seed`, then each metric's mean over the seed's test episodes.
+
+    Raises
+    ------
+    ValueError
+        If an argument is out of range.
+    """
+    scenario = check_scenario(scenario)
+    episodes = check_int("episodes", episodes, 1)
+    train_episodes = check_int("train_episodes", train_episodes, 1)
+    seeds = seed_list(seeds)
+    metrics = [check_choice("metrics", m, ALL_METRICS) for m in metrics]
+    require(len(metrics) > 0, "metrics", "a non-empty sequence of metrics", metrics)
+    inputs = {"scenario": scenario, "episodes": episodes, "seeds": seeds,
+              "train_episodes": train_episodes, "metrics": metrics}
+    return cache.stored("comparison-references", inputs, lambda: {
+        "means": _reference_runs(scenario, episodes, seeds, train_episodes, metrics)})["means"]
 
 
 def comparison(scenario, policies: Mapping, episodes: int = 30, seeds=30,
@@ -117,16 +184,12 @@ def comparison(scenario, policies: Mapping, episodes: int = 30, seeds=30,
             shared)
     metrics = [check_choice("metrics", m, ALL_METRICS) for m in metrics]
     require(len(metrics) > 0, "metrics", "a non-empty sequence of metrics", metrics)
-    per_seed = {}
-    runs = {**policies, "FIFO": AlwaysJoin(), "Naor": NaorPolicy()}
-    for name in ("IL-O", "TL"):
-        learner = LEARNERS[name]()
-        train(scenario, learner, train_episodes, seeds=seeds)
-        runs[name] = learner
-    runs["best threshold rule"] = best_rules(scenario, "team_reward")[0]
-    for name, policy in runs.items():
-        frame = evaluate(scenario, policy, episodes, seeds=seeds)
-        per_seed[name] = frame.groupby("seed")[metrics].mean().loc[seeds]
+    per_seed = {name: evaluate(scenario, policy, episodes, seeds=seeds)
+                .groupby("seed")[metrics].mean().loc[seeds]
+                for name, policy in policies.items()}
+    kept = reference_means(scenario, episodes, seeds, train_episodes, metrics)
+    for name, table in kept.groupby("policy", sort=False):
+        per_seed[name] = table.set_index("seed")[metrics]
     exact = None
     if exactly_solved(scenario):  # each objective's optimum, by the policy optimal for it
         exact = {"team_reward": solve(scenario, "team_reward").value,
