@@ -91,6 +91,24 @@ def test_the_scheduler_variable_sends_studies_to_the_cluster(cluster, monkeypatc
         jobs._CLIENTS.pop(cluster.scheduler.address).close()
 
 
+def test_a_jobs_key_names_the_operators():
+    """A job is named by its Scenario's every field, the operators too."""
+    keys = {jobs.job_key("study", long_training, {"scenario": Scenario(n_operators=c)})
+            for c in (1, 2, 3)}
+    assert len(keys) == 3
+
+
+@pytest.mark.slow
+def test_a_cluster_trains_several_operators_as_here(cluster, tmp_path, monkeypatch):
+    """A Scenario with two operators pickled to the workers trains there as here."""
+    monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path))
+    s = Scenario(n_operators=2)
+    far = long_training(s, "IL-O", [20, 50], 3, 3, 10, executor=cluster.get_executor())
+    monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path / "here"))
+    for a, b in zip(far, long_training(s, "IL-O", [20, 50], 3, 3, 10)):
+        pd.testing.assert_frame_equal(a, b, check_exact=True)
+
+
 def test_a_thread_pool_gives_the_local_tables(local_grid, tmp_path, monkeypatch):
     monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path))
     with ThreadPoolExecutor(max_workers=3) as pool:
