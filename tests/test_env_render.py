@@ -12,7 +12,7 @@ from balking.env import IDS, DecidingBoatEnv, TeamEnv, parallel_env, raw_env
 from balking.env.render import COLOURS, RENDER_FPS, RENDER_MODES, Scene, frame
 
 SCENARIOS = [Scenario(), Scenario(n_boats=3, n_locations=7, event_process="any-boat",
-                                  discipline="sjf")]
+                                  discipline="sjf"), Scenario(n_operators=2)]
 
 
 def regions(picture, colour) -> int:
@@ -45,7 +45,7 @@ def statuses(view, n):
     return view[2:2 + 2 * n:2], view[3:3 + 2 * n:2]
 
 
-@pytest.mark.parametrize("s", SCENARIOS, ids=["paper", "three-boats"])
+@pytest.mark.parametrize("s", SCENARIOS, ids=["paper", "three-boats", "two-operators"])
 def test_the_team_env_pictures_show_each_boat_status_and_the_requests(s):
     team = TeamEnv(s, render_mode="rgb_array", observation="multidiscrete")
     rng = np.random.default_rng(0)
@@ -65,6 +65,9 @@ def test_the_team_env_pictures_show_each_boat_status_and_the_requests(s):
             assert boxes == ((status > 0) & (tasks > 0)).sum() + requests
             assert regions(picture, COLOURS["D"]) == (tasks == 0).sum()
             assert regions(picture, COLOURS["deciding"]) == 1
+            # one box per operator (and the progress bar once a decision is made)
+            bar = team._episode.decision > 0
+            assert regions(picture, COLOURS["operator"]) == s.n_operators + bar
             view, _, done, _, _ = team.step(int(rng.random() < 0.5))
             checked += 1
     assert checked > 30
@@ -76,6 +79,7 @@ def test_every_env_renders_in_every_mode(make, capsys):
         e = make(Scenario(), render_mode=mode)
         assert e.metadata["render_modes"] == list(RENDER_MODES)
         assert e.metadata["render_fps"] == RENDER_FPS and e.n_operators == 1
+        assert make(Scenario(n_operators=3)).n_operators == 3
         e.reset(seed=0)
         shown = e.render()
         if mode == "rgb_array":

@@ -64,7 +64,7 @@ _TOP = 24  # room above the boats for the deciding boat's event
 
 
 def n_operators(scenario) -> int:
-    """The operators of `scenario` (its `n_operators`, 1 where it has none).
+    """The operators of `scenario` (`Scenario.n_operators`).
 
     Parameters
     ----------
@@ -76,7 +76,7 @@ def n_operators(scenario) -> int:
     int
         The number of operators serving the queue, as the pictures draw them.
     """
-    return int(getattr(scenario, "n_operators", 1))
+    return scenario.n_operators
 
 
 def scene(stepper) -> Scene:
@@ -99,9 +99,10 @@ def scene(stepper) -> Scene:
     queue = tuple((int(sim.queue[(head + k) % capacity, kernel.Q_BOAT]),
                    int(sim.queue[(head + k) % capacity, kernel.Q_KIND]))
                   for k in range(queued))
-    served = [(ints.item(kernel.I_S_BOAT), ints.item(kernel.I_S_KIND))
-              if ints.item(kernel.I_BUSY) else None]
-    served += [None] * (n_operators(stepper.scenario) - len(served))
+    busy = ints.item(kernel.I_BUSY)  # the busy operators are the first rows of `servers`
+    served = [(int(sim.servers[j, kernel.S_BOAT]), int(sim.servers[j, kernel.S_KIND]))
+              for j in range(busy)]
+    served += [None] * (n_operators(stepper.scenario) - busy)
     deciding = not stepper.over
     return Scene(status=sim.boats[:, kernel.STATUS].copy(), tasks=stepper.tasks().copy(),
                  max_tasks=max(stepper.scenario.tasks),
