@@ -49,7 +49,7 @@ def test_the_team_view_shows_the_operators_busy():
     busy are min(boats not in autonomy, c), and N_q of the system is the boats not in
     autonomy."""
     e = TeamEnv(Scenario(n_operators=2, task_time=math.inf, lam=1.0, episode_events=200),
-                features=("n_q", "busy"))
+                features=("n_q", "busy"), observation="multidiscrete")
     assert list(e.observation_space.nvec[-2:]) == [6, 3]
     obs, _ = e.reset(seed=1)
     seen = set()
