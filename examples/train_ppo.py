@@ -42,10 +42,12 @@ def main(argv=None) -> None:
     os.environ.setdefault("BALKING_CACHE", str(ROOT / ".cache" / "runs"))
     from balking import Scenario
     from balking.studies.deep_rl import baseline, rl_versions
+    from balking.studies.experiments import Budget
 
     start = time.perf_counter()
-    tables = baseline(Scenario(), args.algorithms, args.train_seeds, args.timesteps,
-                      args.episodes, args.test_seeds, args.train_episodes, progress=True)
+    budget = Budget(args.train_episodes, args.test_seeds, args.episodes)
+    tables = baseline(Scenario(), args.algorithms, args.train_seeds, args.timesteps, budget,
+                      progress=True)
     wall = time.perf_counter() - start
     versions = ", ".join(f"{k} {v}" for k, v in rl_versions().items())
     command = shlex.join(["python", "examples/train_ppo.py", *(argv or sys.argv[1:])])

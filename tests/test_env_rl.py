@@ -9,6 +9,7 @@ import pytest
 
 from balking import METRICS, Scenario, evaluate
 from balking.env import IDS, DecidingBoatEnv, TeamEnv, env, parallel_env
+from balking.studies.experiments import Budget
 
 
 def needs(name):
@@ -188,8 +189,8 @@ def test_the_baseline_summarises_over_training_seeds_and_resumes(tmp_path, monke
     from balking.studies import compare, deep_rl
     monkeypatch.setenv("BALKING_OUTPUT", str(tmp_path / "output"))
     monkeypatch.setenv("BALKING_CACHE", str(tmp_path / "runs"))
-    arguments = dict(algorithms=("PPO", "DQN"), train_seeds=2, timesteps=64, episodes=2,
-                     test_seeds=3, train_episodes=20, metrics=("team_reward",))
+    arguments = dict(algorithms=("PPO", "DQN"), train_seeds=2, timesteps=64,
+                     budget=Budget(20, 3, 2), metrics=("team_reward",))
     first = deep_rl.baseline(Scenario(), **arguments)
     summary, runs = first["summary"], first["runs"]
     assert len(runs) == 4 and set(runs.algorithm) == {"PPO", "DQN"}

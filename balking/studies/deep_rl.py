@@ -33,6 +33,7 @@ from ..simulation.external import ExternalPolicy
 from ..simulation.runners import evaluate
 from . import jobs
 from .compare import METRICS, reference_means
+from .experiments import Budget
 from .stats import standard_error, t_half_width
 
 ALGORITHMS = ("PPO", "DQN")
@@ -154,8 +155,7 @@ def greedy(model, scenario: Scenario, name: str) -> ExternalPolicy:
 
 
 def run_agent(scenario: Scenario, algorithm: str, seed: int, timesteps: int, episodes: int,
-              test_seeds: list[int], metrics: list[str], env: str,
-              versions: dict) -> dict:
+              test_seeds: list[int], metrics: list[str], made: dict) -> dict:
     """One job of the baseline: train an agent, then score it on the test streams.
 
     Parameters
@@ -168,9 +168,9 @@ def run_agent(scenario: Scenario, algorithm: str, seed: int, timesteps: int, epi
         The test seeds.
     metrics : list of str
         The metrics kept.
-    env, versions
-        `env_source()` and `rl_versions()` where the job was made: they name the kept
-        job, and a worker with others refuses it.
+    made : dict
+        "env" and "versions": `env_source()` and `rl_versions()` where the job was made;
+        they name the kept job, and a worker with others refuses it.
 
     Returns
     -------
@@ -181,9 +181,9 @@ def run_agent(scenario: Scenario, algorithm: str, seed: int, timesteps: int, epi
     Raises
     ------
     RuntimeError
-        If this process's environments' source or RL libraries differ from `env` and
-        `versions`.
+        If this process's environments' source or RL libraries differ from `made`'s.
     """
+    env, versions = made["env"], made["versions"]
     if env != env_source() or versions != rl_versions():
         raise RuntimeError(f"this process's balking.env source ({env_source()}) or RL "
                            f"libraries ({rl_versions()}) are not the job's ({env}, "
@@ -203,9 +203,8 @@ def _interval(x: np.ndarray) -> tuple[float, float, float, float]:
 
 
 def baseline(scenario: Scenario = Scenario(), algorithms=ALGORITHMS, train_seeds=5,
-             timesteps: int = 24_576, episodes: int = 30, test_seeds=30,
-             train_episodes: int = 4000, metrics=METRICS, executor=None,
-             progress: bool | None = None) -> dict[str, pd.DataFrame]:
+             timesteps: int = 24_576, budget: Budget = Budget(), metrics=METRICS,
+             executor=None, progress: bool | None = None) -> dict[str, pd.DataFrame]:
     """Deep-RL agents over training seeds against the references, on the test streams.
 
     Parameters
@@ -218,12 +217,11 @@ def baseline(scenario: Scenario = Scenario(), algorithms=ALGORITHMS, train_seeds
         The training seeds of each algorithm (a count n: 0 .. n-1), at least 2.
     timesteps : int
         Training decisions per run (the default: see docs/learning.md for its reason).
-    episodes : int
-        Test episodes per test seed.
-    test_seeds : int or iterable of int
-        The test seeds, at least 2.
-    train_episodes : int
-        Learning episodes per seed of the references IL-O and TL.
+    budget : Budget
+        The references' and the test phase's budget (`balking.studies.experiments.Budget`):
+        `episodes`, the learning episodes per seed of the references IL-O and TL (the
+        paper's 4000); `seeds`, the test seeds, at least 2; `test_episodes`, test episodes
+        per test seed.
     metrics : iterable of str
         The metrics compared (of `balking.studies.compare.METRICS` by default).
     executor : concurrent.futures.Executor, optional
@@ -251,7 +249,10 @@ def baseline(scenario: Scenario = Scenario(), algorithms=ALGORITHMS, train_seeds
     scenario = check_scenario(scenario)
     algorithms = [check_choice("algorithms", a, ALGORITHMS) for a in algorithms]
     require(len(algorithms) > 0, "algorithms", "a non-empty sequence", algorithms)
-    train_seeds, test_seeds = seed_list(train_seeds), seed_list(test_seeds)
+    require(isinstance(budget, Budget), "budget", "a balking.studies.experiments.Budget",
+            budget)
+    train_seeds, test_seeds = seed_list(train_seeds), list(budget.seeds)
+    episodes, train_episodes = budget.test_episodes, budget.episodes
     require(len(train_seeds) >= 2, "train_seeds", "at least 2 seeds (an interval)",
             train_seeds)
     timesteps = check_int("timesteps", timesteps, 1)
@@ -259,7 +260,7 @@ def baseline(scenario: Scenario = Scenario(), algorithms=ALGORITHMS, train_seeds
     references = reference_means(scenario, episodes, test_seeds, train_episodes, metrics)
     made = {"env": env_source(), "versions": rl_versions()}
     work = [dict(scenario=scenario, algorithm=a, seed=k, timesteps=timesteps,
-                 episodes=episodes, test_seeds=test_seeds, metrics=metrics, **made)
+                 episodes=episodes, test_seeds=test_seeds, metrics=metrics, made=made)
             for a in algorithms for k in train_seeds]
     results = jobs.run("deep-rl", run_agent, work, executor, progress)
     runs = pd.DataFrame([{"algorithm": job["algorithm"], "train_seed": job["seed"],
