@@ -192,6 +192,14 @@ BAD = {  # per notebook, runs of bad values: each run's values fail together
         {"checkpoints": [10000, 4000]},
         {"long_checkpoints": [40000], "tl_full_max": 1000},
     ],
+    "10_operators": [
+        {"fleets": [0], "operators": [0], "most_fixed": 0, "tl_fleets": ["x"],
+         "targets": [1.0], "reading": "x", "seeds": 1, "episodes": 0, "test_episodes": 0},
+        {"operators": [2, 3]},
+        {"fleets": [10, 5]},
+        {"tl_fleets": [7]},
+        {"most_fixed": 2},
+    ],
     "explore": [
         {"lam": 0, "mu": -1, "n_boats": 0, "repair_factor": -2.0, "reading": "x",
          "episodes": 0, "seeds": 0, "test_episodes": 0},
