@@ -33,4 +33,4 @@ def test_a_notebook_calls_and_plots(path):
 
 
 def test_the_notebooks_are_found():
-    assert len(NOTEBOOKS) == 9
+    assert len(NOTEBOOKS) == 10

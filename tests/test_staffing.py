@@ -10,6 +10,7 @@ import pytest
 
 from balking import AlwaysJoin, NaorPolicy, Scenario
 from balking.exact.bounds import full_policy_value
+from balking.report.staffing_text import curve_text, idle_text, worth_text
 from balking.studies import staffing
 from balking.studies.staffing import (BASE, fifo_equivalent, fixed_operators, fleet,
                                       operators_worth, own_service, staffing_curve,
@@ -140,7 +141,7 @@ def test_a_policy_that_idles_less_than_any_staffing_of_fifo_is_worth_more_than_a
 
 # --- the study on a tiny budget ---
 
-TINY = dict(fleets=[2, 3], operators=[1], most_fixed=1, tl_fleets=[2], episodes=50,
+TINY = dict(fleets=[2, 3], operators=[1, 2], most_fixed=3, tl_fleets=[2], episodes=50,
             seeds=10, test_episodes=40)
 
 
@@ -162,8 +163,9 @@ def test_the_study_runs_every_model_on_every_fleet_and_staffing(tiny):
     assert list(got.itertuples(index=False, name=None)) == [
         (j["scenario"].n_boats, j["model"], j["scenario"].n_operators) for j in cells]
     learners = runs.model.isin(["IL-O", "TL"])
-    assert runs.loc[~learners, "states"].isna().all()
+    assert runs.loc[~learners, ["states", "training_decisions"]].isna().all().all()
     assert (runs.loc[learners, "states"] > 0).all()
+    assert (runs.loc[learners, "states"] <= runs.loc[learners, "training_decisions"]).all()
     assert (runs.decisions <= 4 * runs.n_boats).all() and (runs.decisions > 0).all()
     for name in ("runs", "bounds"):
         pd.testing.assert_frame_equal(first[name], again[name])  # read back, the same
@@ -193,3 +195,24 @@ def test_the_study_s_fixed_policies_agree_with_their_exact_values(tiny, model, p
             sem = x.std(ddof=1) / np.sqrt(len(x))
             assert sem < 0.05 * abs(exact[metric])  # the test has the power to fail
             assert abs(x.mean() - exact[metric]) < 3 * sem, (n, c, metric, x.mean(), exact)
+
+
+# --- the commentary ---
+
+def test_the_commentary_quotes_the_tables():
+    runs = runs_of({"FIFO": [40.0, 20.0, 16.0], "Naor": [30.0, 19.0], "IL-O": [20.0, 17.0]})
+    table = summary(runs)
+    text = idle_text(table, "the default parameters")
+    assert "5 boats: FIFO 40.0 with one operator, 16.0 with 3, IL-O 20.0 with one" in text
+    curve = staffing_curve(table, {1.25: 18.0, 1.0: 15.0})
+    text = curve_text(curve, "the default parameters")
+    assert "- under 18.0 time units per boat (1.25 times a boat's own service): 5 boats: " \
+           "FIFO 3, IL-O 2" in text
+    assert "(1 times a boat's own service): 5 boats: FIFO more than 3, no balking policy " \
+           "with up to 2" in text
+    text = worth_text(operators_worth(runs), "the default parameters")
+    assert "- 5 boats: with 1, IL-O is worth 1.00 [1.00, 1.00] operators; with 2, IL-O is " \
+           "worth 0.75" in text
+    infinite = operators_worth(runs_of({"FIFO": [40.0, 20.0], "IL-O": [10.0, 9.0]}))
+    assert ("with 1, IL-O is worth more than FIFO reaches with 2 operators (in every "
+            "resample)") in worth_text(infinite, "x")

@@ -88,10 +88,12 @@ def curve_text(curve: pd.DataFrame, run: str) -> str:
             fifo = _operators(g.loc["FIFO", "operators"], g.loc["FIFO", "most"])
             balking = g[g.index.isin(BALKING)]
             least = balking["operators"].min()
-            who = ", ".join(balking.index[balking["operators"] == least]) if not math.isnan(
-                least) else "no balking policy"
-            most = int(balking["most"].max())
-            parts.append(f"{n} boats: FIFO {fifo}, {who} {_operators(least, most)}")
+            if math.isnan(least):
+                best = f"no balking policy with up to {int(balking['most'].max())}"
+            else:
+                who = ", ".join(balking.index[balking["operators"] == least])
+                best = f"{who} {least:g}"
+            parts.append(f"{n} boats: FIFO {fifo}, {best}")
         items.append(f"- under {number(rows['target'].iloc[0])} time units per boat "
                      f"({factor:g} times a boat's own service): " + "; ".join(parts))
     return f"In this run ({run}), the operators needed are\n\n" + "\n".join(items)
@@ -124,7 +126,9 @@ def worth_text(worth: pd.DataFrame, run: str) -> str:
         parts = []
         for row in group.itertuples():
             if math.isinf(row.worth) and row.worth > 0:
-                value = f"more than FIFO with {row.most} operators"
+                low = ("in every resample" if row.ci_low >= row.most + 1 - row.n_operators
+                       else f"the interval's low end {number(row.ci_low, 2)}")
+                value = f"more than FIFO reaches with {row.most} operators ({low})"
             elif math.isinf(row.worth):
                 value = "less than nothing (FIFO with one operator idles less)"
             else:

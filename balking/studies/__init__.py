@@ -5,5 +5,5 @@ comparisons (`contrasts`), the noise test's tables (`noise_tables`), the claims
 (`claims`), their ceilings (`ceilings`) and the size claims on the queue-only problem
 (`queue_only_claims`), the landscape of open choices (`landscape`, kept whole by
 `landscape_tables`), the sensitivity study's tables (`sensitivity`), the learning study
-(`learning`, run whole by `learning_tables`), what common random numbers buy (`crn`) and
-re-running kept runs (`rerun`)."""
+(`learning`, run whole by `learning_tables`), the operators a fleet needs (`staffing`),
+what common random numbers buy (`crn`) and re-running kept runs (`rerun`)."""

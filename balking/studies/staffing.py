@@ -39,7 +39,7 @@ import numpy as np
 import pandas as pd
 
 from ..agents.policies import AlwaysJoin, NaorPolicy
-from ..exact.bounds import bound, decision_bound
+from ..exact.bounds import bound
 from ..model.checks import check_int, check_real, require
 from ..model.scenario import SIZE_LIMITS, Scenario, check_scenario
 from ..simulation.arguments import seed_list
@@ -190,35 +190,35 @@ def fixed_operators(n_boats: int, most: int) -> list[int]:
 def _cell(scenario, model, episodes, seeds, test_episodes):
     """A job of `staffing_study`: one model on one fleet and staffing, the per-seed means
     of its test episodes (a learner trained first, a few seeds at a time, its tables
-    dropped after their test), with the rows of the learner's tables (NaN for a fixed
-    policy)."""
+    dropped after their test), with the rows of the learner's table and its training's
+    decisions (NaN for a fixed policy)."""
+    states, learned = dict.fromkeys(seeds, math.nan), dict.fromkeys(seeds, math.nan)
     if model in FIXED:
         frame = evaluate(scenario, FIXED[model](), test_episodes, seeds)
-        states = dict.fromkeys(seeds, math.nan)
     else:
-        batch, frames, states = os.cpu_count() or 1, [], {}
+        batch, frames = os.cpu_count() or 1, []
         for i in range(0, len(seeds), batch):
             learner = LEARNERS[model]()
-            train(scenario, learner, episodes, seeds[i:i + batch])
+            part = seeds[i:i + batch]
+            learned |= train(scenario, learner, episodes, part).groupby("seed")[
+                "decisions"].sum().to_dict()
             frames.append(evaluate(scenario, learner, test_episodes))
-            states |= {s: learner.tables[s].n_rows for s in seeds[i:i + batch]}
+            states |= {s: learner.tables[s].n_rows for s in part}
         frame = pd.concat(frames, ignore_index=True)
     out = frame.groupby("seed")[list(METRICS)].mean().loc[seeds].reset_index()
     out.insert(0, "model", model)
     out.insert(0, "n_operators", scenario.n_operators)
     out.insert(0, "n_boats", scenario.n_boats)
     out["states"] = out["seed"].map(states).astype(float)
+    out["training_decisions"] = out["seed"].map(learned).astype(float)
     return out
 
 
 def _bounds(scenario):
-    """A job of `staffing_study`: the exact optimum, or the bound, of each objective. The
-    full model is solved for one operator; with more, the decision-wise bound holds (a
-    decision's best reward and least idle time do not depend on the operators)."""
+    """A job of `staffing_study`: the exact optimum, or the bound, of each objective."""
     rows = []
     for objective in OBJECTIVES:
-        b = (bound(scenario, objective) if scenario.n_operators == 1
-             else decision_bound(scenario, objective))
+        b = bound(scenario, objective)
         rows.append({"n_boats": scenario.n_boats, "n_operators": scenario.n_operators,
                      "objective": objective, "method": b.method, "value": b.value,
                      "team_reward": b.team_reward, "idle_time": b.idle_time,
@@ -314,8 +314,9 @@ def staffing_study(fleets: Iterable[int] = FLEETS, operators: Iterable[int] = (1
     -------
     dict of str to pandas.DataFrame
         "runs": one row per (n_boats, n_operators, model, seed), the seed's mean of each
-        of `METRICS` over its test episodes, and `states` (rows of a learner's table;
-        NaN for a fixed policy); "bounds": one row per (n_boats, n_operators,
+        of `METRICS` over its test episodes, `states` (rows of a learner's table: the
+        training decisions that met a state for the first time) and
+        `training_decisions` (NaN for a fixed policy); "bounds": one row per (n_boats, n_operators,
         objective) with the method ("exact optimum" or "decision-wise"), the value, and
         the optimal policy's team_reward and idle_time (NaN for a bound).
 
