@@ -64,11 +64,11 @@ FIXED = {"FIFO": AlwaysJoin, "Naor": NaorPolicy}
 """The fixed policies of `MODELS`, by name."""
 
 TL_FLEETS = (5, 10)
-"""The fleets TL is run on. Its table has a row per joint state visited (every boat's
-status and tasks left): at 5 boats, 4000 training episodes visit a new state at 82 % of
-their decisions, at 10 boats at 95 % (24 MiB a seed), and at 20 boats the table holds
-60 MiB a seed of states met once, which the test phase does not meet again: TL would
-act on untrained rows. docs/staffing.md gives the figures."""
+"""The fleets TL is run on. Its table has a row per joint state met (every boat's status
+and tasks left): in 4000 training episodes of one seed, about three quarters of the
+decisions meet a state for the first time at 5 boats, 94 % at 10 boats (24 MiB a seed)
+and 98 % at 20 (60 MiB a seed), states that the test episodes do not meet again, so that
+TL would act on untrained rows (docs/staffing.md)."""
 
 TARGETS = (1.25, 1.5)
 """The idle-time targets of the staffing curve, as multiples of `own_service`: waiting
