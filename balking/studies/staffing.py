@@ -23,7 +23,7 @@ decision-wise bound (`balking.exact.bounds.bound`). Its tables are kept by
 - `operators_worth`: the operators FIFO needs to idle as little as the best balking
   policy does with c, read off FIFO's curve by linear interpolation between whole
   operators, minus c: what the policy is worth in operators, with a percentile bootstrap
-  interval over seeds (`balking.studies.claims.bootstrap`).
+  interval over seeds (`balking.studies.stats.bootstrap`).
 
 The method and its choices: docs/staffing.md.
 """
@@ -38,6 +38,7 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
+from ..agents import registry
 from ..agents.policies import AlwaysJoin, NaorPolicy
 from ..exact.bounds import bound
 from ..model.checks import check_int, check_real, require
@@ -45,10 +46,9 @@ from ..model.scenario import SIZE_LIMITS, Scenario, check_scenario
 from ..simulation.arguments import seed_list
 from ..simulation.runners import evaluate, train
 from ..store import cache
-from .claims import LEVEL, bootstrap
-from .experiments import LEARNERS, items_of
+from .experiments import items_of
 from .jobs import run
-from .stats import check_frame, summary as stats_summary
+from .stats import LEVEL, bootstrap, check_frame, summary as stats_summary
 
 FLEETS = (5, 10, 20, 50)
 """The fleets of the study, in boats: the paper's 5, then twice, four and ten times it."""
@@ -198,7 +198,7 @@ def _cell(scenario, model, episodes, seeds, test_episodes):
     else:
         batch, frames = os.cpu_count() or 1, []
         for i in range(0, len(seeds), batch):
-            learner = LEARNERS[model]()
+            learner = registry.model(model).factory()
             part = seeds[i:i + batch]
             learned |= train(scenario, learner, episodes, part).groupby("seed")[
                 "decisions"].sum().to_dict()
