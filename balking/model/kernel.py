@@ -46,7 +46,7 @@ Random numbers
 Arrays
     The model is `Env` (cfg, par), filled from a scenario by `environment`, beside the
     column constants it fills; an episode's state is `Sim` (boats, clocks, queue, qtimes,
-    servers, ends, draws, ints, floats), made by `new_sim`. Every array's size and
+    draws, ints, floats), made by `new_sim`. Every array's size and
     every slot is named: the column constants and the sizes derived from them
     (`BOAT_COLUMNS` .. `N_FLOATS`, `M_*` for the metrics). The dynamics (`start`, `advance`, `act`,
     `page_done`, `turn_page`) and `observe` take the two structures; the functions of
@@ -123,24 +123,26 @@ TASKS0 = OPERATORS + 1
 LAM, MU, TASK_TIME, REPAIR, R_T = range(5)
 MIX = R_T + 1
 
-Sim = namedtuple("Sim", "boats clocks queue qtimes servers ends draws ints floats")
+Sim = namedtuple("Sim", "boats clocks queue qtimes draws ints floats")
 """An episode's state.
 
-boats: int64 (n, BOAT_COLUMNS), by boat STATUS, TASK_NO (tasks done as of its last update), PENDING
-and REPAIRS (its requests in the system), HEAP_POS and ALIVE_POS (its places in HEAP and
-ALIVE, -1 if not there), and by position HEAP (the working boats, a heap on RETIRE) and
-ALIVE (the boats with tasks left); clocks: (n, 5 + max tasks), RETIRE (when it would
-finish its last task if it keeps working), DONE (its work done until SINCE, when it last
-started working), TOTAL (the work of all its tasks), then from CUM0 the work of its
-first k tasks, k = 0, 1, ... (task works are standard exponentials times task_time);
-queue: int64 (capacity, 2) Q_BOAT, Q_KIND and qtimes: (capacity, 2) Q_ARRIVAL, Q_LENGTH
-of the queued requests, a ring buffer; servers: int64 (operators, 2) S_BOAT, S_KIND and
-ends: (operators,) the time its service ends, of the requests in service, the I_BUSY
-first places (in no order) in use; draws: (min(episode_events, PAGE), DRAW_COLUMNS) GAP
-.. LENGTH of the decisions of the current page (row I_ROW for the next); ints, floats:
-the N_INTS and N_FLOATS scalars I_*, F_* (I_BUSY: the operators busy; I_NEXT: the place
-in `servers` of the service that ends first, at F_DEP; F_STOP: when the task clocks
-stopped, inf until then)."""
+boats: int64 (n, BOAT_COLUMNS), by boat STATUS, TASK_NO (tasks done as of its last
+update), PENDING and REPAIRS (its requests in the system), HEAP_POS and ALIVE_POS (its
+places in HEAP and ALIVE, -1 if not there), and by position HEAP (the working boats, a
+heap on RETIRE) and ALIVE (the boats with tasks left); clocks: (n, CUM0 + 1 + max
+tasks), RETIRE (when it would finish its last task if it keeps working), DONE (its work
+done until SINCE, when it last started working), TOTAL (the work of all its tasks), then
+from CUM0 the work of its first k tasks, k = 0, 1, ... (task works are standard
+exponentials times task_time); queue: int64 (capacity, QUEUE_COLUMNS) Q_BOAT, Q_KIND
+and qtimes: (capacity, QTIME_COLUMNS) Q_ARRIVAL, Q_LENGTH of the queued requests, a
+ring buffer; draws: (min(episode_events, PAGE), DRAW_COLUMNS)
+GAP .. LENGTH of the decisions of the current page (row I_ROW for the next); ints,
+floats: the N_INTS and N_FLOATS scalars I_*, F_* (I_BUSY: the operators busy; I_S_BOAT
+and I_S_KIND: the request whose service ends first, at F_DEP; F_STOP: when the task
+clocks stopped, inf until then), then, for each of the other I_BUSY - 1 requests in
+service (in no order, at most operators - 1: none with one operator), its S_BOAT and
+S_KIND in ints from I_BESIDE (`SERVER_COLUMNS` each) and when it ends in floats from
+F_BESIDE."""
 STATUS, TASK_NO, PENDING, REPAIRS, HEAP_POS, ALIVE_POS, HEAP, ALIVE = range(8)
 BOAT_COLUMNS = ALIVE + 1
 RETIRE, DONE, SINCE, TOTAL, CUM0 = range(5)
@@ -152,11 +154,14 @@ S_BOAT, S_KIND = range(2)
 SERVER_COLUMNS = S_KIND + 1
 GAP, WHO, TYPE, FAIL, LENGTH = range(5)
 DRAW_COLUMNS = LENGTH + 1
-(I_PHASE, I_WORKING, I_ALIVE, I_IDLE, I_HEAD, I_QUEUED, I_BUSY, I_NEXT, I_BOAT, I_EVENT,
- I_NQ, I_DECISIONS, I_ROW, I_JOINS, I_BALKS, I_FAILURES, I_SUM_NQ, I_MAX_SYSTEM) = range(18)
+(I_PHASE, I_WORKING, I_ALIVE, I_IDLE, I_HEAD, I_QUEUED, I_BUSY, I_S_BOAT, I_S_KIND,
+ I_BOAT, I_EVENT, I_NQ, I_DECISIONS, I_ROW, I_JOINS, I_BALKS, I_FAILURES, I_SUM_NQ,
+ I_MAX_SYSTEM) = range(19)
 N_INTS = I_MAX_SYSTEM + 1
+I_BESIDE = N_INTS
 (F_T, F_DEP, F_GAP, F_LAM, F_MU, F_REWARD, F_IDLE, F_WAIT, F_SERVICE, F_STOP) = range(10)
 N_FLOATS = F_STOP + 1
+F_BESIDE = N_FLOATS
 
 ARITY = 4
 """Children of a node of the heap of working boats."""
@@ -260,9 +265,9 @@ def new_sim(env: Env) -> Sim:
     n, capacity, operators, width, rows = _sizes(env.cfg)
     return Sim(np.zeros((n, BOAT_COLUMNS), np.int64), np.zeros((n, width)),
                np.zeros((capacity, QUEUE_COLUMNS), np.int64),
-               np.zeros((capacity, QTIME_COLUMNS)),
-               np.zeros((operators, SERVER_COLUMNS), np.int64), np.zeros(operators),
-               np.zeros((rows, DRAW_COLUMNS)), np.zeros(N_INTS, np.int64), np.zeros(N_FLOATS))
+               np.zeros((capacity, QTIME_COLUMNS)), np.zeros((rows, DRAW_COLUMNS)),
+               np.zeros(N_INTS + SERVER_COLUMNS * (operators - 1), np.int64),
+               np.zeros(N_FLOATS + operators - 1))
 
 
 def borrowed(array):
@@ -307,11 +312,10 @@ def _borrowed_compiled(array):
 def borrow(env, sim):
     """`env` and `sim` of `borrowed` views: what the loop and the steps hand on."""
     cfg, par = env
-    boats, clocks, queue, qtimes, servers, ends, draws, ints, floats = sim
+    boats, clocks, queue, qtimes, draws, ints, floats = sim
     return (Env(borrowed(cfg), borrowed(par)),
             Sim(borrowed(boats), borrowed(clocks), borrowed(queue), borrowed(qtimes),
-                borrowed(servers), borrowed(ends), borrowed(draws), borrowed(ints),
-                borrowed(floats)))
+                borrowed(draws), borrowed(ints), borrowed(floats)))
 
 
 # --- the working boats: a heap on the time each would finish its last task ---
@@ -430,7 +434,7 @@ def start(env, sim, rng, phase, lam_factor, mu_factor):
     rewards stay the phase's.
     """
     cfg, par = env
-    boats, clocks, queue, qtimes, servers, ends, draws, ints, floats = sim
+    boats, clocks, queue, qtimes, draws, ints, floats = sim
     task_time = par[phase, TASK_TIME]
     _draw_page(draws, rng)
     for b in range(boats.shape[0]):
@@ -489,25 +493,50 @@ def _wrap(i, capacity):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _first_end(servers, ends, ints, floats):
-    """Point I_NEXT and F_DEP at the service, of the I_BUSY (> 0) in `servers`, that ends
-    first."""
-    s, first = 0, ends[0]
-    for j in range(1, ints[I_BUSY]):
-        if ends[j] < first:
-            s, first = j, ends[j]
-    ints[I_NEXT] = s
-    floats[F_DEP] = first
+def _earliest(floats, n):
+    """The place of the earliest to end of the first n (> 0) services beside."""
+    j = 0
+    for m in range(1, n):
+        if floats[F_BESIDE + m] < floats[F_BESIDE + j]:
+            j = m
+    return j
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _service_end(cfg, boats, clocks, queue, qtimes, servers, ends, ints, floats):
-    """The service that ends first is done; its boat resumes if it has no other request,
-    and its operator takes the next queued request, if any."""
-    s = ints[I_NEXT]
-    b = servers[s, S_BOAT]
+def _move_beside(ints, floats, j, boat, kind, end):
+    """The service of `boat`'s request of `kind`, ending at `end`, to place j beside."""
+    i = I_BESIDE + SERVER_COLUMNS * j
+    ints[i + S_BOAT], ints[i + S_KIND], floats[F_BESIDE + j] = boat, kind, end
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _swap_first(ints, floats, j):
+    """The service at place j beside and the one that ends first trade places."""
+    i = I_BESIDE + SERVER_COLUMNS * j
+    boat, kind, end = ints[i + S_BOAT], ints[i + S_KIND], floats[F_BESIDE + j]
+    _move_beside(ints, floats, j, ints[I_S_BOAT], ints[I_S_KIND], floats[F_DEP])
+    ints[I_S_BOAT], ints[I_S_KIND], floats[F_DEP] = boat, kind, end
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _serve_beside(ints, floats, b, kind, end):
+    """Boat b's request of `kind`, ending at `end`, goes to a free operator while others
+    are busy (only with several operators); it goes first if it ends first."""
+    j = ints[I_BUSY] - 1
+    _move_beside(ints, floats, j, b, kind, end)
+    ints[I_BUSY] = j + 2
+    if end < floats[F_DEP]:
+        _swap_first(ints, floats, j)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _service_end(cfg, boats, clocks, queue, qtimes, ints, floats):
+    """The service that ends first is done; its boat resumes if it has no other request;
+    its operator takes the next queued request, if any, and the service that ends first
+    is found among those in progress."""
+    b = ints[I_S_BOAT]
     boats[b, PENDING] -= 1
-    if servers[s, S_KIND] == FAILED:
+    if ints[I_S_KIND] == FAILED:
         boats[b, REPAIRS] -= 1
     if boats[b, PENDING] == 0:
         boats[b, STATUS] = AUTONOMY
@@ -516,14 +545,16 @@ def _service_end(cfg, boats, clocks, queue, qtimes, servers, ends, ints, floats)
             _start_work(boats, clocks, ints, b, floats[F_T])
     elif boats[b, REPAIRS] == 0:
         boats[b, STATUS] = WAITING
-    queued = ints[I_QUEUED]
-    if queued == 0:  # the operator is free: the last place in use fills its place
-        last = ints[I_BUSY] - 1
-        servers[s, S_BOAT], servers[s, S_KIND] = servers[last, S_BOAT], servers[last, S_KIND]
-        ends[s] = ends[last]
-        ints[I_BUSY] = last
-        if last > 0:
-            _first_end(servers, ends, ints, floats)
+    queued, others = ints[I_QUEUED], ints[I_BUSY] - 1
+    if queued == 0:  # the operator is free
+        ints[I_BUSY] = others
+        if others > 0:  # the earliest beside goes first, the last beside to its place
+            j, last = _earliest(floats, others), I_BESIDE + SERVER_COLUMNS * (others - 1)
+            i = I_BESIDE + SERVER_COLUMNS * j
+            ints[I_S_BOAT], ints[I_S_KIND] = ints[i + S_BOAT], ints[i + S_KIND]
+            floats[F_DEP] = floats[F_BESIDE + j]
+            _move_beside(ints, floats, j, ints[last + S_BOAT], ints[last + S_KIND],
+                         floats[F_BESIDE + others - 1])
         return
     capacity, head = queue.shape[0], ints[I_HEAD]
     k = head
@@ -539,11 +570,14 @@ def _service_end(cfg, boats, clocks, queue, qtimes, servers, ends, ints, floats)
         qtimes[k, Q_ARRIVAL], qtimes[k, Q_LENGTH] = qtimes[head, Q_ARRIVAL], qtimes[head, Q_LENGTH]
     ints[I_HEAD] = _wrap(head + 1, capacity)
     ints[I_QUEUED] = queued - 1
-    servers[s, S_BOAT] = nb
-    servers[s, S_KIND] = kind
-    ends[s] = floats[F_T] + length
+    ints[I_S_BOAT] = nb
+    ints[I_S_KIND] = kind
+    floats[F_DEP] = floats[F_T] + length
     floats[F_WAIT] += floats[F_T] - arrival
-    _first_end(servers, ends, ints, floats)
+    if others > 0:  # the one begun goes beside if one there ends sooner
+        j = _earliest(floats, others)
+        if floats[F_BESIDE + j] < floats[F_DEP]:
+            _swap_first(ints, floats, j)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -568,7 +602,7 @@ def _strike(cfg, par, boats, draws, ints):
 def advance(env, sim):
     """Run the episode to its next decision (True) or to its end, drained (False)."""
     cfg, par = env
-    boats, clocks, queue, qtimes, servers, ends, draws, ints, floats = sim
+    boats, clocks, queue, qtimes, draws, ints, floats = sim
     while True:
         # Events come, and tasks progress, until the last decision or the last task
         # done; a boat's task ends are counted when its tasks left are needed, only the
@@ -586,7 +620,7 @@ def advance(env, sim):
             if t_dep == np.inf:
                 return False
             _elapse(ints, floats, t_dep, rate)
-            _service_end(cfg, boats, clocks, queue, qtimes, servers, ends, ints, floats)
+            _service_end(cfg, boats, clocks, queue, qtimes, ints, floats)
         elif t_retire <= t_event:
             _elapse(ints, floats, t_retire, rate)
             _retire(cfg, boats, clocks, ints, floats)
@@ -597,7 +631,7 @@ def advance(env, sim):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _request(boats, clocks, queue, qtimes, servers, ends, ints, floats, b, kind, length):
+def _request(boats, clocks, queue, qtimes, ints, floats, b, kind, length):
     """Boat b's request of `kind` and `length` enters the system."""
     if boats[b, PENDING] == 0:
         ints[I_IDLE] += 1
@@ -611,33 +645,29 @@ def _request(boats, clocks, queue, qtimes, servers, ends, ints, floats, b, kind,
     in_system = ints[I_QUEUED] + ints[I_BUSY] + 1
     if in_system > ints[I_MAX_SYSTEM]:
         ints[I_MAX_SYSTEM] = in_system
-    # Without a branch: the request takes the queue's next place, or, if an operator is
-    # free, goes into service at once (a wait of 0) in the first free place of `servers`
-    # and leaves the queue's place free.
+    busy = ints[I_BUSY]
+    if 0 < busy <= floats.shape[0] - F_BESIDE:  # one of several operators free
+        _serve_beside(ints, floats, b, kind, floats[F_T] + length)
+        return
+    # Without a branch: the request takes the queue's next place, or, if every operator
+    # is free, goes into service at once (a wait of 0) and leaves that place free.
     k = _wrap(ints[I_HEAD] + ints[I_QUEUED], queue.shape[0])
     queue[k, Q_BOAT] = b
     queue[k, Q_KIND] = kind
     qtimes[k, Q_ARRIVAL] = floats[F_T]
     qtimes[k, Q_LENGTH] = length
-    busy = ints[I_BUSY]
-    full = busy == servers.shape[0]
-    s = busy - full
-    end = floats[F_T] + length
-    ints[I_QUEUED] += full
-    ints[I_BUSY] = busy + (not full)
-    servers[s, S_BOAT] = servers[s, S_BOAT] if full else b
-    servers[s, S_KIND] = servers[s, S_KIND] if full else kind
-    ends[s] = ends[s] if full else end
-    first = (not full) & ((busy == 0) | (end < floats[F_DEP]))
-    ints[I_NEXT] = s if first else ints[I_NEXT]
-    floats[F_DEP] = end if first else floats[F_DEP]
+    ints[I_QUEUED] += busy > 0
+    ints[I_BUSY] = max(busy, 1)
+    ints[I_S_BOAT] = ints[I_S_BOAT] if busy else b
+    ints[I_S_KIND] = ints[I_S_KIND] if busy else kind
+    floats[F_DEP] = floats[F_DEP] if busy else floats[F_T] + length
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def act(env, sim, action):
     """The deciding boat joins (0) or balks (1); returns the decision's reward."""
     cfg, par = env
-    boats, clocks, queue, qtimes, servers, ends, draws, ints, floats = sim
+    boats, clocks, queue, qtimes, draws, ints, floats = sim
     k, p, b, nq = ints[I_ROW], ints[I_PHASE], ints[I_BOAT], ints[I_NQ]
     blocks = MIX + 2 * cfg[N_EVENTS]
     length = draws[k, LENGTH] / floats[F_MU]
@@ -653,8 +683,8 @@ def act(env, sim, action):
     ints[I_FAILURES] += fails
     if joins | fails:
         repair = length * par[p, REPAIR]
-        _request(boats, clocks, queue, qtimes, servers, ends, ints, floats, b,
-                 WAITING if joins else FAILED, length if joins else repair)
+        _request(boats, clocks, queue, qtimes, ints, floats, b, WAITING if joins else FAILED,
+                 length if joins else repair)
     floats[F_REWARD] += reward
     ints[I_SUM_NQ] += nq
     ints[I_DECISIONS] += 1
@@ -727,27 +757,25 @@ def _sizes(cfg):
             min(cfg[EPISODE_EVENTS], PAGE))
 
 
-VIEW_SIZE = 3
+V_EVENT, V_TASKS, V_NQ = range(3)
+VIEW_SIZE = V_NQ + 1
 """Entries of the deciding boat's view that `unpack` gives: event, tasks left, N_q."""
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _offsets(cfg):
     """Where each part of `step_buffers`' buffers ends: in the int buffer boats, queue,
-    servers, ints, tasks and view; in the float buffer clocks, qtimes, ends, draws and
-    floats."""
+    ints, tasks and view; in the float buffer clocks, qtimes, draws and floats."""
     n, capacity, operators, width, rows = _sizes(cfg)
     boats = n * BOAT_COLUMNS
     queue = boats + capacity * QUEUE_COLUMNS
-    servers = queue + operators * SERVER_COLUMNS
-    ints = servers + N_INTS
+    ints = queue + N_INTS + SERVER_COLUMNS * (operators - 1)
     tasks = ints + n
     clocks = n * width
     qtimes = clocks + capacity * QTIME_COLUMNS
-    ends = qtimes + operators
-    draws = ends + rows * DRAW_COLUMNS
-    return ((boats, queue, servers, ints, tasks, tasks + VIEW_SIZE),
-            (clocks, qtimes, ends, draws, draws + N_FLOATS))
+    draws = qtimes + rows * DRAW_COLUMNS
+    return ((boats, queue, ints, tasks, tasks + VIEW_SIZE),
+            (clocks, qtimes, draws, draws + N_FLOATS + operators - 1))
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -772,14 +800,13 @@ def unpack(cfg, ints_buffer, floats_buffer):
         episode is over), as of the entry points' last return.
     """
     n, capacity, operators, width, rows = _sizes(cfg)
-    (a, b, c, d, e, g), (x, y, z, w, v) = _offsets(cfg)
+    (a, b, c, d, e), (x, y, z, w) = _offsets(cfg)
     i, f = ints_buffer, floats_buffer
     sim = Sim(i[:a].reshape((n, BOAT_COLUMNS)), f[:x].reshape((n, width)),
               i[a:b].reshape((capacity, QUEUE_COLUMNS)),
               f[x:y].reshape((capacity, QTIME_COLUMNS)),
-              i[b:c].reshape((operators, SERVER_COLUMNS)), f[y:z],
-              f[z:w].reshape((rows, DRAW_COLUMNS)), i[c:d], f[w:v])
-    return sim, i[d:e], i[e:g]
+              f[y:z].reshape((rows, DRAW_COLUMNS)), i[b:c], f[z:w])
+    return sim, i[c:d], i[d:e]
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -788,9 +815,9 @@ def _observed(cfg, sim, tasks, view, more):
     for b in range(tasks.shape[0]):
         tasks[b] = tasks_left(cfg, sim.boats, sim.clocks, sim.floats, b)
     ints = sim.ints
-    view[0] = ints[I_EVENT] if more else cfg[N_EVENTS]
-    view[1] = tasks[ints[I_BOAT]]
-    view[2] = ints[I_QUEUED] + (ints[I_BUSY] if cfg[NQ_SYSTEM] else 0)
+    view[V_EVENT] = ints[I_EVENT] if more else cfg[N_EVENTS]
+    view[V_TASKS] = tasks[ints[I_BOAT]]
+    view[V_NQ] = ints[I_QUEUED] + (ints[I_BUSY] if cfg[NQ_SYSTEM] else 0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -851,7 +878,7 @@ def resume(cfg, par, ints_buffer, floats_buffer, rng_overflow):
 # --- Q-tables ---
 
 Table = namedtuple("Table", "Q N keys slots size")
-"""Q: (R, 2) Q-values (join, balk); N: int64 (R, 2) updates; keys: int64 (R, width) the
+"""Q: (R, N_ACTIONS) Q-values (join, balk); N: int64 (R, N_ACTIONS) updates; keys: int64 (R, width) the
 key of each row (sparse) or (0, width) (dense); slots: int64 (C, width + 1) the key and,
 in its last column, the row of each hash slot, -1 if empty (sparse), or (0, width + 1)
 (dense); size: int64 (1,) rows in use."""
@@ -924,7 +951,8 @@ def dense_table(n_states: int, width: int, q_init: float) -> Table:
     >>> t.Q.shape, t.keys.shape, int(t.size[0])
     ((3, 2), (0, 1), 3)
     """
-    return Table(np.full((n_states, 2), float(q_init)), np.zeros((n_states, 2), np.int64),
+    return Table(np.full((n_states, N_ACTIONS), float(q_init)),
+                 np.zeros((n_states, N_ACTIONS), np.int64),
                  np.zeros((0, width), np.int64), np.zeros((0, width + 1), np.int64),
                  np.array([n_states], np.int64))
 
@@ -951,8 +979,9 @@ def sparse_table(width: int, q_init: float) -> Table:
     >>> t.Q.shape, t.slots.shape, int(t.size[0])
     ((1024, 2), (2048, 3), 0)
     """
-    return Table(np.full((FIRST_ROWS, 2), float(q_init)),
-                 np.zeros((FIRST_ROWS, 2), np.int64), np.zeros((FIRST_ROWS, width), np.int64),
+    return Table(np.full((FIRST_ROWS, N_ACTIONS), float(q_init)),
+                 np.zeros((FIRST_ROWS, N_ACTIONS), np.int64),
+                 np.zeros((FIRST_ROWS, width), np.int64),
                  np.full((2 * FIRST_ROWS, width + 1), -1, np.int64), np.zeros(1, np.int64))
 
 
@@ -1037,13 +1066,13 @@ def grown(table, q_init, rows):
     while new < rows:
         new *= 2
     width = keys.shape[1]
-    Q2 = np.full((new, 2), q_init)
-    N2 = np.zeros((new, 2), np.int64)
+    Q2 = np.full((new, N_ACTIONS), q_init)
+    N2 = np.zeros((new, N_ACTIONS), np.int64)
     keys2 = np.zeros((new, width), np.int64)
     slots2 = np.full((2 * new, width + 1), -1, np.int64)
     # Loops rather than slice assignments, whose broadcast checks take seconds to compile.
     for r in range(old):
-        for a in range(2):
+        for a in range(N_ACTIONS):
             Q2[r, a] = Q[r, a]
             N2[r, a] = N[r, a]
         for j in range(width):
@@ -1092,7 +1121,7 @@ def choose(Q, row, epsilon, ties, u):
     # Selections rather than branches (which Q-value is larger is hard to predict); row
     # -1 reads row 0 and keeps the tie.
     r = max(row, 0)
-    q_join, q_balk = Q[r, 0], Q[r, 1]
+    q_join, q_balk = Q[r, JOIN], Q[r, BALK]
     greedy = JOIN if q_join > q_balk else (BALK if q_balk > q_join else tie)
     greedy = greedy if row >= 0 else tie
     explored = JOIN if u < 0.5 * epsilon else BALK
@@ -1115,7 +1144,7 @@ def successor_value(Q, row, action, rule, epsilon):
     (SARSA), or its expectation under the epsilon-greedy policy (expected SARSA)."""
     if rule.target == SARSA:
         return Q[row, action]
-    best, worst = max(Q[row, 0], Q[row, 1]), min(Q[row, 0], Q[row, 1])
+    best, worst = max(Q[row, JOIN], Q[row, BALK]), min(Q[row, JOIN], Q[row, BALK])
     if rule.target == EXPECTED_SARSA:
         return (1.0 - 0.5 * epsilon) * best + 0.5 * epsilon * worst
     return best

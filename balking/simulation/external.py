@@ -395,7 +395,10 @@ class Stepper:
         cells = " ".join(f"{b}:{STATUS_NAMES[boats[b, kernel.STATUS]]}{tasks}"
                          for b, tasks in enumerate(self.tasks()))
         c = self.scenario.n_operators
-        served = ", ".join(f"boat {b}" for b in self.sim.servers[:i[kernel.I_BUSY], kernel.S_BOAT])
+        busy = int(i[kernel.I_BUSY])
+        beside = i[kernel.I_BESIDE + kernel.S_BOAT::kernel.SERVER_COLUMNS][:max(busy - 1, 0)]
+        served = ", ".join(f"boat {b}" for b in ([i[kernel.I_S_BOAT]] if busy else [])
+                           + beside.tolist())
         return (f"t = {f[kernel.F_T]:.2f}, decision {i[kernel.I_DECISIONS]} of "
                 f"{self.scenario.episode_events}; boats (status, tasks left) {cells}; "
                 f"{'operator' if c == 1 else f'{c} operators'} serving {served or 'nobody'}, "
