@@ -12,6 +12,7 @@ from balking import AlwaysJoin, NaorPolicy, Scenario
 from balking.exact.bounds import full_policy_value
 from balking.report.staffing_text import curve_text, idle_text, worth_text
 from balking.studies import staffing
+from balking.studies.experiments import Budget
 from balking.studies.staffing import (BASE, fifo_equivalent, fixed_operators, fleet,
                                       operators_worth, own_service, staffing_curve,
                                       staffing_jobs, summary)
@@ -68,7 +69,7 @@ def test_fixed_policies_never_get_more_operators_than_boats():
 
 def test_the_jobs_follow_the_fleets_and_staffings():
     cells, bounds = staffing_jobs(fleets=[2, 5], operators=[1, 2, 3], most_fixed=4,
-                                  tl_fleets=[2], seeds=2)
+                                  tl_fleets=[2], budget=Budget(seeds=2))
     got = [(j["scenario"].n_boats, j["model"], j["scenario"].n_operators) for j in cells]
     assert got == [(2, "FIFO", 1), (2, "FIFO", 2), (2, "Naor", 1), (2, "Naor", 2),
                    (2, "IL-O", 1), (2, "IL-O", 2), (2, "TL", 1), (2, "TL", 2),
@@ -87,9 +88,11 @@ def test_the_jobs_follow_the_fleets_and_staffings():
     ({"episodes": 0}, "episodes must be an integer"),
 ])
 def test_bad_arguments_are_named(changes, match):
+    changes = dict(changes)
     with pytest.raises(ValueError, match=match):
+        budget = Budget(**{k: changes.pop(k) for k in ("seeds", "episodes") if k in changes})
         staffing_jobs(**{"fleets": [5, 10], "operators": [1, 2, 3], "tl_fleets": [5],
-                         **changes})
+                         **changes}, budget=budget)
 
 
 # --- reading the curves ---
@@ -141,8 +144,8 @@ def test_a_policy_that_idles_less_than_any_staffing_of_fifo_is_worth_more_than_a
 
 # --- the study on a tiny budget ---
 
-TINY = dict(fleets=[2, 3], operators=[1, 2], most_fixed=3, tl_fleets=[2], episodes=50,
-            seeds=10, test_episodes=40)
+TINY = dict(fleets=[2, 3], operators=[1, 2], most_fixed=3, tl_fleets=[2],
+            budget=Budget(50, 10, 40))
 
 
 @pytest.fixture(scope="module")
@@ -158,7 +161,7 @@ def tiny(tmp_path_factory):
 def test_the_study_runs_every_model_on_every_fleet_and_staffing(tiny):
     (first, again), cells = tiny, staffing_jobs(**TINY)[0]
     runs = first["runs"]
-    assert len(runs) == len(cells) * TINY["seeds"]
+    assert len(runs) == len(cells) * len(TINY["budget"].seeds)
     got = runs[["n_boats", "model", "n_operators"]].drop_duplicates()
     assert list(got.itertuples(index=False, name=None)) == [
         (j["scenario"].n_boats, j["model"], j["scenario"].n_operators) for j in cells]

@@ -99,10 +99,8 @@ def scene(stepper) -> Scene:
     queue = tuple((int(sim.queue[(head + k) % capacity, kernel.Q_BOAT]),
                    int(sim.queue[(head + k) % capacity, kernel.Q_KIND]))
                   for k in range(queued))
-    busy = ints.item(kernel.I_BUSY)  # the busy operators are the first rows of `servers`
-    served = [(int(sim.servers[j, kernel.S_BOAT]), int(sim.servers[j, kernel.S_KIND]))
-              for j in range(busy)]
-    served += [None] * (n_operators(stepper.scenario) - busy)
+    served = kernel.in_service(ints)
+    served += [None] * (n_operators(stepper.scenario) - len(served))
     deciding = not stepper.over
     return Scene(status=sim.boats[:, kernel.STATUS].copy(), tasks=stepper.tasks().copy(),
                  max_tasks=max(stepper.scenario.tasks),

@@ -778,6 +778,26 @@ def _offsets(cfg):
             (clocks, qtimes, draws, draws + N_FLOATS + operators - 1))
 
 
+def in_service(ints) -> list[tuple[int, int]]:
+    """The requests in service, read off an episode's int state.
+
+    Parameters
+    ----------
+    ints : numpy.ndarray
+        `Sim.ints`: the scalars I_* and the services beside the first.
+
+    Returns
+    -------
+    list of (int, int)
+        (boat, kind) of each of the I_BUSY requests in service: the one that ends first,
+        then the others in their places beside it.
+    """
+    busy = int(ints[I_BUSY])
+    beside = [I_BESIDE + SERVER_COLUMNS * j for j in range(busy - 1)]
+    first = [(int(ints[I_S_BOAT]), int(ints[I_S_KIND]))] if busy else []
+    return first + [(int(ints[i + S_BOAT]), int(ints[i + S_KIND])) for i in beside]
+
+
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def unpack(cfg, ints_buffer, floats_buffer):
     """The parts of `step_buffers`' two buffers, as views of them.

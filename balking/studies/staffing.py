@@ -43,10 +43,9 @@ from ..agents.policies import AlwaysJoin, NaorPolicy
 from ..exact.bounds import bound
 from ..model.checks import check_int, check_real, require
 from ..model.scenario import SIZE_LIMITS, Scenario, check_scenario
-from ..simulation.arguments import seed_list
 from ..simulation.runners import evaluate, train
 from ..store import cache
-from .experiments import items_of
+from .experiments import Budget, items_of
 from .jobs import run
 from .stats import LEVEL, bootstrap, check_frame, summary as stats_summary
 
@@ -228,13 +227,13 @@ def _bounds(scenario):
 
 def staffing_jobs(fleets: Iterable[int] = FLEETS, operators: Iterable[int] = (1, 2, 3, 4),
                   most_fixed: int = 16, tl_fleets: Iterable[int] = TL_FLEETS,
-                  episodes: int = 4000, seeds=30, test_episodes: int = 30,
-                  base: Scenario = BASE) -> tuple[list[dict], list[dict]]:
+                  budget: Budget = Budget(), base: Scenario = BASE
+                  ) -> tuple[list[dict], list[dict]]:
     """The jobs of `staffing_study`, checked, without running them.
 
     Parameters
     ----------
-    fleets, operators, most_fixed, tl_fleets, episodes, seeds, test_episodes, base
+    fleets, operators, most_fixed, tl_fleets, budget, base
         As `staffing_study` takes them.
 
     Returns
@@ -260,9 +259,10 @@ def staffing_jobs(fleets: Iterable[int] = FLEETS, operators: Iterable[int] = (1,
     for i, n in enumerate(tl_fleets):
         require(n in fleets, f"tl_fleets[{i}]", f"one of the fleets {fleets}", n)
     most_fixed = check_int("most_fixed", most_fixed, operators[-1])
-    episodes = check_int("episodes", episodes, 1)
-    test_episodes = check_int("test_episodes", test_episodes, 1)
-    seeds = seed_list(seeds)
+    require(isinstance(budget, Budget), "budget", "a balking.studies.experiments.Budget",
+            budget)
+    episodes, test_episodes = budget.episodes, budget.test_episodes
+    seeds = list(budget.seeds)
     require(len(seeds) >= 2, "seeds", "at least 2 seeds (intervals over seeds)", seeds)
     common = dict(episodes=episodes, seeds=seeds, test_episodes=test_episodes)
     cells, bounds = [], []
@@ -279,8 +279,8 @@ def staffing_jobs(fleets: Iterable[int] = FLEETS, operators: Iterable[int] = (1,
 
 def staffing_study(fleets: Iterable[int] = FLEETS, operators: Iterable[int] = (1, 2, 3, 4),
                    most_fixed: int = 16, tl_fleets: Iterable[int] = TL_FLEETS,
-                   episodes: int = 4000, seeds=30, test_episodes: int = 30,
-                   base: Scenario = BASE, executor=None) -> dict[str, pd.DataFrame]:
+                   budget: Budget = Budget(), base: Scenario = BASE,
+                   executor=None) -> dict[str, pd.DataFrame]:
     """Every model on every fleet and staffing, computed or read back.
 
     The jobs (`staffing_jobs`) run through `balking.studies.jobs.run` ("staffing",
@@ -298,13 +298,10 @@ def staffing_study(fleets: Iterable[int] = FLEETS, operators: Iterable[int] = (1
         least the last of `operators`.
     tl_fleets : iterable of int, default `TL_FLEETS`
         The fleets TL is run on, among `fleets`.
-    episodes : int, default 4000
-        Learning episodes per seed (the paper's).
-    seeds : int or iterable of int, default 30
-        Seeds (a count n: 0 .. n - 1), at least 2; every model meets the same test
-        episodes of each seed.
-    test_episodes : int, default 30
-        Test episodes per seed.
+    budget : Budget, default Budget()
+        `balking.studies.experiments.Budget`: the learning episodes per seed (the paper's
+        4000), the seeds (at least 2; every model meets the same test episodes of each
+        seed) and the test episodes per seed (30).
     base : Scenario, default `BASE`
         The team each fleet scales (`fleet`).
     executor : optional
@@ -325,8 +322,7 @@ def staffing_study(fleets: Iterable[int] = FLEETS, operators: Iterable[int] = (1
     ValueError
         If an argument is out of its range.
     """
-    cells, bounds = staffing_jobs(fleets, operators, most_fixed, tl_fleets, episodes,
-                                  seeds, test_episodes, base)
+    cells, bounds = staffing_jobs(fleets, operators, most_fixed, tl_fleets, budget, base)
     inputs = {"cells": cells, "bounds": bounds}
 
     def compute():
