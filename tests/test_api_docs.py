@@ -362,3 +362,32 @@ def test_the_check_finds_what_is_missing():
     assert function_problems("stale", stale) == [
         "stale: Parameters names ['z'], not arguments",
         "stale: a Returns section, but it returns nothing"]
+
+
+NUMPYDOC_SECTIONS = {"Parameters", "Returns", "Yields", "Receives", "Raises", "Warns",
+                     "Other Parameters", "Attributes", "Methods", "See Also", "Notes",
+                     "Warnings", "References", "Examples"}
+"""The section titles numpydoc knows (its `NumpyDocString` sections but the summaries):
+an unknown one, "Example" say, is dropped from the rendered reference."""
+
+
+def docstrings_of(module) -> list[tuple[str, str]]:
+    """(label, cleaned docstring) of each public name of `module` and of its classes'
+    public methods."""
+    found = []
+    for name in public_names(module):
+        obj = getattr(module, name)
+        found.append((f"{module.__name__}.{name}", inspect.getdoc(plain(obj)) or ""))
+        if inspect.isclass(obj):
+            found += [(f"{module.__name__}.{name}.{m}", inspect.getdoc(plain(f)) or "")
+                      for m, f in vars(obj).items()
+                      if not m.startswith("_") and inspect.isfunction(plain(f))]
+    return found
+
+
+@pytest.mark.parametrize("module_name", MODULES)
+def test_every_docstring_section_is_one_numpydoc_knows(module_name):
+    module = importlib.import_module(module_name)
+    unknown = [f"{label}: {title!r}" for label, doc in docstrings_of(module)
+               for title in sections(doc) if title not in NUMPYDOC_SECTIONS]
+    assert not unknown, "sections numpydoc does not know:\n" + "\n".join(unknown)

@@ -208,8 +208,8 @@ class DecidingBoatEnv(TeamEnv):
         `aec_to_parallel` refuses the AEC env, whose next agent is drawn by the next
         event, not a fixed turn.)
 
-    Example
-    -------
+    Examples
+    --------
     >>> from balking import Scenario
     >>> shared = DecidingBoatEnv(Scenario(), observation="multidiscrete")
     >>> observation, info = shared.reset(seed=0)

@@ -76,8 +76,8 @@ class Observer:
     ValueError
         If `observation` is not one of `OBSERVATIONS`.
 
-    Example
-    -------
+    Examples
+    --------
     >>> import numpy as np
     >>> observe = Observer([4, 7, 6], "unit")
     >>> observe(np.array([3, 6, 0])).tolist()
